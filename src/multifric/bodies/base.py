@@ -1,0 +1,108 @@
+"""The abstract :class:`Body`: mass, inertia, mass-centre offset, contact geometry.
+
+A body is an immutable model (MuJoCo's model/state split): it holds
+parameters only; the engine keeps the state.  A new body is one new file
+that subclasses :class:`Body`, implements :meth:`Body.contact_point` and
+:meth:`Body.shape`, and adds one entry to ``multifric.bodies.REGISTRY``.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from ..errors import ParameterError, check_finite, check_positive
+
+__all__ = ["Body"]
+
+
+class Body(ABC):
+    """A rigid body whose smooth convex surface touches the ground plane.
+
+    Parameters
+    ----------
+    mass : float
+        M, kg, > 0.
+    inertia : array_like, shape (3, 3)
+        Central inertia matrix in the body frame b1, b2, b3, kg m^2
+        (products of inertia allowed, e.g. the rattleback's I23).  Must be
+        symmetric positive definite and its principal moments must satisfy
+        the triangle inequality (any real mass distribution does).
+    r_cm : array_like, shape (3,)
+        Position of the mass centre B0 relative to the surface reference
+        point S0, body frame, m.  The paper's ``h`` is ``r_cm = (-h, 0, 0)``:
+        its contact arm is ``(h + s1, s2, s3)`` (eqs 25, 31).
+    """
+
+    #: name used in reprs and recordings
+    kind: str = "body"
+
+    def __init__(self, mass, inertia, r_cm):
+        self.mass = check_positive("mass", mass)
+        I = check_finite("inertia", inertia)
+        if I.shape != (3, 3):
+            raise ParameterError("inertia", I, f"must be a 3x3 matrix, got shape {I.shape}")
+        if not np.allclose(I, I.T, rtol=1e-12, atol=1e-15 * max(1.0, np.abs(I).max())):
+            raise ParameterError("inertia", I, "must be symmetric (I[i, j] == I[j, i])")
+        ev = np.linalg.eigvalsh(I)
+        if ev[0] <= 0.0:
+            raise ParameterError("inertia", I, f"must be positive definite (eigenvalues {ev})")
+        tol = 1e-12 * ev.sum()
+        if ev[0] + ev[1] < ev[2] - tol:
+            raise ParameterError(
+                "inertia", I,
+                f"principal moments {ev} violate the triangle inequality I_a + I_b >= I_c",
+            )
+        self.inertia = I.copy()
+        self.inertia.setflags(write=False)
+        r = check_finite("r_cm", r_cm)
+        if r.shape != (3,):
+            raise ParameterError("r_cm", r, "must be a 3-vector")
+        self.r_cm = r.copy()
+        self.r_cm.setflags(write=False)
+
+    # -- position-level geometry ------------------------------------------
+    @abstractmethod
+    def contact_point(self, n, ndot):
+        """Contact point on the surface and its rate (eqs 10-15 for the ellipsoid).
+
+        Parameters
+        ----------
+        n : ndarray, shape (3,)
+            Unit upward normal of the ground plane in the body frame
+            (``C[0, :]``, the first row of C).
+        ndot : ndarray, shape (3,)
+            Its time derivative in the body frame, 1/s (``n x omega``).
+
+        Returns
+        -------
+        s : ndarray, shape (3,)
+            Body-frame coordinates (m) of the surface point, relative to S0,
+            whose outward normal is ``-n``: the lowest point.
+        sdot : ndarray, shape (3,)
+            ``ds/dt`` in the body frame, m/s (enters R, eqs 37, 46-47).
+        """
+
+    @abstractmethod
+    def shape(self) -> dict:
+        """How to draw the surface: ``{"kind": ..., "half_sizes": (3,), "center": (3,)}``.
+
+        ``center`` is S0 relative to the mass centre B0, body frame, m; the
+        recorder draws an ellipsoid with the given half sizes there.
+        """
+
+    def support_extent(self) -> float:
+        """A length scale of the body, m (largest half size); used for tolerances."""
+        return float(max(self.shape()["half_sizes"]))
+
+    # -- invariants --------------------------------------------------------
+    def params(self) -> dict:
+        """The body's parameters as plain numbers (for summaries and JSON)."""
+        return {"mass": self.mass, "inertia": self.inertia.tolist(), "r_cm": self.r_cm.tolist()}
+
+    def __eq__(self, other):
+        return type(self) is type(other) and self.params() == other.params()
+
+    def __hash__(self):
+        return hash((type(self).__name__, repr(self.params())))

@@ -1,0 +1,92 @@
+"""Exceptions raised by multifric.
+
+Every error about user input is a :class:`ParameterError` (a ``ValueError``)
+whose message names the parameter, the value it was given and the rule it
+broke, and is raised before any integration starts.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = [
+    "MultifricError",
+    "ParameterError",
+    "SimulationError",
+    "check_positive",
+    "check_finite",
+    "check_nonnegative",
+]
+
+
+class MultifricError(Exception):
+    """Base class of every error multifric raises on purpose."""
+
+
+class ParameterError(MultifricError, ValueError):
+    """A parameter or initial value breaks a stated rule.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name as the user wrote it (paper symbol where one exists).
+    value : object
+        The offending value.
+    rule : str
+        The rule it broke, e.g. ``"must be > 0"``.
+    """
+
+    def __init__(self, name: str, value, rule: str):
+        self.name = name
+        self.value = value
+        self.rule = rule
+        super().__init__(f"{name}={_fmt(value)}: {rule}")
+
+
+class SimulationError(MultifricError):
+    """Raised inside a run when the unified system cannot be solved.
+
+    The integrator catches it and ends the run with a partial result whose
+    ``status`` says why; it never reaches the user as a bare traceback.
+    """
+
+    def __init__(self, status: str, message: str):
+        self.status = status
+        super().__init__(message)
+
+
+def _fmt(value) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, np.ndarray):
+        return np.array2string(value, precision=6)
+    return repr(value)
+
+
+def check_finite(name: str, value) -> np.ndarray:
+    """Return ``value`` as a float array, raising if any entry is NaN or infinite."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(name, value, "must be a number or an array of numbers") from None
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(name, value, "must be finite (no NaN or infinity)")
+    return arr
+
+
+def check_positive(name: str, value) -> float:
+    """Return ``float(value)``, raising unless it is finite and > 0."""
+    v = float(check_finite(name, value))
+    if not v > 0.0:
+        raise ParameterError(name, v, "must be > 0")
+    return v
+
+
+def check_nonnegative(name: str, value) -> float:
+    """Return ``float(value)``, raising unless it is finite and >= 0."""
+    v = float(check_finite(name, value))
+    if not v >= 0.0 or math.isnan(v):
+        raise ParameterError(name, v, "must be >= 0")
+    return v

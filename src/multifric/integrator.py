@@ -1,0 +1,536 @@
+"""Event-driven integration of the unified system.
+
+Each phase of every contact is integrated with one of scipy's adaptive
+solvers (explicit DOP853 / RK45 / RK23, or stiff Radau / BDF / LSODA) driven
+step by step.  After each accepted step every armed event function of every
+contact is evaluated at the step's end and at ``event_substeps - 1``
+interior points of the dense output (so a pair of roots inside one step --
+a sign change and back -- is not missed).  The first crossing is located by
+bisection on the dense output to ``event_tol`` seconds, the laws switch,
+and the integration restarts from the state just past the crossing: the
+paper's "integration boundary", here at the located event and not at the
+next output step.
+
+An event function is *armed* only once it has been seen strictly on the
+side before its crossing (negative for direction +1, positive for -1).  A
+function that sits at or past zero right after a restart -- the repeated
+root that trips up generic event handling -- therefore cannot fire again
+until it has really come back, so events are never duplicated.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+import warnings
+
+import numpy as np
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
+
+from .errors import ParameterError, SimulationError, check_finite, check_positive
+from .laws.base import Phase
+from .result import Event, Result, Segment
+from .rotation import euler123_from_C, quat_to_C
+from .system import BODY_STATES, UnifiedSystem
+
+__all__ = ["simulate", "METHODS"]
+
+METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": BDF,
+           "LSODA": LSODA}
+
+_STATUS_OK = "completed"
+
+
+def _debug_default() -> bool:
+    return os.environ.get("MULTIFRIC_DEBUG", "0") not in ("", "0", "false", "no")
+
+
+class _ContactLost:
+    """Built-in event of every contact: the normal force tau1 falls through 0."""
+
+    name = "contact_lost"
+    direction = -1
+
+    @staticmethod
+    def fn(view):
+        return view.tau[0]
+
+
+def choose_method(scene, method: str) -> str:
+    """Resolve ``method="auto"``: Radau when a contact uses the continuous law
+    everywhere with a small eps_v (stiff), DOP853 otherwise."""
+    if method != "auto":
+        return method
+    for pl in scene.placements:
+        if pl.law.name == "continuous" and pl.law.eps_v < 1e-3:
+            return "Radau"
+    return "DOP853"
+
+
+def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
+             output_rate=200.0, max_step=math.inf, max_steps=2_000_000, event_tol=1e-12,
+             event_substeps=4, project=False, check=None, progress=False, record=None,
+             record_rate=240.0, beta=10.0) -> Result:
+    """Integrate ``scene`` from t = 0 to ``t_end``.
+
+    Parameters
+    ----------
+    scene : Scene
+    t_end : float
+        Final time, s, > 0.
+    rtol, atol : float
+        Solver tolerances (> 0).  atol applies to every state: quaternion
+        (1), speeds (rad/s, m/s), positions (m) and dissipated energy (J).
+    method : str
+        ``"DOP853"``, ``"RK45"``, ``"RK23"``, ``"Radau"``, ``"BDF"``,
+        ``"LSODA"`` or ``"auto"`` (see :func:`choose_method`).
+    t_eval : array_like, optional
+        Output times, s (within [0, t_end]).  Default: ``output_rate`` Hz.
+    output_rate : float
+        Output samples per second when ``t_eval`` is not given.
+    max_step : float
+        Largest step, s.
+    max_steps : int
+        Guard: the run stops with status ``"max steps"`` after this many steps.
+    event_tol : float
+        Width, s, to which each event time is bracketed.
+    event_substeps : int
+        Points per step at which event functions are sampled (>= 1).
+    project : bool
+        Project an initial state that violates the normal constraint (25) or,
+        for a sticking start, the rolling constraints (26)-(27), instead of
+        raising.
+    check : bool, optional
+        Debug checks at every output sample (no NaN, events in time order,
+        friction inside the cone of its phase).  Default: the environment
+        variable ``MULTIFRIC_DEBUG`` (the test suite sets it).
+    progress : bool
+        Print progress lines to stderr about every 2 s of wall time.
+    record : str or path, optional
+        Write a rerun ``.rrd`` recording of the result there
+        (see :mod:`multifric.recording`), sampled at ``record_rate`` Hz.
+    beta : float
+        Constraint drift damping, 1/s (see :class:`UnifiedSystem`).
+
+    Returns
+    -------
+    Result
+    """
+    t_end = check_positive("t_end", t_end)
+    rtol = check_positive("rtol", rtol)
+    atol = check_positive("atol", atol)
+    if not scene.placements:
+        raise ParameterError("scene", scene.name, "has no bodies: call scene.add(...) first")
+    method = choose_method(scene, method)
+    if method not in METHODS:
+        raise ParameterError("method", method, f"must be one of {sorted(METHODS) + ['auto']}")
+    max_step = float(max_step)
+    if not max_step > 0:
+        raise ParameterError("max_step", max_step, "must be > 0")
+    if int(max_steps) < 1:
+        raise ParameterError("max_steps", max_steps, "must be >= 1")
+    event_tol = check_positive("event_tol", event_tol)
+    if int(event_substeps) < 1:
+        raise ParameterError("event_substeps", event_substeps, "must be >= 1")
+    if t_eval is not None:
+        t_eval = check_finite("t_eval", t_eval).ravel()
+        if t_eval.size == 0 or np.any(np.diff(t_eval) < 0) or t_eval[0] < 0 or t_eval[-1] > t_end:
+            raise ParameterError("t_eval", t_eval, f"must be sorted and within [0, t_end={t_end:g}]")
+    else:
+        output_rate = check_positive("output_rate", output_rate)
+    if check is None:
+        check = _debug_default()
+
+    system = UnifiedSystem(scene, beta=beta)
+    y0, phases, E0_extra = _initial_state(scene, system, project)
+    engine = _Engine(system, method, rtol, atol, max_step, int(max_steps), event_tol,
+                     int(event_substeps), progress)
+    engine.run(y0, phases, t_end)
+    post0 = time.perf_counter()
+    res = _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rtol, atol,
+                        E0_extra, check)
+    res.post_s = time.perf_counter() - post0
+    if scene.outputs is not None and len(res.t) > 1:
+        res.outputs = scene.outputs(res)
+    if record is not None:
+        from .recording import record_result
+        record_result(res, record, rate=record_rate)
+    return res
+
+
+# ---------------------------------------------------------------------------
+def _initial_state(scene, system, project):
+    """Validate the initial state against the constraints; choose the phases."""
+    y = scene.initial_state()
+    for i, pl in enumerate(scene.placements):
+        qn = np.linalg.norm(y[BODY_STATES * i:BODY_STATES * i + 4])
+        y[BODY_STATES * i:BODY_STATES * i + 4] /= qn
+    tol = lambda i: 1e-10 + 1e-8 * scene.speed_scale(i)  # noqa: E731  (m/s)
+    kins = system.kinematics(y)
+    for k, kin in enumerate(kins):
+        vn = kin.v_c[0]
+        if abs(vn) > tol(k):
+            if not project:
+                raise ParameterError(
+                    "u4", float(y[BODY_STATES * k + 7]),
+                    f"violates the normal contact constraint (25) of body {k}: the contact point "
+                    f"moves at {vn:.3g} m/s along n1 (tolerance {tol(k):.1e}); leave u4 out to have "
+                    f"it computed, or pass project=True")
+            y = system.project_normal(y, k)
+        else:
+            y = system.project_normal(y, k)  # remove the last round-off
+    stick_all = [Phase("stick")] * system.nc
+    views = system.views(0.0, y, stick_all)
+    phases = []
+    extra = 0.0
+    for k, (law, view) in enumerate(zip(system.laws, views)):
+        ph = law.initial_phase(view)
+        if ph.sticking and view.speed > 0.0:
+            lim = max(law.stick_speed_tol(), tol(k))
+            if view.speed > lim and not project:
+                raise ParameterError(
+                    "velocity", system.u(y, k)[3:].tolist(),
+                    f"a sticking start of body {k} ({law.name} law) violates the rolling "
+                    f"constraints (26)-(27): slip speed {view.speed:.3g} m/s > {lim:.1e}; leave "
+                    f"u5, u6 out to have them computed, or pass project=True")
+            y, dE = system.project_to_stick(y, k)
+            extra += dE
+        phases.append(ph)
+    return y, phases, extra
+
+
+class _Engine:
+    """The event loop.  Fills ``segments``, ``events``, counters and status."""
+
+    def __init__(self, system, method, rtol, atol, max_step, max_steps, event_tol, substeps,
+                 progress):
+        self.system = system
+        self.cls = METHODS[method]
+        self.rtol, self.atol, self.max_step = rtol, atol, max_step
+        self.max_steps, self.event_tol, self.substeps = max_steps, event_tol, substeps
+        self.progress = progress
+        self.segments = []
+        self.events = []
+        self.step_times = []
+        self.steps = 0
+        self.n_event_evals = 0
+        self.status = _STATUS_OK
+        self.message = ""
+        self.wall_s = 0.0
+        self.E_jump = []   # (t, contact, energy removed by a stick projection)
+
+    # event functions -------------------------------------------------------
+    def _specs(self, phases):
+        specs = []
+        for k, law in enumerate(self.system.laws):
+            for sp in law.events(phases[k]):
+                specs.append((k, sp))
+            specs.append((k, _ContactLost))
+        return specs
+
+    def _values(self, t, y, phases, specs):
+        self.n_event_evals += 1
+        views = self.system.views(t, y, phases)
+        return [sp.fn(views[k]) for k, sp in specs], views
+
+    @staticmethod
+    def _pre(val, direction):
+        return val < 0.0 if direction > 0 else val > 0.0
+
+    @staticmethod
+    def _post(val, direction):
+        return val >= 0.0 if direction > 0 else val <= 0.0
+
+    def _locate(self, dense, phases, k, sp, a, b):
+        """Bisect [a, b] (pre at a, post at b) to width event_tol; returns (a, b)."""
+        # a few secant (Illinois) steps, then bisection: robust and bracketed
+        fa = None
+        while b - a > self.event_tol * max(1.0, abs(b)):
+            m = 0.5 * (a + b)
+            vals, _ = self._values(m, dense(m), phases, [(k, sp)])
+            if self._post(vals[0], sp.direction):
+                b = m
+            else:
+                a = m
+            fa = vals[0]
+        del fa
+        return a, b
+
+    # the loop --------------------------------------------------------------
+    def run(self, y, phases, t_end):
+        sysm = self.system
+        t = 0.0
+        wall0 = time.perf_counter()
+        last_print = wall0
+        seg = None
+        try:
+            while t < t_end:
+                phases = tuple(phases)
+                seg = Segment(t, t_end, phases)
+                self.segments.append(seg)
+                fun = lambda tt, yy, _ph=phases: sysm.rhs(tt, yy, _ph)  # noqa: E731
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    solver = self.cls(fun, t, y, t_end, rtol=self.rtol, atol=self.atol,
+                                      max_step=self.max_step)
+                specs = self._specs(phases)
+                vals, _ = self._values(t, y, phases, specs)
+                armed = [self._pre(v, sp.direction) for v, (k, sp) in zip(vals, specs)]
+                fired = None
+                while True:
+                    if self.steps >= self.max_steps:
+                        self.status = "max steps"
+                        self.message = f"stopped after max_steps={self.max_steps} steps at t={solver.t:.6g} s"
+                        seg.t1 = solver.t
+                        return self._finish(wall0)
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore")
+                        msg = solver.step()
+                    if solver.status == "failed":
+                        self.status = "solver failed"
+                        self.message = f"{msg} at t={solver.t:.6g} s"
+                        seg.t1 = solver.t
+                        return self._finish(wall0)
+                    self.steps += 1
+                    t_old, t_new = solver.t_old, solver.t
+                    if not np.all(np.isfinite(solver.y)):
+                        self.status = "nan"
+                        self.message = f"non-finite state at t={t_new:.6g} s"
+                        seg.t1 = t_old
+                        return self._finish(wall0)
+                    dense = solver.dense_output()
+                    self.step_times.append(t_new)
+                    fired = self._scan(dense, t_old, t_new, solver.y, phases, specs, armed, vals)
+                    if fired is not None:
+                        break
+                    seg.pieces.append((t_old, t_new, dense))
+                    if self.progress and time.perf_counter() - last_print > 2.0:
+                        last_print = time.perf_counter()
+                        print(f"  t={t_new:.4f}/{t_end:g} s  steps={self.steps} nfev={sysm.nfev} "
+                              f"events={len(self.events)}", file=sys.stderr, flush=True)
+                    if solver.status == "finished":
+                        seg.t1 = t_new
+                        t = t_end
+                        break
+                if fired is None:
+                    break
+                t_ev, y_ev, hits, dense = fired
+                seg.pieces.append((seg.pieces[-1][1] if seg.pieces else seg.t0, t_ev, dense))
+                seg.t1 = t_ev
+                phases, y, stop = self._fire(t_ev, y_ev, phases, hits)
+                t = t_ev
+                if stop:
+                    return self._finish(wall0)
+        except SimulationError as e:
+            self.status = e.status
+            tt = seg.pieces[-1][1] if (seg and seg.pieces) else (seg.t0 if seg else 0.0)
+            self.message = f"{e} near t={tt:.6g} s"
+            if seg is not None:
+                seg.t1 = tt
+        except KeyboardInterrupt:
+            self.status = "interrupted"
+            tt = seg.pieces[-1][1] if (seg and seg.pieces) else (seg.t0 if seg else 0.0)
+            self.message = f"interrupted at t={tt:.6g} s"
+            if seg is not None:
+                seg.t1 = tt
+        return self._finish(wall0)
+
+    def _finish(self, wall0):
+        self.wall_s = time.perf_counter() - wall0
+        # drop empty trailing segments (a stop right after a restart)
+        while len(self.segments) > 1 and not self.segments[-1].pieces:
+            self.segments.pop()
+
+    def _scan(self, dense, t_old, t_new, y_new, phases, specs, armed, vals):
+        """Sample the step for sign changes; locate the first.  Updates vals/armed."""
+        m = self.substeps
+        prev_t = t_old
+        prev = list(vals)
+        for j in range(1, m + 1):
+            tj = t_new if j == m else t_old + (t_new - t_old) * j / m
+            yj = y_new if j == m else dense(tj)
+            cur, _ = self._values(tj, yj, phases, specs)
+            hits = []
+            for e, (k, sp) in enumerate(specs):
+                if armed[e] and self._post(cur[e], sp.direction):
+                    hits.append(e)
+            if hits:
+                located = []
+                for e in hits:
+                    k, sp = specs[e]
+                    a, b = self._locate(dense, phases, k, sp, prev_t, tj)
+                    located.append((b, e))
+                located.sort()
+                t_ev = located[0][0]
+                # events whose bracket ends within event_tol of the first fire together
+                together = [specs[e] for b, e in located if b <= t_ev + 2 * self.event_tol]
+                return t_ev, dense(t_ev), together, dense
+            for e, (k, sp) in enumerate(specs):
+                if not armed[e] and self._pre(cur[e], sp.direction):
+                    armed[e] = True
+            prev_t, prev = tj, cur
+        vals[:] = prev
+        return None
+
+    def _fire(self, t_ev, y_ev, phases, hits):
+        sysm = self.system
+        views = sysm.views(t_ev, y_ev, phases)
+        new = list(phases)
+        stop = False
+        for k, sp in hits:
+            if sp is _ContactLost:
+                self.events.append(Event(t_ev, k, phases[k].name, "lost", "contact_lost"))
+                self.status = "contact lost"
+                self.message = (f"contact {k}: the normal force tau1 would have to become negative "
+                                f"at t={t_ev:.9g} s (free flight is not modelled)")
+                stop = True
+                continue
+            ph = sysm.laws[k].on_event(phases[k], sp.name, views[k])
+            self.events.append(Event(t_ev, k, phases[k].name, ph.name, sp.name))
+            new[k] = ph
+        y = y_ev.copy()
+        for k in range(sysm.nc):
+            qs = slice(BODY_STATES * sysm.contact_body[k], BODY_STATES * sysm.contact_body[k] + 4)
+            y[qs] /= np.linalg.norm(y[qs])
+            if new[k].sticking and not phases[k].sticking:
+                y, dE = sysm.project_to_stick(y, k)
+                y[sysm.E_diss_index(k)] += dE
+                self.E_jump.append((t_ev, k, dE))
+        return tuple(new), y, stop
+
+
+# ---------------------------------------------------------------------------
+def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rtol, atol,
+                  E0_extra, check):
+    segs = engine.segments
+    t_last = segs[-1].t1 if segs and segs[-1].pieces else 0.0
+    if t_eval is None:
+        n = max(2, int(round(t_last * output_rate)) + 1)
+        ts = np.linspace(0.0, t_last, n) if t_last > 0 else np.array([0.0])
+    else:
+        ts = t_eval[t_eval <= t_last + 1e-15]
+        if ts.size == 0:
+            ts = np.array([0.0])
+    nb, nc, ny = system.nb, system.nc, system.ny
+    res_y = np.empty((ts.size, ny))
+    q123 = np.empty((ts.size, nb, 3))
+    delta = np.empty((ts.size, nb))
+    xc = np.empty((ts.size, nc, 2))
+    tau = np.empty((ts.size, nc, 3))
+    phase = np.empty((ts.size, nc), dtype=object)
+    vs = np.empty((ts.size, nc))
+    energy = np.empty(ts.size)
+    stub = Result.__new__(Result)
+    stub.segments = segs
+    have = bool(segs and segs[0].pieces)
+    for j, tt in enumerate(ts):
+        if have:
+            seg = stub._segment(tt)
+            y = stub._piece(tt)[2](tt)
+            phs = seg.phases
+        else:  # nothing integrated: the initial state only
+            y = _initial_y(engine, scene, system)
+            phs = segs[0].phases if segs else tuple(Phase("stick") for _ in range(nc))
+        res_y[j] = y
+        try:
+            kins, udot, f = system.evaluate(y, phs)
+        except SimulationError:
+            kins, f = system.kinematics(y), np.full(3 * nc, np.nan)
+        for i in range(nb):
+            C = quat_to_C(y[BODY_STATES * i:BODY_STATES * i + 4])
+            q123[j, i] = np.degrees(euler123_from_C(C))
+            delta[j, i] = math.degrees(math.acos(max(-1.0, min(1.0, C[0, 0]))))
+        for k in range(nc):
+            i = system.contact_body[k]
+            kin = kins[k]
+            pc = kin.C @ kin.p
+            xc[j, k] = y[BODY_STATES * i + 10:BODY_STATES * i + 12] + pc[1:]
+            tau[j, k] = f[3 * k:3 * k + 3]
+            phase[j, k] = phs[k].name
+            vs[j, k] = math.hypot(kin.v_c[1], kin.v_c[2])
+        energy[j] = system.energy(y, kins)
+    # q1 continuous in time (no wrapping jumps)
+    if ts.size > 1:
+        q123[:, :, 0] = np.degrees(np.unwrap(np.radians(q123[:, :, 0]), axis=0))
+    u = np.stack([res_y[:, BODY_STATES * i + 4:BODY_STATES * i + 10] for i in range(nb)], axis=1)
+    xcm = np.stack([res_y[:, BODY_STATES * i + 10:BODY_STATES * i + 12] for i in range(nb)], axis=1)
+    E_diss = res_y[:, BODY_STATES * nb:].sum(axis=1) + E0_extra
+    max_cone = _max_cone_ratio(system, stub, engine, ts, tau, phase)
+    res = Result(
+        scene_name=scene.name, law_names=[law.name for law in system.laws],
+        law_params=[law.params() for law in system.laws], method=method, rtol=rtol, atol=atol,
+        t_end=t_end, t=ts, y=res_y, q123_deg=q123, delta_deg=delta, u=u, x_cm=xcm,
+        x_contact=xc, tau=tau, phase=phase, v_slip=vs, energy=energy, E_diss=E_diss,
+        events=list(engine.events), status=engine.status, message=engine.message,
+        nfev=system.nfev, n_event_evals=engine.n_event_evals, steps=engine.steps,
+        n_restarts=max(0, len(segs) - 1), wall_s=engine.wall_s, post_s=0.0,
+        max_cone_ratio=max_cone, segments=segs, system=system, scene_params=dict(scene.params),
+    )
+    if check:
+        _debug_checks(res, system)
+    return res
+
+
+def _initial_y(engine, scene, system):
+    y = scene.initial_state()
+    return y
+
+
+def _max_cone_ratio(system, stub, engine, ts, tau, phase):
+    """Largest |F_t| / (mu_s tau1) over sticking samples and step ends."""
+    best = 0.0
+    for k, law in enumerate(system.laws):
+        if not math.isfinite(law.mu_s) or law.mu_s == 0:
+            mu = 1.0 if not math.isfinite(law.mu_s) else law.mu_s
+        else:
+            mu = law.mu_s
+        m = phase[:, k] == "stick"
+        if np.any(m):
+            r = np.hypot(tau[m, k, 1], tau[m, k, 2]) / (mu * tau[m, k, 0])
+            best = max(best, float(np.nanmax(r)))
+    # step ends add the extremes between output samples
+    if stub.segments and stub.segments[0].pieces:
+        for seg in stub.segments:
+            if not any(p.sticking for p in seg.phases):
+                continue
+            for (ta, tb, dense) in seg.pieces:
+                y = dense(tb)
+                try:
+                    _, _, f = system.evaluate(y, seg.phases)
+                except SimulationError:
+                    continue
+                for k, p in enumerate(seg.phases):
+                    if p.sticking:
+                        mu = system.laws[k].mu_s
+                        mu = 1.0 if not math.isfinite(mu) or mu == 0 else mu
+                        best = max(best, math.hypot(f[3 * k + 1], f[3 * k + 2]) / (mu * f[3 * k]))
+    return best
+
+
+def _debug_checks(res, system):
+    """MULTIFRIC_DEBUG: no NaN, events in time order, friction inside its cone."""
+    if res.status in ("completed", "contact lost", "max steps") and not np.all(np.isfinite(res.y)):
+        raise AssertionError("debug check: NaN in the state samples")
+    ts = [e.t for e in res.events]
+    if any(b < a for a, b in zip(ts, ts[1:])):
+        raise AssertionError(f"debug check: events out of time order: {ts}")
+    for k, law in enumerate(system.laws):
+        for j in range(res.t.size):
+            ph = res.phase[j, k]
+            f = res.tau[j, k]
+            if not np.all(np.isfinite(f)):
+                continue
+            ft = math.hypot(f[1], f[2])
+            if ph == "stick":
+                if law.name == "rolling":
+                    continue  # Rolling reports cone exits instead
+                mu = law.mu_s
+            else:
+                mu = law.mu_k
+            lim = mu * max(f[0], 0.0) * (1 + 1e-6) + 1e-9 * (1 + abs(f[0]))
+            if ft > lim:
+                raise AssertionError(
+                    f"debug check: contact {k} at t={res.t[j]:.9g} s in phase {ph}: |F_t|={ft:.6g} N "
+                    f"> mu tau1 = {mu * f[0]:.6g} N")

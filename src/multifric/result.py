@@ -1,0 +1,278 @@
+"""The :class:`Result` of a run: trajectories, forces, phases, events and cost."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+__all__ = ["Result", "Event", "Segment"]
+
+
+@dataclass(frozen=True)
+class Event:
+    """A located event.
+
+    Attributes
+    ----------
+    t : float
+        Time, s (the first instant after the crossing, within ``event_tol``).
+    contact : int
+        Contact index.
+    from_phase, to_phase : str
+        Phase before and after (equal for a report such as ``cone_exit``).
+    kind : str
+        The law's event name (``breakaway``, ``drop_v0``, ``stick``, ...) or
+        ``contact_lost``.
+    """
+
+    t: float
+    contact: int
+    from_phase: str
+    to_phase: str
+    kind: str
+
+    def to_dict(self):
+        return {"t": self.t, "contact": self.contact, "from": self.from_phase,
+                "to": self.to_phase, "kind": self.kind}
+
+    def __str__(self):
+        return f"t={self.t:.9f} s contact {self.contact}: {self.from_phase} -> {self.to_phase} ({self.kind})"
+
+
+@dataclass
+class Segment:
+    """Integration between two restarts: one set of phases, many dense pieces."""
+
+    t0: float
+    t1: float
+    phases: tuple
+    pieces: list = field(default_factory=list)  # (ta, tb, dense_output)
+
+
+@dataclass
+class Result:
+    """Everything one run produced.  Arrays are sampled at ``t``.
+
+    Attributes
+    ----------
+    t : ndarray (n,)
+        Output times, s.
+    y : ndarray (n, ny)
+        States (layout in :mod:`multifric.system`).
+    q123_deg : ndarray (n, nb, 3)
+        Body-fixed 1-2-3 angles of eq. (8), degrees; q1 unwrapped (continuous).
+    delta_deg : ndarray (n, nb)
+        Wobble / inclination angle ``arccos(C11)`` of eq. (9), degrees.
+    u : ndarray (n, nb, 6)
+        Generalized speeds u1..u6 (rad/s, m/s).
+    x_cm : ndarray (n, nb, 2)
+        Horizontal position (n2, n3) of each mass centre, m.
+    x_contact : ndarray (n, nc, 2)
+        Horizontal position of each contact point on the plane, m.
+    tau : ndarray (n, nc, 3)
+        Contact force measure numbers (tau1 normal, tau2, tau3), N (eq. 22).
+    phase : ndarray (n, nc) of str
+        Phase of each contact.
+    v_slip : ndarray (n, nc)
+        Slip speed |v^{Bn}| of each contact, m/s.
+    energy : ndarray (n,)
+        Total mechanical energy, J.
+    E_diss : ndarray (n,)
+        Energy dissipated by friction since t = 0 (all contacts), J.
+    events : list of Event
+    status : str
+        ``completed`` or why the run stopped (``contact lost``, ``singular
+        system``, ``max steps``, ``nan``, ``interrupted``, ``solver failed``).
+    nfev : int
+        Right-hand-side evaluations (each one assembles and solves eq. 28),
+        including those of finite-difference Jacobians.
+    n_event_evals : int
+        Event-function evaluations (a solve each where the function needs
+        forces).
+    steps : int
+        Accepted integration steps.
+    wall_s : float
+        Wall time of the integration alone, s.
+    """
+
+    scene_name: str
+    law_names: list
+    law_params: list
+    method: str
+    rtol: float
+    atol: float
+    t_end: float
+    t: np.ndarray
+    y: np.ndarray
+    q123_deg: np.ndarray
+    delta_deg: np.ndarray
+    u: np.ndarray
+    x_cm: np.ndarray
+    x_contact: np.ndarray
+    tau: np.ndarray
+    phase: np.ndarray
+    v_slip: np.ndarray
+    energy: np.ndarray
+    E_diss: np.ndarray
+    events: list
+    status: str
+    message: str
+    nfev: int
+    n_event_evals: int
+    steps: int
+    n_restarts: int
+    wall_s: float
+    post_s: float
+    max_cone_ratio: float
+    segments: list = field(repr=False, default_factory=list)
+    system: object = field(repr=False, default=None)
+    outputs: dict = field(default_factory=dict)
+    scene_params: dict = field(default_factory=dict)
+
+    # ---- single-body conveniences ----------------------------------------
+    @property
+    def q1_deg(self):
+        """q1 of body 0 (degrees, unwrapped)."""
+        return self.q123_deg[:, 0, 0]
+
+    @property
+    def q2_deg(self):
+        return self.q123_deg[:, 0, 1]
+
+    @property
+    def q3_deg(self):
+        return self.q123_deg[:, 0, 2]
+
+    @property
+    def t_final(self) -> float:
+        return float(self.t[-1])
+
+    @property
+    def n_events(self) -> int:
+        return len(self.events)
+
+    def sol(self, t):
+        """Dense state at time(s) ``t`` (s) from the integrator's interpolants.
+
+        Returns ndarray (ny,) for scalar t, (ny, m) for an array.
+        """
+        ts = np.atleast_1d(np.asarray(t, float))
+        out = np.empty((self.y.shape[1], ts.size))
+        for j, tt in enumerate(ts):
+            out[:, j] = self._piece(tt)[2](tt)
+        return out[:, 0] if np.ndim(t) == 0 else out
+
+    def phases_at(self, t):
+        """Phases (tuple of Phase) in force at time t."""
+        return self._segment(t).phases
+
+    def _segment(self, t):
+        for seg in self.segments:
+            if t < seg.t1:
+                return seg
+        return self.segments[-1]
+
+    def _piece(self, t):
+        seg = self._segment(t)
+        for pc in seg.pieces:
+            if t <= pc[1]:
+                return pc
+        return seg.pieces[-1]
+
+    # ---- reporting --------------------------------------------------------
+    @property
+    def energy_drift(self) -> float:
+        """max |E(t) + E_diss(t) - E(0)| / |E(0)| over the samples."""
+        e = self.energy + self.E_diss
+        return float(np.max(np.abs(e - e[0])) / max(abs(e[0]), 1e-300))
+
+    def summary(self) -> dict:
+        """A JSON-ready summary (the CLI's ``--json`` content)."""
+        q = self.q123_deg[-1, 0]
+        d = {
+            "scene": self.scene_name,
+            "law": self.law_names[0] if len(self.law_names) == 1 else self.law_names,
+            "parameters": {**self.scene_params, **(self.law_params[0] if self.law_params else {})},
+            "method": self.method,
+            "rtol": self.rtol,
+            "atol": self.atol,
+            "t_end": self.t_end,
+            "t_final": self.t_final,
+            "q1_deg": float(q[0]),
+            "q2_deg": float(q[1]),
+            "q3_deg": float(q[2]),
+            "delta_deg": float(self.delta_deg[-1, 0]),
+            "u": self.u[-1, 0].tolist(),
+            "events": [e.to_dict() for e in self.events],
+            "status": self.status,
+            "message": self.message,
+            "nfev": self.nfev,
+            "n_event_evals": self.n_event_evals,
+            "steps": self.steps,
+            "n_events": self.n_events,
+            "wall_s": self.wall_s,
+            "energy_initial": float(self.energy[0]),
+            "energy_final": float(self.energy[-1]),
+            "energy_dissipated": float(self.E_diss[-1]),
+            "max_cone_ratio": self.max_cone_ratio,
+            "outputs": _jsonable(self.outputs),
+        }
+        return d
+
+    def to_json(self, path=None, **kw) -> str:
+        s = json.dumps(self.summary(), indent=2, **kw)
+        if path is not None:
+            from .io import atomic_write_text
+            atomic_write_text(path, s + "\n")
+        return s
+
+    def __repr__(self):
+        q1 = self.q1_deg[-1]
+        return (f"<Result {self.scene_name} law={','.join(self.law_names)} status={self.status!r} "
+                f"t={self.t_final:g} s q1={q1:.6g} deg delta={self.delta_deg[-1, 0]:.6g} deg "
+                f"events={self.n_events} nfev={self.nfev} steps={self.steps} wall={self.wall_s:.3g} s>")
+
+    def report(self) -> str:
+        """A readable multi-line summary."""
+        s = self.summary()
+        lines = [
+            f"scene       {s['scene']}   law {s['law']}   method {s['method']} rtol={s['rtol']:g} atol={s['atol']:g}",
+            f"status      {s['status']}" + (f" ({s['message']})" if s['message'] else ""),
+            f"t           {s['t_final']:.6g} / {s['t_end']:g} s",
+            f"q1 q2 q3    {s['q1_deg']:.6f}  {s['q2_deg']:.6f}  {s['q3_deg']:.6f} deg",
+            f"delta       {s['delta_deg']:.6f} deg",
+            f"u           {np.array2string(np.array(s['u']), precision=6)}",
+            f"energy      {s['energy_initial']:.12g} -> {s['energy_final']:.12g} J "
+            f"(dissipated {s['energy_dissipated']:.6g} J, drift {self.energy_drift:.2e})",
+            f"cone        max |F_t|/(mu_s tau1) while sticking = {self.max_cone_ratio:.6g}",
+            f"cost        nfev={s['nfev']} steps={s['steps']} events={s['n_events']} "
+            f"event evals={s['n_event_evals']} wall={s['wall_s']:.4f} s",
+        ]
+        for k, v in self.outputs.items():
+            lines.append(f"{k:<11} {v}")
+        if self.events:
+            lines.append("events:")
+            shown = self.events if len(self.events) <= 20 else self.events[:10] + self.events[-10:]
+            for e in shown:
+                lines.append(f"  {e}")
+            if len(self.events) > 20:
+                lines.append(f"  ... {len(self.events) - 20} more")
+        return "\n".join(lines)
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x

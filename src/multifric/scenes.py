@@ -1,0 +1,261 @@
+"""The paper's three scenes, every parameter overridable by the paper's symbol.
+
+``build(name, law="two-phase", **overrides)`` returns a :class:`Scene`.
+Symbols: g, M, a, b, c (or r for sphere-surfaced bodies), h, I11, I22, I33,
+I23, mu_s, mu_k, eps_v, q1, q2, q3 (degrees), u1, u2, u3 (rad/s), u4, u5, u6
+(m/s).  Where the paper starts the body rolling (rattleback, top) u4..u6 are
+computed from the rolling constraints unless given.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .benchmarks.sphere import SphereSlipToRoll
+from .bodies import Ellipsoid, Sphere
+from .errors import ParameterError
+from .laws import REGISTRY as LAWS
+from .scene import Scene
+
+__all__ = ["build", "SCENES", "make_law", "ParamSpec", "describe"]
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    default: object
+    unit: str
+    doc: str
+
+
+def _common(mu_s, mu_k, eps_v):
+    return {
+        "g": ParamSpec(9.81, "m/s^2", "gravitational acceleration"),
+        "M": ParamSpec(1.0, "kg", "mass"),
+        "mu_s": ParamSpec(mu_s, "-", "static friction coefficient"),
+        "mu_k": ParamSpec(mu_k, "-", "kinetic friction coefficient"),
+        "eps_v": ParamSpec(eps_v, "m/s", "continuous-law speed (eq. 5)"),
+        "eps1": ParamSpec(1e-6, "m/s", "classical law: slip -> stick below this speed"),
+        "eps2": ParamSpec(2e-6, "m/s", "classical law: transition -> slip above this speed"),
+    }
+
+
+def _angles_speeds(q, u):
+    d = {}
+    for i, v in enumerate(q, 1):
+        d[f"q{i}"] = ParamSpec(v, "deg", f"body-fixed 1-2-3 angle q{i} (eq. 8)")
+    for i, v in enumerate(u[:3], 1):
+        d[f"u{i}"] = ParamSpec(v, "rad/s", f"angular velocity . b{i} (eq. 16)")
+    for i, v in enumerate(u[3:], 4):
+        d[f"u{i}"] = ParamSpec(v, "m/s", f"mass-centre velocity . n{i - 3} (eq. 17)"
+                               + ("; rolling constraint if None" if v is None else ""))
+    return d
+
+
+RATTLEBACK = {
+    **_common(0.8, 0.8, 1e-5),
+    "a": ParamSpec(0.02, "m", "semi-diameter along b1"),
+    "b": ParamSpec(0.2, "m", "semi-diameter along b2"),
+    "c": ParamSpec(0.03, "m", "semi-diameter along b3"),
+    "h": ParamSpec(0.01, "m", "mass centre below the ellipsoid centre along b1"),
+    "I11": ParamSpec(1.7e-3, "kg m^2", "central moment about b1"),
+    "I22": ParamSpec(2.0e-4, "kg m^2", "central moment about b2"),
+    "I33": ParamSpec(1.6e-3, "kg m^2", "central moment about b3"),
+    "I23": ParamSpec(2.0e-5, "kg m^2", "central product of inertia b2 b3"),
+    **_angles_speeds((0.0, 0.5, -0.5), (5.0, 0.0, 0.0, None, None, None)),
+}
+
+# Sec. IV.  The printed u6 ("u6 = 1.000 m ... -6.45e-4 m/s") is garbled in
+# the source text.  The paper says u4..u6 "correspond to an initial sticking
+# condition, v^{Bn} = 0"; eqs (25)-(27) at q = 0 with p = (h + s1) b1 =
+# (h - r) b1 = -0.015 b1 m give u4 = u5 = 0 and u6 = -u2 (r - h)
+# = -0.087 * 0.015 = -1.305e-3 m/s, which is what is used (derived, not read).
+SLEEPING_TOP = {
+    **_common(0.01, 0.009, 1e-5),
+    "r": ParamSpec(0.01, "m", "radius of the spherical tip (a = b = c)"),
+    "h": ParamSpec(-0.005, "m", "mass centre offset along -b1 (negative: above the tip centre)"),
+    "I11": ParamSpec(5.0e-6, "kg m^2", "central moment about the symmetry axis b1"),
+    "I22": ParamSpec(7.0e-6, "kg m^2", "central transverse moment"),
+    "I33": ParamSpec(7.0e-6, "kg m^2", "central transverse moment"),
+    "I23": ParamSpec(0.0, "kg m^2", "central product of inertia"),
+    **_angles_speeds((0.0, 0.0, 0.0), (43.94, 0.087, 0.0, None, None, None)),
+}
+
+SPHERE = {
+    **_common(0.33, 0.3, 1e-5),
+    "r": ParamSpec(1.0, "m", "radius"),
+    "h": ParamSpec(0.0, "m", "mass-centre offset from the centre along -b1"),
+    "I11": ParamSpec(0.4, "kg m^2", "central moment"),
+    "I22": ParamSpec(0.4, "kg m^2", "central moment"),
+    "I33": ParamSpec(0.4, "kg m^2", "central moment"),
+    "I23": ParamSpec(0.0, "kg m^2", "central product of inertia"),
+    **_angles_speeds((0.0, 0.0, 0.0), (0.0, -7.0, 0.0, 0.0, 5.0, 0.0)),
+}
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    name: str
+    section: str
+    params: dict
+    t_end: float
+    body: str
+    doc: str
+    default_law: str = "two-phase"
+
+
+SCENES = {
+    "rattleback": SceneSpec("rattleback", "III.C", RATTLEBACK, 5.0, "ellipsoid",
+                            "rattleback spin reversal (Table 1, Figs 6-7)"),
+    "sleeping-top": SceneSpec("sleeping-top", "IV", SLEEPING_TOP, 2.0, "sphere",
+                              "sleeping top turning over (Table 2, Fig. 9)"),
+    "sphere": SceneSpec("sphere", "V", SPHERE, 1.0, "sphere",
+                        "uniform sphere, slip to roll, closed form (Table 3, Fig. 11)"),
+}
+
+
+def make_law(name: str, **params):
+    """Build the law ``name`` from whichever of ``params`` its constructor takes."""
+    if name not in LAWS:
+        raise ParameterError("law", name, f"must be one of {sorted(LAWS)}")
+    cls = LAWS[name]
+    sig = inspect.signature(cls.__init__)
+    kw = {k: v for k, v in params.items() if k in sig.parameters and v is not None}
+    return cls(**kw)
+
+
+def _resolve(spec: SceneSpec, overrides: dict) -> dict:
+    unknown = sorted(set(overrides) - set(spec.params))
+    if unknown:
+        raise ParameterError(
+            unknown[0], overrides[unknown[0]],
+            f"is not a parameter of scene {spec.name!r}; valid names: {', '.join(spec.params)}")
+    p = {k: v.default for k, v in spec.params.items()}
+    for k, v in overrides.items():
+        if v is None:
+            p[k] = None
+            continue
+        try:
+            p[k] = float(v)
+        except (TypeError, ValueError):
+            raise ParameterError(k, v, "must be a number") from None
+    return p
+
+
+def build(name: str, law: str = None, **overrides) -> Scene:
+    """A built-in scene with the paper's parameters, overridden by symbol.
+
+    Parameters
+    ----------
+    name : str
+        ``"rattleback"``, ``"sleeping-top"`` or ``"sphere"``.
+    law : str, optional
+        Friction law name (``multifric.laws.REGISTRY``); default two-phase.
+    **overrides
+        Paper symbols, e.g. ``eps_v=1e-7, u2=0.043``.
+
+    Examples
+    --------
+    >>> sc = build("rattleback", law="rolling")
+    >>> [round(v, 7) for v in sc.placements[0].velocity]
+    [0.0007415, -0.0019559, 0.0869277]
+    """
+    if name not in SCENES:
+        raise ParameterError("scene", name, f"must be one of {', '.join(SCENES)}")
+    spec = SCENES[name]
+    p = _resolve(spec, overrides)
+    law_name = law or spec.default_law
+    lawobj = make_law(law_name, mu_s=p["mu_s"], mu_k=p["mu_k"], eps_v=p["eps_v"],
+                      eps1=p["eps1"], eps2=p["eps2"])
+    I = np.array([[p["I11"], 0.0, 0.0], [0.0, p["I22"], p["I23"]], [0.0, p["I23"], p["I33"]]])
+    if spec.body == "ellipsoid":
+        body = Ellipsoid(a=p["a"], b=p["b"], c=p["c"], h=p["h"], mass=p["M"], inertia=I)
+    else:
+        body = Sphere(radius=p["r"], h=p["h"], mass=p["M"], inertia=I)
+    sc = Scene(g=p["g"], name=name)
+    sc.params = {k: v for k, v in p.items()}
+    sc.add(body, law=lawobj, q123_deg=(p["q1"], p["q2"], p["q3"]),
+           omega=(p["u1"], p["u2"], p["u3"]), velocity=(p["u4"], p["u5"], p["u6"]), name=name)
+    sc.outputs = _OUTPUTS[name]
+    return sc
+
+
+# ---- scene outputs ---------------------------------------------------------
+def _q1dot(res, t):
+    """Spin rate q1-dot (eq. 18), rad/s, of body 0 at time t."""
+    from .rotation import euler123_from_C, quat_to_C
+    y = res.sol(t)
+    q1, q2, q3 = euler123_from_C(quat_to_C(y[0:4]))
+    u1, u2 = y[4], y[5]
+    return (u1 * math.cos(q3) - u2 * math.sin(q3)) / math.cos(q2)
+
+
+def _rattleback_outputs(res) -> dict:
+    out = {"q1_final_deg": float(res.q1_deg[-1]), "q1_max_deg": float(np.max(res.q1_deg)),
+           "t_q1_max": float(res.t[int(np.argmax(res.q1_deg))])}
+    # first time q1-dot changes sign: sample, then bisect on the dense output
+    qd = np.gradient(res.q1_deg, res.t)
+    s = np.sign(qd)
+    idx = np.nonzero(s[1:] * s[:-1] < 0)[0]
+    if idx.size:
+        a, b = res.t[max(idx[0] - 1, 0)], res.t[min(idx[0] + 2, res.t.size - 1)]
+        fa = _q1dot(res, a)
+        for _ in range(60):
+            m = 0.5 * (a + b)
+            fm = _q1dot(res, m)
+            if fm * fa > 0:
+                a, fa = m, fm
+            else:
+                b = m
+        out["spin_reversal_t"] = 0.5 * (a + b)
+    else:
+        out["spin_reversal_t"] = None
+    law = res.system.laws[0]
+    if math.isfinite(law.mu_s):
+        out["max_Ft_over_tau1"] = res.max_cone_ratio * law.mu_s
+    return out
+
+
+def _top_outputs(res) -> dict:
+    return {"delta_final_deg": float(res.delta_deg[-1, 0]),
+            "delta_max_deg": float(np.max(res.delta_deg[:, 0])),
+            "n_switches": sum(1 for e in res.events if e.from_phase != e.to_phase)}
+
+
+def sphere_closed_form(scene_or_params) -> SphereSlipToRoll:
+    """The closed form of sec. V for a sphere scene's parameters."""
+    p = scene_or_params.params if isinstance(scene_or_params, Scene) else scene_or_params
+    from .kinematics import C_from_q123_deg
+    C = C_from_q123_deg((p["q1"], p["q2"], p["q3"]))
+    w_n = C @ np.array([p["u1"], p["u2"], p["u3"]])
+    return SphereSlipToRoll(g=p["g"], mu_k=p["mu_k"], radius=p["r"], mass=p["M"],
+                            inertia=p["I22"], v0=(p["u5"], p["u6"]), omega0=tuple(w_n))
+
+
+def _sphere_outputs(res) -> dict:
+    cf = sphere_closed_form(res.scene_params)
+    t_stick = next((e.t for e in res.events if e.to_phase == "stick"), None)
+    out = {"slip_duration": t_stick, "slip_duration_exact": cf.slip_duration}
+    if t_stick is not None:
+        out["slip_duration_error_pct"] = 100.0 * abs(t_stick - cf.slip_duration) / cf.slip_duration
+    dev = np.linalg.norm(res.x_contact[:, 0, :] - cf.contact_path(res.t), axis=1)
+    out["path_max_deviation_m"] = float(np.max(dev))
+    return out
+
+
+_OUTPUTS = {"rattleback": _rattleback_outputs, "sleeping-top": _top_outputs,
+            "sphere": _sphere_outputs}
+
+
+def describe(name: str) -> str:
+    """A table of a scene's parameters, values and units (``multifric list``)."""
+    spec = SCENES[name]
+    lines = [f"{name}  (sec. {spec.section}: {spec.doc}; t_end {spec.t_end:g} s, "
+             f"body {spec.body}, default law {spec.default_law})"]
+    for k, v in spec.params.items():
+        val = "rolling" if v.default is None else f"{v.default:g}"
+        lines.append(f"    {k:<6} = {val:<10} {v.unit:<8} {v.doc}")
+    return "\n".join(lines)
