@@ -1,0 +1,183 @@
+"""The ``multifric`` command line.
+
+Sub-commands are registered in :data:`COMMANDS` (name -> (add_arguments,
+handler)); each handler takes the parsed arguments and returns an exit code.
+Every :class:`~multifric.errors.ParameterError` becomes a one-line message
+on stderr and exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from .errors import MultifricError, ParameterError
+
+__all__ = ["main", "COMMANDS"]
+
+
+def _float(s):
+    try:
+        return float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {s!r}") from None
+
+
+def parse_sets(items) -> dict:
+    """``["NAME=VALUE", ...]`` -> dict; raises ParameterError on a malformed item."""
+    out = {}
+    for it in items or ():
+        if "=" not in it:
+            raise ParameterError("--set", it, "must be NAME=VALUE")
+        k, v = it.split("=", 1)
+        k = k.strip()
+        try:
+            out[k] = float(v)
+        except ValueError:
+            raise ParameterError(k, v, "must be a number") from None
+    return out
+
+
+def add_scene_args(p, laws=True):
+    """Options shared by commands that build a scene."""
+    from .laws import REGISTRY
+    p.add_argument("scene", help="rattleback | sleeping-top | sphere")
+    if laws:
+        p.add_argument("--law", choices=sorted(REGISTRY), default=None,
+                       help="friction law (default: two-phase)")
+    p.add_argument("--eps-v", type=_float, default=None, help="eps_v, m/s (eq. 5)")
+    p.add_argument("--mu-s", type=_float, default=None, help="static coefficient mu_s")
+    p.add_argument("--mu-k", type=_float, default=None, help="kinetic coefficient mu_k")
+    p.add_argument("--eps1", type=_float, default=None, help="classical law eps1, m/s")
+    p.add_argument("--eps2", type=_float, default=None, help="classical law eps2, m/s")
+    p.add_argument("--t-end", type=_float, default=None, help="final time, s (default: the paper's)")
+    p.add_argument("--rtol", type=_float, default=1e-10)
+    p.add_argument("--atol", type=_float, default=1e-10)
+    p.add_argument("--method", default="auto", help="DOP853 RK45 RK23 Radau BDF LSODA auto")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a scene parameter by the paper's symbol (repeatable)")
+
+
+def scene_overrides(args) -> dict:
+    ov = parse_sets(args.set)
+    for opt, sym in (("eps_v", "eps_v"), ("mu_s", "mu_s"), ("mu_k", "mu_k"), ("eps1", "eps1"),
+                     ("eps2", "eps2")):
+        v = getattr(args, opt, None)
+        if v is not None:
+            ov[sym] = v
+    return ov
+
+
+# ---- list ---------------------------------------------------------------
+def _list_args(p):
+    pass
+
+
+def _list(args) -> int:
+    from .laws import REGISTRY
+    from .scenes import SCENES, describe
+    for name in SCENES:
+        print(describe(name))
+        print()
+    print("laws: " + ", ".join(f"{k} ({v.__name__})" for k, v in REGISTRY.items()))
+    return 0
+
+
+# ---- run ----------------------------------------------------------------
+def _run_args(p):
+    add_scene_args(p)
+    p.add_argument("--json", metavar="FILE", help="write the run's summary as JSON")
+    p.add_argument("--rrd", metavar="FILE", help="write a rerun recording (.rrd)")
+    p.add_argument("--progress", action="store_true", help="progress lines on stderr")
+
+
+def _run(args) -> int:
+    from .integrator import simulate
+    from .scenes import SCENES, build
+    if args.scene not in SCENES:
+        raise ParameterError("scene", args.scene, f"must be one of {', '.join(SCENES)}")
+    sc = build(args.scene, law=args.law, **scene_overrides(args))
+    t_end = args.t_end if args.t_end is not None else SCENES[args.scene].t_end
+    res = simulate(sc, t_end, rtol=args.rtol, atol=args.atol, method=args.method,
+                   progress=args.progress or sys.stderr.isatty(), record=args.rrd)
+    print(res.report())
+    if args.json:
+        res.to_json(args.json)
+        print(f"wrote {args.json}")
+    if args.rrd:
+        print(f"wrote {args.rrd}")
+    return 0 if res.status == "completed" else 1
+
+
+# ---- reproduce ----------------------------------------------------------
+def _reproduce_args(p):
+    p.add_argument("which", nargs="?", default="all", choices=["table1", "table2", "table3", "all"])
+    p.add_argument("--out", metavar="DIR", default=None, help="write tables (and figures) here")
+    p.add_argument("--no-figures", action="store_true", help="tables only")
+
+
+def _reproduce(args) -> int:
+    from .reproduce import TABLES, markdown, reproduce
+    tables = list(TABLES) if args.which == "all" else [args.which]
+    t0 = time.perf_counter()
+
+    def prog(rec):
+        print(f"  {rec['table']} {rec['row']:<12} ours {rec['ours']:.6g}  paper {rec['paper']:g}  "
+              f"nfev {rec['nfev']:,}  wall {rec['wall_s']:.3f} s", file=sys.stderr, flush=True)
+
+    results = reproduce(tables, out=args.out, progress=prog)
+    for tb in tables:
+        print(markdown(tb, results[tb]))
+    print(f"total wall time {time.perf_counter() - t0:.1f} s")
+    if args.out and not args.no_figures:
+        try:
+            from .figures import write_figures
+        except ImportError:
+            write_figures = None
+        if write_figures is not None:
+            for path in write_figures(args.out):
+                print(f"wrote {path}")
+    if args.out:
+        print(f"wrote tables under {args.out}/")
+    return 0
+
+
+#: name -> (add_arguments(parser), handler(args) -> int, help)
+COMMANDS = {
+    "list": (_list_args, _list, "the built-in scenes with their parameters, values and units"),
+    "run": (_run_args, _run, "simulate one scene and print a summary"),
+    "reproduce": (_reproduce_args, _reproduce, "the paper's Tables 1-3, ours beside theirs"),
+}
+
+
+def build_parser():
+    ap = argparse.ArgumentParser(
+        prog="multifric",
+        description="Rigid bodies on rough planes under Coulomb friction (Mitiguy & Banerjee 1999).")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    for name, (add, _, hlp) in COMMANDS.items():
+        p = sub.add_parser(name, help=hlp, description=hlp)
+        add(p)
+    return ap
+
+
+def main(argv=None) -> int:
+    ap = build_parser()
+    args = ap.parse_args(argv)
+    handler = COMMANDS[args.cmd][1]
+    try:
+        return handler(args)
+    except ParameterError as e:
+        print(f"multifric: error: {e}", file=sys.stderr)
+        return 2
+    except MultifricError as e:
+        print(f"multifric: error: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("multifric: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

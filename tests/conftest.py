@@ -1,0 +1,19 @@
+"""Test configuration: debug checks on, Hypothesis profiles.
+
+``MULTIFRIC_DEBUG=1`` makes every simulation check, at each output sample,
+that the state has no NaN, events are in time order and friction lies in
+the cone of its phase.  ``MULTIFRIC_HYPOTHESIS=thorough`` selects a larger
+Hypothesis profile than the CI default.
+"""
+
+import os
+
+os.environ.setdefault("MULTIFRIC_DEBUG", "1")
+
+from hypothesis import HealthCheck, settings  # noqa: E402
+
+settings.register_profile("ci", max_examples=25, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("thorough", max_examples=300, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile(os.environ.get("MULTIFRIC_HYPOTHESIS", "ci"))
