@@ -1,0 +1,73 @@
+"""The command line: run --json fields, list, reproduce, error handling."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+FIELDS = ["scene", "law", "parameters", "t_end", "q1_deg", "q2_deg", "q3_deg", "delta_deg",
+          "u", "events", "status", "nfev", "steps", "wall_s", "energy_initial",
+          "energy_final", "max_cone_ratio", "outputs"]
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "multifric.cli", *args],
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_run_rattleback_rolling_json(tmp_path):
+    out = tmp_path / "out.json"
+    p = cli("run", "rattleback", "--law", "rolling", "--json", str(out))
+    assert p.returncode == 0, p.stderr
+    d = json.loads(out.read_text())
+    for f in FIELDS:
+        assert f in d, f
+    assert d["status"] == "completed" and d["law"] == "rolling"
+    assert abs(abs(d["q1_deg"]) - 157.57) < 0.01
+    assert len(d["u"]) == 6 and d["events"] == []
+    assert abs(d["energy_final"] - d["energy_initial"]) < 1e-9 * d["energy_initial"]
+    assert 0 < d["max_cone_ratio"] < 1
+    assert "q1" in p.stdout and "nfev" in p.stdout
+
+
+def test_sphere_json_has_slip_duration(tmp_path):
+    out = tmp_path / "s.json"
+    p = cli("run", "sphere", "--json", str(out))
+    assert p.returncode == 0, p.stderr
+    d = json.loads(out.read_text())
+    assert abs(d["outputs"]["slip_duration"] - 0.83512) < 1e-4
+    assert d["events"][0]["from"] == "slip" and d["events"][0]["to"] == "stick"
+
+
+def test_list_shows_parameters_with_units():
+    p = cli("list")
+    assert p.returncode == 0
+    for s in ("rattleback", "sleeping-top", "sphere", "I23", "kg m^2", "eps_v", "m/s"):
+        assert s in p.stdout
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("run", "nosuch"), "scene='nosuch': must be one of rattleback, sleeping-top, sphere"),
+    (("run", "sphere", "--set", "zz=1"), "zz=1: is not a parameter of scene 'sphere'; valid names"),
+    (("run", "sphere", "--eps-v", "0"), "eps_v=0: must be > 0"),
+    (("run", "sphere", "--mu-k", "0.5"), "mu_k=0.5: must be <= mu_s=0.33"),
+    (("run", "sphere", "--rtol", "-1"), "rtol=-1: must be > 0"),
+    (("run", "sphere", "--t-end", "0"), "t_end=0: must be > 0"),
+])
+def test_bad_input_is_one_line_exit_2(args, needle):
+    p = cli(*args)
+    assert p.returncode == 2
+    assert needle in p.stderr
+    assert "Traceback" not in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_reproduce_table3_writes_markdown(tmp_path):
+    p = cli("reproduce", "table3", "--out", str(tmp_path), "--no-figures")
+    assert p.returncode == 0, p.stderr
+    md = (tmp_path / "table3.md").read_text()
+    assert "| eps_v=1e-1 | two-phase | 4.05 |" in md
+    d = json.loads((tmp_path / "reproduce.json").read_text())
+    for rec in d["table3"]:
+        assert rec["ours"] <= max(rec["paper"], 3e-5)

@@ -1,0 +1,106 @@
+"""Event location, restarts and guards of the event-driven integrator."""
+
+import math
+
+import numpy as np
+import pytest
+
+import multifric as mf
+from multifric.laws import EventSpec, Rolling
+
+
+class ProbeLaw(Rolling):
+    """Rolling contact with extra clock events, to test location and arming."""
+
+    name = "probe"
+
+    def __init__(self, specs):
+        super().__init__()
+        self._specs = specs
+
+    def events(self, phase):
+        return tuple(self._specs)
+
+    def on_event(self, phase, name, view):
+        return phase
+
+
+def rolling_sphere(law, w=(0.0, -2.0, 0.0)):
+    sc = mf.Scene(g=9.81, name="probe")
+    sc.add(mf.bodies.Sphere(radius=0.1, mass=1.0), law=law, omega=w)
+    return sc
+
+
+def test_every_root_found_once_at_its_time():
+    om = 7.0
+    spec_up = EventSpec("up", lambda v: math.sin(om * v.t), +1)
+    spec_dn = EventSpec("down", lambda v: math.sin(om * v.t), -1)
+    res = mf.simulate(rolling_sphere(ProbeLaw([spec_up, spec_dn])), 3.0, rtol=1e-9, atol=1e-9,
+                      max_step=0.05)
+    # sin(7t) = 0 at t = k pi/7: t = 0 itself is a root at the start and must
+    # not fire (it is not a crossing seen from the pre side)
+    want = [k * math.pi / om for k in range(1, int(3.0 * om / math.pi) + 1)]
+    got = [e.t for e in res.events]
+    assert len(got) == len(want)
+    kinds = [e.kind for e in res.events]
+    assert kinds == ["down" if k % 2 else "up" for k in range(1, len(want) + 1)]
+    # located to event_tol = 1e-12 s (relative to max(1, t))
+    assert np.max(np.abs(np.array(got) - want)) < 3e-12
+
+
+def test_two_roots_inside_one_step_are_both_found():
+    # g > 0 only on (0.5, 0.5 + w): with max_step 0.2 the window lies inside
+    # one step; the interior samples (event_substeps=8) catch it
+    w = 0.01
+    g = lambda v: -(v.t - 0.5) * (v.t - 0.5 - w)  # noqa: E731
+    specs = [EventSpec("in", g, +1), EventSpec("out", g, -1)]
+    res = mf.simulate(rolling_sphere(ProbeLaw(specs)), 1.0, max_step=0.2, event_substeps=32)
+    assert [e.kind for e in res.events] == ["in", "out"]
+    assert abs(res.events[0].t - 0.5) < 1e-11 and abs(res.events[1].t - 0.5 - w) < 1e-11
+
+
+def test_event_at_restart_is_not_duplicated():
+    # two functions with the same root: both fire together at one restart, once
+    f = lambda v: v.t - 0.25  # noqa: E731
+    specs = [EventSpec("a", f, +1), EventSpec("b", f, +1)]
+    res = mf.simulate(rolling_sphere(ProbeLaw(specs)), 0.5)
+    assert sorted(e.kind for e in res.events) == ["a", "b"]
+    assert all(abs(e.t - 0.25) < 1e-11 for e in res.events)
+
+
+def test_max_steps_guard_returns_partial_result():
+    res = mf.simulate(mf.scenes.build("sleeping-top"), 2.0, max_steps=50)
+    assert res.status == "max steps"
+    assert res.steps == 50
+    assert 0.0 < res.t_final < 2.0
+    assert "max_steps=50" in res.message
+
+
+def test_sphere_spinning_about_vertical_stays_put():
+    sc = rolling_sphere(Rolling(), w=(3.0, 0.0, 0.0))
+    res = mf.simulate(sc, 2.0)
+    assert np.max(np.abs(res.x_contact)) < 1e-12
+    assert abs(res.u[-1, 0, 0] - 3.0) < 1e-12
+
+
+def test_dense_output_matches_samples():
+    res = mf.simulate(mf.scenes.build("sphere"), 1.0)
+    j = len(res.t) // 3
+    assert np.allclose(res.sol(res.t[j]), res.y[j], rtol=0, atol=1e-14)
+
+
+def test_result_reports_cost():
+    res = mf.simulate(mf.scenes.build("sphere"), 1.0)
+    s = res.summary()
+    for key in ("nfev", "steps", "wall_s", "n_events", "n_event_evals"):
+        assert s[key] > 0
+    assert "nfev=" in repr(res) and "wall=" in repr(res)
+
+
+@pytest.mark.parametrize("method", ["RK45", "Radau", "LSODA", "BDF"])
+def test_other_methods_agree_on_the_sphere(method):
+    res = mf.simulate(mf.scenes.build("sphere", eps_v=1e-5), 1.0, rtol=1e-9, atol=1e-9,
+                      method=method)
+    # every solver finds the same slip-to-roll time: the law's own error
+    # (1.5e-3 %) plus the solver's (loose-ish for BDF/LSODA at 1e-9)
+    assert res.outputs["slip_duration_error_pct"] < 0.01
