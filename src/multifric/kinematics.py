@@ -18,11 +18,13 @@ import math
 
 import numpy as np
 
+from . import _kernel as _K
 from .rotation import quat_from_euler123, quat_to_C
 
 _EYE3 = np.eye(3)
 
-__all__ = ["ContactKinematics", "contact_kinematics", "rolling_velocity", "C_from_q123_deg"]
+__all__ = ["ContactKinematics", "contact_kinematics", "rolling_velocity", "C_from_q123_deg",
+           "body_descriptor", "kin_from_row"]
 
 
 class ContactKinematics:
@@ -57,8 +59,41 @@ class ContactKinematics:
                 f"height={self.height:.6g})")
 
 
+def body_descriptor(body) -> np.ndarray:
+    """The body's row of the compiled kernel's ``bp`` array (see :mod:`multifric._kernel`)."""
+    row = np.zeros(_K.BP_SIZE)
+    num = body.numeric()
+    if num is None:
+        row[0] = _K.BODY_GIVEN
+    else:
+        row[0] = num[0]
+        row[1:5] = num[1]
+    row[5] = body.mass
+    row[6:15] = np.asarray(body.inertia, dtype=float).ravel()
+    row[15:18] = body.r_cm
+    return row
+
+
+def kin_from_row(raw) -> ContactKinematics:
+    """A :class:`ContactKinematics` viewing one kernel kinematics record."""
+    k = ContactKinematics()
+    C = raw[0:9].reshape(3, 3)
+    k.C, k.n = C, raw[0:3]
+    k.s, k.sdot, k.p = raw[9:12], raw[12:15], raw[15:18]
+    J = np.empty((3, 6))
+    J[:, :3] = raw[18:27].reshape(3, 3)
+    J[:, 3:] = _EYE3
+    k.J = J
+    k.v_c, k.bias = raw[27:30], raw[30:33]
+    k.height = float(raw[33])
+    return k
+
+
 def contact_kinematics(body, C, omega, v, beta: float = 0.0) -> ContactKinematics:
     """Position and velocity stages for ``body`` touching the plane.
+
+    The numbers come from the compiled kernel (:func:`multifric._kernel.contact_kin_C`),
+    the same code the right-hand side runs.
 
     Parameters
     ----------
@@ -71,30 +106,22 @@ def contact_kinematics(body, C, omega, v, beta: float = 0.0) -> ContactKinematic
     beta : float
         Drift-damping rate, 1/s.
     """
-    k = ContactKinematics()
-    n = C[0]
-    n0, n1, n2 = float(n[0]), float(n[1]), float(n[2])
-    w0, w1, w2 = float(omega[0]), float(omega[1]), float(omega[2])
-    # ndot in the body frame: d/dt (C^T e1) = -omega x n = n x omega
-    ndot = np.array([n1 * w2 - n2 * w1, n2 * w0 - n0 * w2, n0 * w1 - n1 * w0])
-    s, sdot = body.contact_point(n, ndot)
-    p = s - body.r_cm
-    px, py, pz = float(p[0]), float(p[1]), float(p[2])
-    Sp = np.array([[0.0, -pz, py], [pz, 0.0, -px], [-py, px, 0.0]])
-    J = np.empty((3, 6))
-    J[:, :3] = -C @ Sp
-    J[:, 3:] = _EYE3
-    # omega x p, omega x (omega x p) + omega x sdot  (body frame)
-    a0, a1, a2 = w1 * pz - w2 * py, w2 * px - w0 * pz, w0 * py - w1 * px
-    d0, d1, d2 = float(sdot[0]), float(sdot[1]), float(sdot[2])
-    c = np.array([w1 * (a2 + d2) - w2 * (a1 + d1),
-                  w2 * (a0 + d0) - w0 * (a2 + d2),
-                  w0 * (a1 + d1) - w1 * (a0 + d0)])
-    k.C, k.n, k.s, k.sdot, k.p, k.J = C, n, s, sdot, p, J
-    k.v_c = v + C @ np.array([a0, a1, a2])
-    k.bias = C @ c + beta * k.v_c
-    k.height = -(n0 * px + n1 * py + n2 * pz)  # height of B0 above the plane, m
-    return k
+    C = np.asarray(C, dtype=float)
+    raw = np.empty(_K.KIN_SIZE)
+    raw[0:9] = C.ravel()
+    wv = np.empty(6)
+    wv[:3] = omega
+    wv[3:] = v
+    bp = body_descriptor(body)
+    sp = np.zeros(6)
+    if bp[0] == _K.BODY_GIVEN:
+        n = C[0]
+        w0, w1, w2 = float(wv[0]), float(wv[1]), float(wv[2])
+        ndot = np.array([n[1] * w2 - n[2] * w1, n[2] * w0 - n[0] * w2, n[0] * w1 - n[1] * w0])
+        s, sdot = body.contact_point(n, ndot)
+        sp[:3], sp[3:] = s, sdot
+    _K.contact_kin_C(wv, 0, bp, float(beta), sp, raw)
+    return kin_from_row(raw)
 
 
 def C_from_q123_deg(q123_deg) -> np.ndarray:

@@ -92,6 +92,15 @@ class Body(ABC):
         recorder draws an ellipsoid with the given half sizes there.
         """
 
+    def numeric(self):
+        """Descriptor of a contact-point formula compiled in :mod:`multifric._kernel`.
+
+        ``(kind, (g0, g1, g2, g3))`` or ``None`` (the default): then the
+        engine calls :meth:`contact_point` from Python and the rest of the
+        right-hand side is the same compiled code, only slower.
+        """
+        return None
+
     def support_extent(self) -> float:
         """A length scale of the body, m (largest half size); used for tolerances."""
         return float(max(self.shape()["half_sizes"]))

@@ -64,6 +64,9 @@ class Ellipsoid(Body):
         sdot = (-mdot + m * (kdot / k)) / k
         return s, sdot
 
+    def numeric(self):
+        return 0.0, (self.a**2, self.b**2, self.c**2, 0.0)  # _kernel.BODY_ELLIPSOID
+
     def shape(self) -> dict:
         return {"kind": "ellipsoid", "half_sizes": (self.a, self.b, self.c),
                 "center": (self.h, 0.0, 0.0)}

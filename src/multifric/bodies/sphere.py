@@ -44,6 +44,9 @@ class Sphere(Body):
         r = self.radius
         return -r * n, -r * ndot
 
+    def numeric(self):
+        return 1.0, (self.radius, 0.0, 0.0, 0.0)  # _kernel.BODY_SPHERE
+
     def shape(self) -> dict:
         r = self.radius
         return {"kind": "sphere", "half_sizes": (r, r, r), "center": (self.h, 0.0, 0.0)}

@@ -164,6 +164,18 @@ class FrictionLaw(ABC):
     def rows(self, phase: Phase, kin):
         """``(Y (2, 6), Z (2, 3), R (2,))``: the law's two rows of eq. (28)."""
 
+    def numeric_rows(self, phase: Phase):
+        """The rows of :meth:`rows` as a compiled descriptor, or ``None``.
+
+        ``("stick",)`` for :func:`stick_rows`; ``("directed", mu, a, b, eps,
+        v0)`` for :func:`directed_rows` with ``w = (a v + eps v0) / (b |v| +
+        eps)`` (the continuous law is ``a = b = 1``; a fixed direction ``v0``
+        is ``a = b = 0, eps = 1``; ``v/|v|`` is ``a = b = 1, eps = 0``).
+        ``None`` (the default) makes the engine call :meth:`rows` from
+        Python at every evaluation: correct, only slower.
+        """
+        return None
+
     def events(self, phase: Phase) -> tuple:
         """Event functions that can end ``phase`` (tuple of :class:`EventSpec`)."""
         return ()

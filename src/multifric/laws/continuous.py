@@ -49,5 +49,8 @@ class Continuous(FrictionLaw):
     def rows(self, phase, kin):
         return directed_rows(self.mu_k, continuous_factor(kin.v_c, self.eps_v))
 
+    def numeric_rows(self, phase):
+        return ("directed", self.mu_k, 1.0, 1.0, self.eps_v, None)
+
     def params(self):
         return {**super().params(), "eps_v": self.eps_v}

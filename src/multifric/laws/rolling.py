@@ -37,6 +37,9 @@ class Rolling(FrictionLaw):
     def rows(self, phase, kin):
         return stick_rows(kin)
 
+    def numeric_rows(self, phase):
+        return ("stick",)
+
     def events(self, phase):
         if self.mu_s == float("inf"):
             return ()

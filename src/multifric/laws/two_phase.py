@@ -74,6 +74,11 @@ class TwoPhase(FrictionLaw):
             return stick_rows(kin)
         return directed_rows(self.mu_k, continuous_factor(kin.v_c, self.eps_v, phase.v0))
 
+    def numeric_rows(self, phase):
+        if phase.sticking:
+            return ("stick",)
+        return ("directed", self.mu_k, 1.0, 1.0, self.eps_v, phase.v0)
+
     def events(self, phase):
         mu_s, eps = self.mu_s, self.eps_v
         if phase.sticking:
