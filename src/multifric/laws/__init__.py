@@ -5,11 +5,14 @@ to :data:`REGISTRY` (the CLI's ``--law`` names).
 """
 
 from .base import EventSpec, FrictionLaw, Phase
+from .classical import ClassicalKaneLevinson
 from .continuous import Continuous
 from .rolling import Rolling
 from .two_phase import TwoPhase
 
 #: CLI name -> FrictionLaw subclass
-REGISTRY = {"rolling": Rolling, "continuous": Continuous, "two-phase": TwoPhase}
+REGISTRY = {"rolling": Rolling, "continuous": Continuous, "two-phase": TwoPhase,
+            "classical": ClassicalKaneLevinson}
 
-__all__ = ["FrictionLaw", "Phase", "EventSpec", "Rolling", "Continuous", "TwoPhase", "REGISTRY"]
+__all__ = ["FrictionLaw", "Phase", "EventSpec", "Rolling", "Continuous", "TwoPhase", "ClassicalKaneLevinson",
+           "REGISTRY"]

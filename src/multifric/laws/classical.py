@@ -1,0 +1,221 @@
+"""Classical three-phase Coulomb friction of Kane & Levinson (Ref. 6, Fig. 3, sec. II).
+
+The phases are those of the paper's summary of Ref. 6 (sec. II, items 1-3),
+written inside the unified formulation of eq. (28): the unknowns never
+change, only the law's two rows of Y, Z, R do.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..errors import ParameterError, check_positive
+from .base import (SLIP, STICK, TRANSITION, EventSpec, FrictionLaw, Phase, check_eps,
+                   cone_margin, directed_rows, stick_rows)
+from .two_phase import breakaway_direction
+
+__all__ = ["ClassicalKaneLevinson", "SWITCH_POLICIES", "STEP_CHECK", "slip_direction"]
+
+#: accepted values of ``switch_at``
+SWITCH_POLICIES = ("events", "steps")
+#: event name of the grid tick of ``switch_at="steps"``
+STEP_CHECK = "step_check"
+
+
+def slip_direction(v_t) -> tuple:
+    """``v / |v|`` of eq. (2), ground frame (n1 component 0), dimensionless.
+
+    Singular at ``v = 0``: there the direction is undefined and ``(0, 0, 0)``
+    (no friction) is returned, so that a trial stage of the solver that lands
+    exactly on ``v = 0`` does not divide by zero.  The ``eps1`` switch to
+    sticking keeps a run of the law away from that point.
+    """
+    speed = math.hypot(v_t[1], v_t[2])
+    if speed == 0.0:
+        return (0.0, 0.0, 0.0)
+    return (0.0, v_t[1] / speed, v_t[2] / speed)
+
+
+class ClassicalKaneLevinson(FrictionLaw):
+    """Kane & Levinson's three-phase switching logic (Ref. 6; Fig. 3, sec. II).
+
+    Phases (rows of eq. 28):
+
+    ``stick``
+        Rolling rows, eqs (38)-(47); tau1, tau2, tau3 are solved for.  When
+        ``sqrt(tau2^2 + tau3^2) >= mu_s tau1`` (eq. 48 fails) the unit vector
+        ``v0`` opposite the static friction force is formed (eq. 49)
+        -> ``transition``.
+    ``transition``
+        ``F_f = -mu_k tau1 v0`` (fixed direction).  When ``|v| > eps2``
+        -> ``slip``.
+    ``slip``
+        ``F_f = -mu_k tau1 v/|v|`` (eq. 2).  When ``|v| <= eps1``
+        -> ``stick``.
+
+    Choices the paper leaves open, made here:
+
+    * On ``|v| <= eps1`` the law switches to sticking and, in the same
+      instant, applies item 1 of the logic: if the sticking force at that
+      state is already outside the static cone it goes on to ``transition``
+      with ``v0`` from that force (no time is spent sticking with a force the
+      cone does not allow).
+    * On entering ``stick`` the engine removes the residual slip
+      (``|v| <= eps1``) by the smallest impulse and books its kinetic energy
+      as dissipated (see :class:`~multifric.laws.two_phase.TwoPhase`).  A
+      slip-to-stick switch therefore happens ``~ eps1 / |dv/dt|`` seconds
+      before the exact rolling instant.
+    * A run starting with ``|v| <= eps1`` starts sticking (or in transition
+      if sticking is impossible); otherwise it starts slipping.
+
+    Switching policies (``switch_at``):
+
+    ``"events"`` (default)
+        Every switch is located as an event on the dense output to the
+        integrator's ``event_tol`` and followed by a restart.
+    ``"steps"``
+        Ref. 6's behaviour: the tests are made only at the user's output
+        steps ``t_k = k switch_step``; a phase persists until the first grid
+        instant at which its exit condition holds, so results depend on the
+        step (sec. II: "switching ... occur[s] only at user-specified
+        integration time steps").  Between grid instants a sticking contact
+        may need more than ``mu_s tau1`` and a slipping one may pass through
+        ``v = 0`` (its friction then chatters); run such scenes with
+        ``check=False``.  Implemented within the event contract as a grid
+        tick event (see :meth:`events`); pass ``max_step=law.max_step_hint``
+        to :func:`~multifric.integrator.simulate` so no tick is stepped over.
+        Every grid instant is an integration restart (and an event in
+        ``Result.events``, kind ``step_check``, phase unchanged when no
+        switch is due).
+
+    Parameters
+    ----------
+    mu_s, mu_k : float
+        Static and kinetic coefficients, ``mu_s >= mu_k >= 0``.
+    eps1 : float, default 1e-6
+        Slip -> stick speed, m/s, ``0 < eps1 < eps2``.
+    eps2 : float, default 2e-6
+        Transition -> slip speed, m/s.
+    switch_at : {"events", "steps"}
+    switch_step : float, default 0.01
+        Grid step of ``switch_at="steps"``, s (> 0); ignored otherwise.
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter, its value and the rule it broke.
+    """
+
+    name = "classical"
+    phases = (STICK, TRANSITION, SLIP)
+
+    def __init__(self, mu_s, mu_k=None, eps1=1e-6, eps2=2e-6, switch_at="events",
+                 switch_step=0.01):
+        super().__init__(mu_s, mu_k)
+        self.eps1 = check_eps("eps1", eps1)
+        self.eps2 = check_eps("eps2", eps2)
+        if not self.eps1 < self.eps2:
+            raise ParameterError("eps1", self.eps1,
+                                 f"must be < eps2={self.eps2:g} m/s (0 < eps1 < eps2)")
+        if switch_at not in SWITCH_POLICIES:
+            raise ParameterError("switch_at", switch_at, f"must be one of {SWITCH_POLICIES}")
+        self.switch_at = switch_at
+        self.switch_step = check_positive("switch_step", switch_step)
+
+    # -- phases ------------------------------------------------------------
+    def initial_phase(self, view) -> Phase:
+        if view.speed <= self.eps1:
+            tau = view.stick_tau()
+            if cone_margin(self.mu_s, tau) > 0.0:
+                return Phase(STICK)
+            return Phase(TRANSITION, breakaway_direction(tau))
+        return Phase(SLIP)
+
+    def rows(self, phase, kin):
+        if phase.sticking:
+            return stick_rows(kin)
+        if phase.name == TRANSITION:
+            return directed_rows(self.mu_k, phase.v0)
+        return directed_rows(self.mu_k, slip_direction(kin.v_c))
+
+    def _conditions(self, phase):
+        """(event name, margin fn >= 0 when the switch is due) for ``phase``."""
+        mu_s, e1, e2 = self.mu_s, self.eps1, self.eps2
+        if phase.sticking:
+            return "breakaway", lambda v: -cone_margin(mu_s, v.tau)
+        if phase.name == TRANSITION:
+            return "slip", lambda v: v.speed - e2
+        return "stick", lambda v: e1 - v.speed
+
+    def events(self, phase):
+        """The one exit event of ``phase``.
+
+        ``switch_at="events"``: the margin itself -- breakaway as
+        ``cone_margin`` falls through 0, ``|v|`` rising through ``eps2``,
+        ``|v|`` falling through ``eps1`` -- located on the dense output.
+
+        ``switch_at="steps"``: a grid tick ``g = phi - 1/2`` with
+        ``phi = frac(t / switch_step)``, firing as ``g`` jumps down through 0
+        at every grid instant ``t_k = k switch_step`` (``g > 0`` in the
+        second half of each interval arms it; the engine's bisection lands
+        on ``t_k`` to ``event_tol``).  :meth:`on_event` then tests the
+        phase's exit condition on the state at ``t_k`` and either switches or
+        keeps the phase (a report event ``step_check``; the engine restarts
+        there either way).  The samples must straddle every ``t_k``: the
+        solver's step must stay below ``2 switch_step`` with the engine's
+        default 4 event samples per step (:attr:`max_step_hint` is
+        ``switch_step``).
+        """
+        name, cond = self._conditions(phase)
+        if self.switch_at == "events":
+            if phase.sticking:
+                mu_s = self.mu_s
+                return (EventSpec(name, lambda v: cone_margin(mu_s, v.tau), -1),)
+            return (EventSpec(name, cond, +1),)
+        h = self.switch_step
+
+        def tick(v):
+            x = v.t / h
+            return (x - math.floor(x)) - 0.5
+
+        return (EventSpec(STEP_CHECK, tick, -1),)
+
+    @property
+    def max_step_hint(self) -> float:
+        """Largest solver step, s, for ``switch_at="steps"`` (inf otherwise)."""
+        return self.switch_step if self.switch_at == "steps" else math.inf
+
+    def on_event(self, phase, name, view):
+        if name == STEP_CHECK:
+            name, cond = self._conditions(phase)
+            if cond(view) < 0.0:
+                return phase  # condition false at this grid instant: keep the phase
+        if name == "breakaway":
+            return Phase(TRANSITION, breakaway_direction(view.tau))
+        if name == "slip":
+            return Phase(SLIP)
+        if name == "stick":
+            tau = view.stick_tau()
+            if cone_margin(self.mu_s, tau) > 0.0:
+                return Phase(STICK)
+            return Phase(TRANSITION, breakaway_direction(tau))
+        return super().on_event(phase, name, view)
+
+    def stick_speed_tol(self) -> float:
+        return self.eps1
+
+    def params(self):
+        p = {**super().params(), "eps1": self.eps1, "eps2": self.eps2}
+        if self.switch_at == "steps":
+            p["switch_step"] = self.switch_step
+        return p
+
+    def __repr__(self):
+        inner = ", ".join(f"{k}={v:g}" for k, v in self.params().items())
+        return f"{type(self).__name__}({inner}, switch_at={self.switch_at!r})"
+
+    def __eq__(self, other):
+        return super().__eq__(other) and self.switch_at == other.switch_at
+
+    def __hash__(self):
+        return hash((super().__hash__(), self.switch_at))
