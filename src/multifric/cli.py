@@ -143,11 +143,45 @@ def _reproduce(args) -> int:
     return 0
 
 
+# ---- view ---------------------------------------------------------------
+def _view_args(p):
+    p.add_argument("file",
+                   help="a .rrd recording (from run --rrd, compare --rrd or reproduce --out)")
+    p.add_argument("--web", action="store_true",
+                   help="open rerun's web viewer instead of the native one")
+    p.add_argument("--dry-run", action="store_true",
+                   help="print the viewer command, do not start it")
+
+
+def _view(args) -> int:
+    import os
+    import shutil
+    import subprocess
+    if not os.path.isfile(args.file):
+        raise ParameterError("file", args.file, "does not exist or is not a file")
+    cmd = ["rerun", args.file] + (["--web-viewer"] if args.web else [])
+    shown = " ".join(cmd)
+    exe = shutil.which("rerun")
+    headless = (sys.platform.startswith("linux") and not args.web
+                and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")))
+    if exe is None or headless or args.dry_run:
+        why = ("dry run" if args.dry_run else
+               "rerun's viewer (the `rerun` command of rerun-sdk) is not on PATH" if exe is None else
+               "no display here (DISPLAY / WAYLAND_DISPLAY unset)")
+        print(f"multifric view: {why}. To look at the recording, run:\n\n    {shown}\n\n"
+              f"on a machine with a display and rerun-sdk==0.41.0 installed "
+              f"(pip install rerun-sdk==0.41.0), or `rerun {args.file} --web-viewer` for a browser.")
+        return 0 if args.dry_run else 1
+    print(f"opening {args.file} with: {shown}")
+    return subprocess.call([exe] + cmd[1:])
+
+
 #: name -> (add_arguments(parser), handler(args) -> int, help)
 COMMANDS = {
     "list": (_list_args, _list, "the built-in scenes with their parameters, values and units"),
     "run": (_run_args, _run, "simulate one scene and print a summary"),
     "reproduce": (_reproduce_args, _reproduce, "the paper's Tables 1-3, ours beside theirs"),
+    "view": (_view_args, _view, "open a .rrd recording in rerun's viewer (or say what to run)"),
 }
 
 

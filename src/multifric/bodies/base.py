@@ -101,6 +101,31 @@ class Body(ABC):
         """
         return None
 
+    def draw(self, rec, entity: str, color=(214, 160, 60)) -> list:
+        """Log this body's surface, a spin marker and its axes (static) for rerun.
+
+        Everything is in the body frame (b1, b2, b3), origin at the mass
+        centre B0; the recorder places ``entity`` with the body's pose.  The
+        default (:func:`multifric.recording.draw_shape`) draws the ellipsoid
+        of :meth:`shape` (a sphere when the half sizes are equal); a body
+        with another surface overrides this method.
+
+        Parameters
+        ----------
+        rec : rerun.RecordingStream
+        entity : str
+            Entity path of the body (its Transform3D is logged there).
+        color : tuple of 3 ints
+            RGB, 0-255.
+
+        Returns
+        -------
+        list of str
+            The entity paths logged.
+        """
+        from ..recording import draw_shape
+        return draw_shape(self, rec, entity, color)
+
     def support_extent(self) -> float:
         """A length scale of the body, m (largest half size); used for tolerances."""
         return float(max(self.shape()["half_sizes"]))
