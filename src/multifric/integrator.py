@@ -33,12 +33,13 @@ from .errors import ParameterError, SimulationError, check_finite, check_positiv
 from .laws.base import Phase
 from .result import Event, Result, Segment
 from .rotation import euler123_from_C, quat_to_C
+from .fastsolve import CompiledDOP853
 from .system import BODY_STATES, UnifiedSystem
 
 __all__ = ["simulate", "METHODS"]
 
 METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": BDF,
-           "LSODA": LSODA}
+           "LSODA": LSODA, "DOP853c": CompiledDOP853}
 
 _STATUS_OK = "completed"
 
@@ -52,6 +53,7 @@ class _ContactLost:
 
     name = "contact_lost"
     direction = -1
+    numeric = ("tau1",)  # compiled form (multifric.fastsolve)
 
     @staticmethod
     def fn(view):
@@ -60,13 +62,14 @@ class _ContactLost:
 
 def choose_method(scene, method: str) -> str:
     """Resolve ``method="auto"``: Radau when a contact uses the continuous law
-    everywhere with a small eps_v (stiff), DOP853 otherwise."""
+    everywhere with a small eps_v (stiff), the compiled DOP853 (``"DOP853c"``,
+    :mod:`multifric.fastsolve`) otherwise."""
     if method != "auto":
         return method
     for pl in scene.placements:
         if pl.law.name == "continuous" and pl.law.eps_v < 1e-3:
             return "Radau"
-    return "DOP853"
+    return "DOP853c"
 
 
 def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
@@ -270,12 +273,17 @@ class _Engine:
                 phases = tuple(phases)
                 seg = Segment(t, t_end, phases)
                 self.segments.append(seg)
-                fun = lambda tt, yy, _ph=phases: sysm.rhs(tt, yy, _ph)  # noqa: E731
+                fun = sysm.rhs_function(phases)
+                specs = self._specs(phases)
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
-                    solver = self.cls(fun, t, y, t_end, rtol=self.rtol, atol=self.atol,
-                                      max_step=self.max_step)
-                specs = self._specs(phases)
+                    if hasattr(self.cls, "for_engine"):  # multifric.fastsolve
+                        solver = self.cls.for_engine(sysm, phases, specs, fun, t, y, t_end,
+                                                     self.rtol, self.atol, self.max_step,
+                                                     self.substeps, self.max_steps - self.steps)
+                    else:
+                        solver = self.cls(fun, t, y, t_end, rtol=self.rtol, atol=self.atol,
+                                          max_step=self.max_step)
                 vals, _ = self._values(t, y, phases, specs)
                 armed = [self._pre(v, sp.direction) for v, (k, sp) in zip(vals, specs)]
                 fired = None
@@ -293,7 +301,8 @@ class _Engine:
                         self.message = f"{msg} at t={solver.t:.6g} s"
                         seg.t1 = solver.t
                         return self._finish(wall0)
-                    self.steps += 1
+                    self.steps += getattr(solver, "n_inner_last", 1)
+                    self.n_event_evals += getattr(solver, "event_evals_last", 0)
                     t_old, t_new = solver.t_old, solver.t
                     if not np.all(np.isfinite(solver.y)):
                         self.status = "nan"

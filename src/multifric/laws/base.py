@@ -80,11 +80,19 @@ class EventSpec:
     direction : int
         +1: fires where fn goes from negative to positive; -1: from
         positive to negative.
+    numeric : tuple, optional
+        The same function as a compiled descriptor, so the compiled
+        integrator (:mod:`multifric.fastsolve`) can watch it:
+        ``("tau1",)``, ``("cone", mu)`` (:func:`cone_margin` of ``tau``),
+        ``("speed", eps)`` (``speed - eps``) or ``("stick", eps, mu)``
+        (``min(eps - speed, cone_margin(mu, stick_tau()))``).  ``None``:
+        the event is evaluated in Python only (correct, slower).
     """
 
     name: str
     fn: Callable
     direction: int
+    numeric: Optional[tuple] = None
 
 
 def stick_rows(kin):

@@ -45,7 +45,8 @@ class Rolling(FrictionLaw):
             return ()
         mu = self.mu_s
         f = lambda view: cone_margin(mu, view.tau)  # noqa: E731
-        return (EventSpec("cone_exit", f, -1), EventSpec("cone_enter", f, +1))
+        return (EventSpec("cone_exit", f, -1, ("cone", mu)),
+                EventSpec("cone_enter", f, +1, ("cone", mu)))
 
     def on_event(self, phase, name, view):
         return phase  # a report, never a switch

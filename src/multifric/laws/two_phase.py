@@ -82,14 +82,15 @@ class TwoPhase(FrictionLaw):
     def events(self, phase):
         mu_s, eps = self.mu_s, self.eps_v
         if phase.sticking:
-            return (EventSpec("breakaway", lambda v: cone_margin(mu_s, v.tau), -1),)
+            return (EventSpec("breakaway", lambda v: cone_margin(mu_s, v.tau), -1,
+                              ("cone", mu_s)),)
 
         def can_stick(v):
             return min(eps - v.speed, cone_margin(mu_s, v.stick_tau()))
 
-        ev = [EventSpec("stick", can_stick, +1)]
+        ev = [EventSpec("stick", can_stick, +1, ("stick", eps, mu_s))]
         if phase.v0 is not None:
-            ev.append(EventSpec("drop_v0", lambda v: v.speed - eps, +1))
+            ev.append(EventSpec("drop_v0", lambda v: v.speed - eps, +1, ("speed", eps)))
         return tuple(ev)
 
     def on_event(self, phase, name, view):

@@ -1,0 +1,514 @@
+"""A compiled DOP853 integration loop for the unified system (method ``"DOP853c"``).
+
+scipy's ``DOP853`` spends ~10 us of Python per stage around a right-hand
+side that now costs well under 1 us (:mod:`multifric._kernel`), and the
+event loop adds ~4 Python event evaluations per step.  This module runs the
+same Dormand-Prince 8(5,3) method -- scipy's coefficients, error norm and
+step-size control, so the accepted steps match scipy's -- in one numba loop
+that calls the kernel directly, and guards the laws' event functions in
+compiled code:
+
+* Each ``step()`` of :class:`CompiledDOP853` is a *macro step*: as many
+  internal steps as run without any event function changing sign (checked
+  at the step end and at ``event_substeps - 1`` interior points of each
+  step, on the cubic Hermite interpolant of the step's end values and
+  slopes, which costs no right-hand-side evaluation).  The step in which a
+  sign change shows is returned on its own by the next ``step()``, so the
+  engine's own scan and bisection (on the 7th-order dense output) see it
+  exactly as with scipy.
+* Dense output is lazy: the three extra stages of DOP853's interpolant are
+  computed (and counted in ``nfev``) only for the internal steps where the
+  solution is actually sampled.
+
+This needs every armed event to carry a compiled descriptor
+(:attr:`multifric.laws.EventSpec.numeric`) and the scene to have compiled
+body and law descriptors; otherwise each macro step is one internal step,
+still compiled, and the engine evaluates events in Python as usual.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from scipy.integrate._ivp import dop853_coefficients as _dc
+
+from . import _kernel as _K
+from .errors import SimulationError
+
+__all__ = ["CompiledDOP853", "event_descriptor", "EV_TAU1", "EV_CONE", "EV_SPEED", "EV_STICK"]
+
+_A = np.ascontiguousarray(_dc.A, dtype=np.float64)
+_C = np.ascontiguousarray(_dc.C, dtype=np.float64)
+_B = np.ascontiguousarray(_dc.B, dtype=np.float64)
+_E3 = np.ascontiguousarray(_dc.E3, dtype=np.float64)
+_E5 = np.ascontiguousarray(_dc.E5, dtype=np.float64)
+_D = np.ascontiguousarray(_dc.D, dtype=np.float64)
+NS = 12          # stages
+NX = 16          # stages incl. FSAL and the 3 dense-output stages
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+ERR_EXP = -1.0 / 8.0
+
+# compiled event descriptors: rows [contact, type, p1, p2, direction]
+EV_TAU1, EV_CONE, EV_SPEED, EV_STICK = 0.0, 1.0, 2.0, 3.0
+_EV_TYPES = {"tau1": EV_TAU1, "cone": EV_CONE, "speed": EV_SPEED, "stick": EV_STICK}
+
+# status codes of dop_run
+ST_END, ST_EVENT, ST_FULL, ST_SMALL, ST_SINGULAR, ST_NAN = 0, 1, 2, 3, 4, 5
+
+
+def event_descriptor(k, spec):
+    """Compiled row for event ``spec`` of contact ``k``, or None.
+
+    ``spec.numeric`` is ``("tau1",)`` (tau1), ``("cone", mu)`` (mu tau1 -
+    |F_t|), ``("speed", eps)`` (|v| - eps) or ``("stick", eps, mu)``
+    (min(eps - |v|, cone margin of the sticking force)).
+    """
+    num = getattr(spec, "numeric", None)
+    if num is None or num[0] not in _EV_TYPES:
+        return None
+    p = list(num[1:]) + [0.0, 0.0]
+    return [float(k), _EV_TYPES[num[0]], float(p[0]), float(p[1]), float(spec.direction)]
+
+
+# ---------------------------------------------------------------------------
+@njit(cache=True)
+def _f(t, y, bp, lp, sp, g, beta, qg, form, out, kin, x):
+    return _K.rhs(y, bp, lp, sp, g, beta, qg, form, out, kin, x)
+
+
+@njit(cache=True)
+def _event_values(y, bp, lp, kin, x, g, form, ev, vals, A, xs):
+    """Event values at a state whose kin and x (solve) are already computed."""
+    lps = np.zeros(_K.LP_SIZE)
+    for e in range(ev.shape[0]):
+        k = int(ev[e, 0])
+        typ = ev[e, 1]
+        if typ == 0.0:
+            vals[e] = x[k, 6]
+        elif typ == 1.0:
+            vals[e] = ev[e, 2] * x[k, 6] - math.hypot(x[k, 7], x[k, 8])
+        else:
+            v1, v2 = kin[k, _K.K_VC + 1], kin[k, _K.K_VC + 2]
+            speed = math.sqrt(v1 * v1 + v2 * v2)
+            if typ == 2.0:
+                vals[e] = speed - ev[e, 2]
+            else:
+                if not _K.solve_body(y, _K.BODY_STATES * k, bp[k], lps, kin[k], g, form, xs, A):
+                    return False
+                m = ev[e, 3] * xs[6] - math.hypot(xs[7], xs[8])
+                vals[e] = min(ev[e, 2] - speed, m)
+    return True
+
+
+@njit(cache=True, inline="always")
+def _sgn(v):
+    return (v > 0.0) - (v < 0.0)
+
+
+@njit(cache=True)
+def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta, qg, form,
+                 kin, x):
+    """scipy's select_initial_step (order 7); returns (h, err)."""
+    n = y0.shape[0]
+    interval = abs(t_bound - t0)
+    if interval == 0.0:
+        return 0.0, 0
+    d0 = 0.0
+    d1 = 0.0
+    for i in range(n):
+        sc = atol + abs(y0[i]) * rtol
+        d0 += (y0[i] / sc) ** 2
+        d1 += (f0[i] / sc) ** 2
+    d0 = math.sqrt(d0 / n)
+    d1 = math.sqrt(d1 / n)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    y1 = y0 + h0 * f0
+    f1 = np.empty(n)
+    err = _f(t0 + h0, y1, bp, lp, sp, g, beta, qg, form, f1, kin, x)
+    if err:
+        return 0.0, err
+    d2 = 0.0
+    for i in range(n):
+        sc = atol + abs(y0[i]) * rtol
+        d2 += ((f1[i] - f0[i]) / sc) ** 2
+    d2 = math.sqrt(d2 / n) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1, interval, max_step), 0
+
+
+@njit(cache=True)
+def dop_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form,
+            ev, evsign, nsub, guard, T, Y, K, cnt, kin, x):
+    """Integrate from (st[0], y, f) with step guess st[1] until t_end, a sign change of
+    an event (``guard``), or the buffers (capacity len(T) - 1) are full.
+
+    Step i is stored as T[i], T[i+1], Y[i] (start state), K[i, :13] (stages and
+    the end slope); the end state is Y[i+1].  ``cnt`` += [rhs evals, event evals].
+    Returns (status, steps); st[0], st[1] and y, f, evsign are updated in place.
+    """
+    n = y.shape[0]
+    cap = T.shape[0] - 1
+    ne = ev.shape[0]
+    t = st[0]
+    h_abs = st[1]
+    ys = np.empty(n)
+    yn = np.empty(n)
+    fn = np.empty(n)
+    kin2 = np.empty_like(kin)
+    x2 = np.empty_like(x)
+    vals = np.empty(ne)
+    A9 = np.empty((9, 9))
+    xs = np.empty(9)
+    T[0] = t
+    Y[0] = y
+    nsteps = 0
+    while nsteps < cap:
+        if t >= t_end:
+            st[0], st[1] = t, h_abs
+            return ST_END, nsteps
+        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        if h_abs > max_step:
+            h_abs = max_step
+        elif h_abs < min_step:
+            h_abs = min_step
+        rejected = False
+        Ki = K[nsteps]
+        while True:
+            if h_abs < min_step:
+                st[0], st[1] = t, h_abs
+                return ST_SMALL, nsteps
+            t_new = t + h_abs
+            if t_new > t_end:
+                t_new = t_end
+            h = t_new - t
+            h_abs = abs(h)
+            for i in range(n):
+                Ki[0, i] = f[i]
+            for s in range(1, NS):
+                for i in range(n):
+                    acc = 0.0
+                    for j in range(s):
+                        acc += _A[s, j] * Ki[j, i]
+                    ys[i] = y[i] + h * acc
+                err = _f(t + _C[s] * h, ys, bp, lp, sp, g, beta, qg, form, Ki[s], kin, x)
+                cnt[0] += 1
+                if err:
+                    st[0], st[1] = t, h_abs
+                    return ST_SINGULAR if err > 0 else ST_NAN, nsteps
+            for i in range(n):
+                acc = 0.0
+                for j in range(NS):
+                    acc += _B[j] * Ki[j, i]
+                yn[i] = y[i] + h * acc
+            err = _f(t + h, yn, bp, lp, sp, g, beta, qg, form, Ki[NS], kin, x)
+            cnt[0] += 1
+            if err:
+                st[0], st[1] = t, h_abs
+                return ST_SINGULAR if err > 0 else ST_NAN, nsteps
+            e5 = 0.0
+            e3 = 0.0
+            for i in range(n):
+                sc = atol + max(abs(y[i]), abs(yn[i])) * rtol
+                a5 = 0.0
+                a3 = 0.0
+                for j in range(NS + 1):
+                    a5 += Ki[j, i] * _E5[j]
+                    a3 += Ki[j, i] * _E3[j]
+                e5 += (a5 / sc) ** 2
+                e3 += (a3 / sc) ** 2
+            if e5 == 0.0 and e3 == 0.0:
+                enorm = 0.0
+            else:
+                enorm = h_abs * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+            if enorm < 1.0:
+                if enorm == 0.0:
+                    factor = MAX_FACTOR
+                else:
+                    factor = min(MAX_FACTOR, SAFETY * enorm ** ERR_EXP)
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                break
+            h_abs *= max(MIN_FACTOR, SAFETY * enorm ** ERR_EXP)
+            rejected = True
+        for i in range(n):
+            fn[i] = Ki[NS, i]
+        nsteps += 1
+        T[nsteps] = t_new
+        Y[nsteps] = yn
+        changed = False
+        if guard and ne > 0:
+            # interior samples on the cubic Hermite interpolant, then the end
+            for jj in range(1, nsub + 1):
+                if jj < nsub:
+                    th = jj / nsub
+                    h00 = (1 + 2 * th) * (1 - th) ** 2
+                    h10 = th * (1 - th) ** 2
+                    h01 = th * th * (3 - 2 * th)
+                    h11 = th * th * (th - 1)
+                    for i in range(n):
+                        ys[i] = h00 * y[i] + h10 * h * f[i] + h01 * yn[i] + h11 * h * fn[i]
+                    err = _K.evaluate(ys, bp, lp, sp, g, beta, form, kin2, x2)
+                    cnt[1] += 1
+                    if err:
+                        changed = True
+                        break
+                    ok = _event_values(ys, bp, lp, kin2, x2, g, form, ev, vals, A9, xs)
+                else:
+                    ok = _event_values(yn, bp, lp, kin, x, g, form, ev, vals, A9, xs)
+                if not ok:
+                    changed = True
+                    break
+                for e in range(ne):
+                    sg = _sgn(vals[e])
+                    if sg != evsign[e]:
+                        changed = True
+                        evsign[e] = sg
+                if changed:
+                    break
+        t = t_new
+        for i in range(n):
+            y[i] = yn[i]
+            f[i] = fn[i]
+        if changed:
+            st[0], st[1] = t, h_abs
+            return ST_EVENT, nsteps
+        if not guard:
+            break
+    st[0], st[1] = t, h_abs
+    return (ST_END if t >= t_end else ST_FULL), nsteps
+
+
+@njit(cache=True)
+def init_signs(y, bp, lp, sp, g, beta, form, ev, evsign, kin, x):
+    """Signs of the event functions at y; False if the system is singular there."""
+    if _K.evaluate(y, bp, lp, sp, g, beta, form, kin, x):
+        return False
+    vals = np.empty(ev.shape[0])
+    if not _event_values(y, bp, lp, kin, x, g, form, ev, vals, np.empty((9, 9)), np.empty(9)):
+        return False
+    for e in range(ev.shape[0]):
+        evsign[e] = _sgn(vals[e])
+    return True
+
+
+@njit(cache=True)
+def dense_eval(tq, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out):
+    """DOP853 7th-order interpolant of step i at tq into out; returns rhs evals made."""
+    n = out.shape[0]
+    t0 = T[i]
+    h = T[i + 1] - t0
+    Ki = K[i]
+    y0 = Y[i]
+    y1 = Y[i + 1]
+    nev = 0
+    if not have[i]:
+        ys = np.empty(n)
+        for s in range(NS + 1, NX):
+            for r in range(n):
+                acc = 0.0
+                for j in range(s):
+                    acc += _A[s, j] * Ki[j, r]
+                ys[r] = y0[r] + h * acc
+            err = _f(t0 + _C[s] * h, ys, bp, lp, sp, g, beta, qg, form, Ki[s], kin, x)
+            nev += 1
+            if err:
+                return -nev
+        have[i] = True
+    xx = (tq - t0) / h if h != 0.0 else 0.0
+    for r in range(n):
+        dlt = y1[r] - y0[r]
+        F0 = dlt
+        F1 = h * Ki[0, r] - dlt
+        F2 = 2 * dlt - h * (Ki[NS, r] + Ki[0, r])
+        F3 = 0.0
+        F4 = 0.0
+        F5 = 0.0
+        F6 = 0.0
+        for j in range(NX):
+            kj = Ki[j, r]
+            F3 += _D[0, j] * kj
+            F4 += _D[1, j] * kj
+            F5 += _D[2, j] * kj
+            F6 += _D[3, j] * kj
+        F3 *= h
+        F4 *= h
+        F5 *= h
+        F6 *= h
+        # scipy's Dop853DenseOutput: Horner in x and (1 - x), from the highest term
+        v = F6 * xx
+        v = (v + F5) * (1 - xx)
+        v = (v + F4) * xx
+        v = (v + F3) * (1 - xx)
+        v = (v + F2) * xx
+        v = (v + F1) * (1 - xx)
+        v = (v + F0) * xx
+        out[r] = v + y0[r]
+    return nev
+
+
+# ---------------------------------------------------------------------------
+class _MacroDense:
+    """Dense output over internal steps [i0, i1) of one buffer set."""
+
+    def __init__(self, solver, buf, i0, i1):
+        self.solver, self.buf, self.i0, self.i1 = solver, buf, i0, i1
+        T = buf[0]
+        self.t_min, self.t_max = T[i0], T[i1]
+        self.t_old, self.t = self.t_min, self.t_max
+
+    def _one(self, tq):
+        T, Y, K, have = self.buf
+        i0, i1 = self.i0, self.i1
+        if i1 - i0 == 1:
+            i = i0
+        else:
+            i = int(np.searchsorted(T[i0:i1 + 1], tq, side="left")) + i0 - 1
+            i = min(max(i, i0), i1 - 1)
+        s = self.solver
+        out = np.empty(Y.shape[1])
+        nev = dense_eval(float(tq), i, T, Y, K, have, s.bp, s.lp, s.sp, s.g, s.beta, s.qg,
+                         s.form, s.kin, s.x, out)
+        if nev:
+            s.system.nfev += abs(nev)
+            if nev < 0:
+                raise SimulationError("nan", "the dense output's extra stages failed")
+        return out
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        if t.ndim == 0:
+            return self._one(float(t))
+        return np.stack([self._one(float(tt)) for tt in t], axis=1)
+
+
+class CompiledDOP853:
+    """scipy-``OdeSolver``-like driver of :func:`dop_run` (see the module docstring).
+
+    Build with :meth:`for_engine`; the engine calls ``step()``, reads ``t``,
+    ``t_old``, ``y``, ``status`` and ``dense_output()`` as for scipy's solvers,
+    plus ``n_inner_last`` (internal steps in the last macro step) and
+    ``event_evals_last``.
+    """
+
+    CAP0, CAP_MAX = 64, 8192
+
+    @classmethod
+    def for_engine(cls, system, phases, specs, fun, t0, y0, t_bound, rtol, atol, max_step,
+                   substeps, max_inner=None):
+        """The compiled solver, or scipy's DOP853 on ``fun`` where the scene has a
+        body or law without compiled descriptors."""
+        _, py = system.law_rows_array(phases)
+        if py or system._py_bodies:
+            from scipy.integrate import DOP853
+            return DOP853(fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step)
+        return cls(system, phases, specs, t0, y0, t_bound, rtol, atol, max_step, substeps,
+                   max_inner)
+
+    def __init__(self, system, phases, specs, t0, y0, t_bound, rtol, atol, max_step, substeps,
+                 max_inner=None):
+        self.system = system
+        self.budget = np.inf if max_inner is None else int(max_inner)  # internal steps left
+        lp, py = system.law_rows_array(phases)
+        if py or system._py_bodies:
+            raise ValueError("CompiledDOP853 needs compiled body and law descriptors")
+        self.bp, self.lp, self.sp = system._bp, lp, system._sp
+        self.g, self.beta, self.qg, self.form = system.g, system.beta, system.quat_gain, system.form
+        self.kin = np.empty((system.nb, _K.KIN_SIZE))
+        self.x = np.empty((system.nb, 9))
+        rows = [event_descriptor(k, sp) for k, sp in specs]
+        self.guard = all(r is not None for r in rows)
+        self.ev = np.array([r for r in rows if r is not None], dtype=float).reshape(-1, 5)
+        if not self.guard:
+            self.ev = np.zeros((0, 5))
+        self.evsign = np.zeros(len(self.ev), dtype=np.int64)
+        self.nsub = int(substeps)
+        self.rtol, self.atol, self.max_step = float(rtol), float(atol), float(max_step)
+        self.t_bound = float(t_bound)
+        self.t = self.t_old = float(t0)
+        self.y = np.array(y0, dtype=float)
+        self.yl = self.y.copy()            # the live state of the compiled loop
+        self.f = np.empty_like(self.y)
+        self.cnt = np.zeros(2, dtype=np.int64)
+        err = _f(self.t, self.y, self.bp, self.lp, self.sp, self.g, self.beta, self.qg,
+                 self.form, self.f, self.kin, self.x)
+        system.nfev += 1
+        if err:
+            system._raise(err, phases)
+        h, err = initial_step(self.t, self.y, self.f, self.t_bound, self.max_step, self.rtol,
+                              self.atol, self.bp, self.lp, self.sp, self.g, self.beta, self.qg,
+                              self.form, self.kin, self.x)
+        system.nfev += 1
+        if err:
+            system._raise(err, phases)
+        self.st = np.array([self.t, h])
+        self.fl = self.f
+        self.phases = phases
+        self.status = "running" if self.t < self.t_bound else "finished"
+        self.n_inner_last = 0
+        self.event_evals_last = 0
+        self._pending = None
+        self._dense = None
+        self._cap = self.CAP0 if self.guard else 1
+        if self.guard and len(self.ev):
+            if not init_signs(self.y, self.bp, self.lp, self.sp, self.g, self.beta, self.form,
+                              self.ev, self.evsign, self.kin, self.x):
+                system._raise(1, phases)
+            self.event_evals_last = 1
+
+    def dense_output(self):
+        return self._dense
+
+    def step(self):
+        if self._pending is not None:   # the step with a sign change, alone
+            buf, i, end_status = self._pending
+            self._pending = None
+            self._emit(buf, i, i + 1, end_status)
+            return None
+        cap = int(max(1, min(self._cap, self.budget)))
+        n = self.y.size
+        T = np.empty(cap + 1)
+        Y = np.empty((cap + 1, n))
+        K = np.empty((cap, NX, n))
+        have = np.zeros(cap, dtype=np.bool_)
+        buf = (T, Y, K, have)
+        self.cnt[:] = 0
+        status, ns = dop_run(self.st, self.yl, self.fl, self.t_bound, self.rtol, self.atol,
+                             self.max_step, self.bp, self.lp, self.sp, self.g, self.beta,
+                             self.qg, self.form, self.ev, self.evsign, self.nsub, self.guard,
+                             T, Y, K, self.cnt, self.kin, self.x)
+        self.system.nfev += int(self.cnt[0])
+        ev_evals = int(self.cnt[1])
+        if self.guard:
+            self._cap = min(2 * cap, self.CAP_MAX)
+        if status in (ST_SINGULAR, ST_NAN):
+            self.system._raise(1 if status == ST_SINGULAR else -1, self.phases)
+        if status == ST_SMALL and ns == 0:
+            self.status = "failed"
+            self.n_inner_last = 0
+            self.event_evals_last = ev_evals
+            return "Required step size is less than spacing between numbers."
+        end = "finished" if self.st[0] >= self.t_bound else "running"
+        if status == ST_EVENT and ns > 1:
+            self._pending = (buf, ns - 1, end)
+            self._emit(buf, 0, ns - 1, "running")
+        else:
+            self._emit(buf, 0, ns, end)
+        self.event_evals_last = ev_evals
+        return None
+
+    def _emit(self, buf, i0, i1, status):
+        T, Y = buf[0], buf[1]
+        self.t_old, self.t = float(T[i0]), float(T[i1])
+        self.y = Y[i1].copy()
+        self.n_inner_last = i1 - i0
+        self.budget -= i1 - i0
+        self.event_evals_last = 0
+        self._dense = _MacroDense(self, buf, i0, i1)
+        self.status = status
