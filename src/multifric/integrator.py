@@ -75,7 +75,7 @@ def choose_method(scene, method: str) -> str:
 def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
              output_rate=200.0, max_step=math.inf, max_steps=2_000_000, event_tol=1e-12,
              event_substeps=4, project=False, check=None, progress=False, record=None,
-             record_rate=240.0, beta=10.0) -> Result:
+             record_rate=240.0, beta=10.0, formulation="reduced") -> Result:
     """Integrate ``scene`` from t = 0 to ``t_end``.
 
     Parameters
@@ -116,6 +116,9 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
         (see :mod:`multifric.recording`), sampled at ``record_rate`` Hz.
     beta : float
         Constraint drift damping, 1/s (see :class:`UnifiedSystem`).
+    formulation : {"reduced", "unified"}
+        Linear algebra per evaluation (see :class:`UnifiedSystem`): the Sec. VI
+        reductions (default) or the full system (28).  Same results to round-off.
 
     Returns
     -------
@@ -146,7 +149,7 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     if check is None:
         check = _debug_default()
 
-    system = UnifiedSystem(scene, beta=beta)
+    system = UnifiedSystem(scene, beta=beta, formulation=formulation)
     y0, phases, E0_extra = _initial_state(scene, system, project)
     engine = _Engine(system, method, rtol, atol, max_step, int(max_steps), event_tol,
                      int(event_substeps), progress)
