@@ -187,3 +187,25 @@ def test_steps_sphere_sticks_at_first_grid_instant_past_closed_form():
     assert t_stick == pytest.approx(math.ceil(cf.slip_duration / 0.01) * 0.01, abs=1e-9)
     assert res.outputs["slip_duration_error_pct"] == pytest.approx(0.582, abs=0.001)
     assert res.outputs["path_max_deviation_m"] < 1e-6
+
+
+def test_compiled_descriptors_agree_with_python_rows():
+    """The kernel descriptors (numeric_rows, EventSpec.numeric) and the Python
+    rows/events give the same run (top: breakaway, transition, slip)."""
+    class PythonOnly(ClassicalKaneLevinson):
+        def numeric_rows(self, phase):
+            return None
+
+        def events(self, phase):
+            from multifric.laws.base import EventSpec
+            return tuple(EventSpec(e.name, e.fn, e.direction) for e in super().events(phase))
+
+    out = []
+    for cls in (ClassicalKaneLevinson, PythonOnly):
+        sc = build("sleeping-top", law="classical")
+        sc.placements[0].law = cls(0.01, 0.009, 1e-6, 2e-6)
+        res = simulate(sc, 0.5, rtol=1e-8, atol=1e-8)
+        assert len(res.events) == 2
+        out.append((float(res.delta_deg[-1, 0]), [e.t for e in res.events]))
+    assert out[0][0] == pytest.approx(out[1][0], abs=1e-6)
+    assert out[0][1] == pytest.approx(out[1][1], abs=1e-9)

@@ -18,6 +18,7 @@ __all__ = ["ClassicalKaneLevinson", "SWITCH_POLICIES", "STEP_CHECK", "slip_direc
 
 #: accepted values of ``switch_at``
 SWITCH_POLICIES = ("events", "steps")
+_TINY = 1e-300
 #: event name of the grid tick of ``switch_at="steps"``
 STEP_CHECK = "step_check"
 
@@ -138,6 +139,20 @@ class ClassicalKaneLevinson(FrictionLaw):
             return directed_rows(self.mu_k, phase.v0)
         return directed_rows(self.mu_k, slip_direction(kin.v_c))
 
+    def numeric_rows(self, phase):
+        """Compiled descriptors of :meth:`rows` (see :meth:`FrictionLaw.numeric_rows`).
+
+        Transition: ``w = v0`` is ``a = b = 0, eps = 1``.  Slip: ``w = v/|v|``
+        is ``a = b = 1`` with ``eps = 1e-300`` instead of 0, so ``v = 0``
+        gives ``w = 0`` as :func:`slip_direction` does (for any ``|v|`` above
+        1e-284 m/s the result is ``v/|v|`` to the last bit).
+        """
+        if phase.sticking:
+            return ("stick",)
+        if phase.name == TRANSITION:
+            return ("directed", self.mu_k, 0.0, 0.0, 1.0, phase.v0)
+        return ("directed", self.mu_k, 1.0, 1.0, _TINY, None)
+
     def _conditions(self, phase):
         """(event name, margin fn >= 0 when the switch is due) for ``phase``."""
         mu_s, e1, e2 = self.mu_s, self.eps1, self.eps2
@@ -170,8 +185,12 @@ class ClassicalKaneLevinson(FrictionLaw):
         if self.switch_at == "events":
             if phase.sticking:
                 mu_s = self.mu_s
-                return (EventSpec(name, lambda v: cone_margin(mu_s, v.tau), -1),)
-            return (EventSpec(name, cond, +1),)
+                return (EventSpec(name, lambda v: cone_margin(mu_s, v.tau), -1, ("cone", mu_s)),)
+            if phase.name == TRANSITION:
+                e2 = self.eps2
+                return (EventSpec(name, cond, +1, ("speed", e2)),)
+            e1 = self.eps1  # |v| <= eps1 as speed - eps1 falling through 0
+            return (EventSpec(name, lambda v: v.speed - e1, -1, ("speed", e1)),)
         h = self.switch_step
 
         def tick(v):
