@@ -512,3 +512,142 @@ class CompiledDOP853:
         self.event_evals_last = 0
         self._dense = _MacroDense(self, buf, i0, i1)
         self.status = status
+
+
+# ---------------------------------------------------------------------------
+@njit(cache=True)
+def _signs_changed(y, bp, lp, sp, g, beta, form, ev, evsign, kin, x):
+    """1 if an event function's sign at y differs from evsign (updated), 0 if not,
+    -1 if the system is singular at y."""
+    if _K.evaluate(y, bp, lp, sp, g, beta, form, kin, x):
+        return -1
+    vals = np.empty(ev.shape[0])
+    if not _event_values(y, bp, lp, kin, x, g, form, ev, vals, np.empty((9, 9)), np.empty(9)):
+        return -1
+    ch = 0
+    for e in range(ev.shape[0]):
+        sg = _sgn(vals[e])
+        if sg != evsign[e]:
+            evsign[e] = sg
+            ch = 1
+    return ch
+
+
+class _PiecewiseDense:
+    """Dense output over consecutive scipy dense outputs."""
+
+    def __init__(self, pieces):
+        self.pieces = pieces
+        self.t_min, self.t_max = pieces[0][0], pieces[-1][1]
+        self._ends = np.array([p[1] for p in pieces])
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        if t.ndim == 0:
+            i = min(int(np.searchsorted(self._ends, float(t), side="left")), len(self.pieces) - 1)
+            return self.pieces[i][2](float(t))
+        return np.stack([self(float(tt)) for tt in t], axis=1)
+
+
+class GuardedScipy:
+    """A scipy solver (stiff ones: ``"LSODAc"``, ``"Radauc"``, ``"BDFc"``) driven in
+    macro steps like :class:`CompiledDOP853`: its RHS is the compiled kernel and the
+    laws' event functions are watched by compiled code at ``event_substeps`` points
+    of every step (on the solver's own dense output), so the engine's Python event
+    scan runs only on the steps where a sign changes."""
+
+    base = None  # scipy OdeSolver class
+    CAP = 4096
+
+    @classmethod
+    def for_engine(cls, system, phases, specs, fun, t0, y0, t_bound, rtol, atol, max_step,
+                   substeps, max_inner=None):
+        inner = cls.base(fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step)
+        _, py = system.law_rows_array(phases)
+        rows = [event_descriptor(k, sp) for k, sp in specs]
+        if py or system._py_bodies or any(r is None for r in rows):
+            return inner
+        return cls(system, phases, inner, np.array(rows, dtype=float).reshape(-1, 5),
+                   substeps, max_inner)
+
+    def __init__(self, system, phases, inner, ev, substeps, max_inner):
+        self.system, self.phases, self.inner, self.ev = system, phases, inner, ev
+        self.lp, _ = system.law_rows_array(phases)
+        self.kin = np.empty((system.nb, _K.KIN_SIZE))
+        self.x = np.empty((system.nb, 9))
+        self.nsub = int(substeps)
+        self.budget = np.inf if max_inner is None else int(max_inner)
+        self.evsign = np.zeros(len(ev), dtype=np.int64)
+        self.t = self.t_old = inner.t
+        self.y = inner.y.copy()
+        self.status = inner.status
+        self._pending = None
+        self._dense = None
+        self.n_inner_last = 0
+        self.event_evals_last = 1
+        if self._check(self.y) < 0:
+            system._raise(1, phases)
+
+    def _check(self, y):
+        s = self.system
+        return _signs_changed(np.ascontiguousarray(y, dtype=float), s._bp, self.lp, s._sp, s.g,
+                              s.beta, s.form, self.ev, self.evsign, self.kin, self.x)
+
+    def dense_output(self):
+        return self._dense
+
+    def _emit(self, pieces, status):
+        self.t_old, self.t = pieces[0][0], pieces[-1][1]
+        self.y = pieces[-1][3]
+        self._dense = _PiecewiseDense(pieces)
+        self.n_inner_last = len(pieces)
+        self.budget -= len(pieces)
+        self.status = status
+
+    def step(self):
+        if self._pending is not None:
+            pc, status = self._pending
+            self._pending = None
+            self._emit([pc], status)
+            self.event_evals_last = 0
+            return None
+        inner = self.inner
+        pieces = []
+        evals = 0
+        cap = int(max(1, min(self.CAP, self.budget)))
+        msg = None
+        changed = False
+        while len(pieces) < cap and inner.status == "running":
+            msg = inner.step()
+            if inner.status == "failed":
+                break
+            d = inner.dense_output()
+            ta, tb = inner.t_old, inner.t
+            pc = (ta, tb, d, inner.y.copy())
+            for j in range(1, self.nsub + 1):
+                yj = inner.y if j == self.nsub else d(ta + (tb - ta) * j / self.nsub)
+                evals += 1
+                c = self._check(yj)
+                if c != 0:
+                    changed = True
+                    break
+            if changed:
+                if pieces:
+                    self._pending = (pc, inner.status)
+                    self._emit(pieces, "running")
+                else:
+                    self._emit([pc], inner.status)
+                break
+            pieces.append(pc)
+        self.event_evals_last = evals
+        if inner.status == "failed" and not pieces and not changed:
+            self.status = "failed"
+            self.n_inner_last = 0
+            return msg
+        if not changed:
+            self._emit(pieces, inner.status if inner.status != "failed" else "running")
+        return None
+
+
+def _guarded(cls):
+    return type(f"Guarded{cls.__name__}", (GuardedScipy,), {"base": cls})
