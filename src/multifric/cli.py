@@ -176,12 +176,33 @@ def _view(args) -> int:
     return subprocess.call([exe] + cmd[1:])
 
 
+# ---- bench --------------------------------------------------------------
+def _bench_args(p):
+    p.add_argument("scenes", nargs="*", default=["rattleback", "sphere"], metavar="SCENE",
+                   help="rattleback and/or sphere (default both)")
+    p.add_argument("--quick", action="store_true", help="a short ladder (under a minute)")
+    p.add_argument("--out", metavar="DIR", default=None, help="write bench.md/.json/.png here")
+    p.add_argument("--repeats", type=int, default=3, help="timed runs per point (median)")
+
+
+def _bench(args) -> int:
+    from .bench import CONFIGS, main_bench
+    for s in args.scenes:
+        if s not in CONFIGS:
+            raise ParameterError("scene", s, f"must be one of {', '.join(CONFIGS)}")
+    if args.repeats < 1:
+        raise ParameterError("--repeats", args.repeats, "must be >= 1")
+    main_bench(args.scenes, quick=args.quick, out=args.out, repeats=args.repeats)
+    return 0
+
+
 #: name -> (add_arguments(parser), handler(args) -> int, help)
 COMMANDS = {
     "list": (_list_args, _list, "the built-in scenes with their parameters, values and units"),
     "run": (_run_args, _run, "simulate one scene and print a summary"),
     "reproduce": (_reproduce_args, _reproduce, "the paper's Tables 1-3, ours beside theirs"),
     "view": (_view_args, _view, "open a .rrd recording in rerun's viewer (or say what to run)"),
+    "bench": (_bench_args, _bench, "speed against error: solvers x tolerances vs a tight reference"),
 }
 
 
