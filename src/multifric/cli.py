@@ -196,6 +196,62 @@ def _bench(args) -> int:
     return 0
 
 
+# ---- compare ------------------------------------------------------------
+def _compare_args(p):
+    p.add_argument("scene", help="rattleback | sleeping-top | sphere")
+    p.add_argument("--laws", default=None, metavar="SPEC[,SPEC...]",
+                   help="comma-separated law specs NAME[:VALUE[:VALUE]][:KEY=VALUE], e.g. "
+                        "classical,classical:1e-4,two-phase:1e-7,continuous:1e-3,rolling,"
+                        "classical:switch_step=0.01 (default: classical,two-phase,continuous,"
+                        "rolling)")
+    p.add_argument("--eps-v", type=_float, nargs="+", default=None, metavar="X",
+                   help="eps_v values, m/s, for two-phase/continuous laws given without one "
+                        "(one run each; default: the scene's for two-phase, 1e-3 for continuous)")
+    p.add_argument("--reference", default=None,
+                   help="two-phase:1e-9 | closed-form (sphere) | any law spec | none "
+                        "(default: closed-form for the sphere, two-phase:1e-9 otherwise)")
+    p.add_argument("--mu-s", type=_float, default=None, help="static coefficient mu_s")
+    p.add_argument("--mu-k", type=_float, default=None, help="kinetic coefficient mu_k")
+    p.add_argument("--eps1", type=_float, default=None, help="classical law eps1, m/s")
+    p.add_argument("--eps2", type=_float, default=None, help="classical law eps2, m/s")
+    p.add_argument("--t-end", type=_float, default=None, help="final time, s (default: the paper's)")
+    p.add_argument("--rtol", type=_float, default=1e-8)
+    p.add_argument("--atol", type=_float, default=1e-8)
+    p.add_argument("--method", default="auto", help="DOP853 RK45 RK23 Radau BDF LSODA auto")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a scene parameter by the paper's symbol (repeatable)")
+    p.add_argument("--json", metavar="FILE", help="write the records as JSON")
+    p.add_argument("--md", metavar="FILE", help="write the table as markdown")
+    p.add_argument("--rrd", metavar="FILE", help="write one rerun recording of every run")
+
+
+def _compare(args) -> int:
+    from .compare import DEFAULT_LAWS, compare, markdown, write
+    ov = parse_sets(args.set)
+    for opt in ("mu_s", "mu_k", "eps1", "eps2"):
+        if getattr(args, opt) is not None:
+            ov[opt] = getattr(args, opt)
+    laws = args.laws.split(",") if args.laws else list(DEFAULT_LAWS)
+
+    def prog(rec):
+        cost = "" if rec["nfev"] is None else f"  nfev {rec['nfev']:,}  wall {rec['wall_s']:.3f} s"
+        print(f"  {rec['label']:<40} {rec['status']}{cost}", file=sys.stderr, flush=True)
+
+    results = {} if args.rrd else None
+    recs = compare(args.scene, laws=laws, eps_v=args.eps_v, reference=args.reference,
+                   t_end=args.t_end, rtol=args.rtol, atol=args.atol, method=args.method,
+                   progress=prog, results=results, **ov)
+    print(markdown(recs))
+    for path in write(recs, json_path=args.json, md_path=args.md):
+        print(f"wrote {path}")
+    if args.rrd:
+        from .recording import record_results
+        record_results(results, args.rrd)
+        print(f"wrote {args.rrd}")
+    failed = [r for r in recs if r["status"] not in ("completed", "exact", "not run")]
+    return 1 if failed else 0
+
+
 #: name -> (add_arguments(parser), handler(args) -> int, help)
 COMMANDS = {
     "list": (_list_args, _list, "the built-in scenes with their parameters, values and units"),
@@ -203,6 +259,7 @@ COMMANDS = {
     "reproduce": (_reproduce_args, _reproduce, "the paper's Tables 1-3, ours beside theirs"),
     "view": (_view_args, _view, "open a .rrd recording in rerun's viewer (or say what to run)"),
     "bench": (_bench_args, _bench, "speed against error: solvers x tolerances vs a tight reference"),
+    "compare": (_compare_args, _compare, "friction laws side by side on one scene: outputs, error vs a reference, cost"),
 }
 
 
