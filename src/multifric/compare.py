@@ -229,6 +229,8 @@ def compare(scene_name, laws=DEFAULT_LAWS, eps_v=None, reference=None, t_end=Non
         reference = "closed-form" if scene_name == "sphere" else "two-phase:1e-9"
     probe = build(scene_name, law="rolling", **overrides)  # validates the overrides
     runs = _expand(laws, eps_v, probe.params["eps_v"])
+    for name, params in runs:  # every law's parameters are checked before any run
+        _law_from(probe, name, params)
     records = []
     qkey = QUANTITY[scene_name][0]
 
