@@ -209,3 +209,23 @@ def test_compiled_descriptors_agree_with_python_rows():
         out.append((float(res.delta_deg[-1, 0]), [e.t for e in res.events]))
     assert out[0][0] == pytest.approx(out[1][0], abs=1e-6)
     assert out[0][1] == pytest.approx(out[1][1], abs=1e-9)
+
+
+def test_slip_to_stick_goes_on_to_transition_when_sticking_is_impossible():
+    """|v| <= eps1 with the sticking force outside the cone: item 1 of the
+    logic applies at once, v0 opposite that force (eq. 49)."""
+    from types import SimpleNamespace
+
+    from multifric.laws.base import Phase
+
+    law = ClassicalKaneLevinson(0.3, 0.27)
+    outside = SimpleNamespace(stick_tau=lambda: (1.0, 0.3, -0.4), speed=5e-7)
+    inside = SimpleNamespace(stick_tau=lambda: (1.0, 0.1, 0.1), speed=5e-7)
+    ph = law.on_event(Phase("slip"), "stick", outside)
+    assert ph.name == "transition"
+    assert ph.v0 == pytest.approx((0.0, -0.6, 0.8))
+    assert law.on_event(Phase("slip"), "stick", inside) == Phase("stick")
+    # the same test at a start with |v| <= eps1
+    assert law.initial_phase(outside).name == "transition"
+    assert law.initial_phase(inside).name == "stick"
+    assert law.initial_phase(SimpleNamespace(speed=1e-3)).name == "slip"
