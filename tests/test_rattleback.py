@@ -72,7 +72,8 @@ TABLE1_CONTINUOUS = [(1e-3, 8.47), (1e-4, 116.18), (5e-5, 134.81), (1e-5, 152.32
 @pytest.mark.parametrize("eps_v,paper", TABLE1_CONTINUOUS)
 def test_continuous_law_rows(eps_v, paper):
     sc = mf.scenes.build("rattleback", law="continuous", eps_v=eps_v)
-    res = mf.simulate(sc, 5.0, rtol=1e-8, atol=1e-8)  # method "auto": the stiff LSODAc
+    res = mf.simulate(sc, 5.0, rtol=1e-8, atol=1e-8)  # method "auto"
     assert res.status == "completed"
-    assert res.method == "LSODAc"
+    # stiff for eps_v < 1e-3: auto picks the stiff solver there
+    assert res.method == ("LSODAc" if eps_v < 1e-3 else "DOP853c")
     assert abs(abs(res.q1_deg[-1]) - paper) < 0.02
