@@ -44,8 +44,10 @@ def add_scene_args(p, laws=True):
     from .laws import REGISTRY
     p.add_argument("scene", help="rattleback | sleeping-top | sphere")
     if laws:
-        p.add_argument("--law", choices=sorted(REGISTRY), default=None,
-                       help="friction law (default: two-phase)")
+        # no argparse ``choices``: an unknown name becomes the one-line
+        # ParameterError of scenes.make_law, which lists the valid names
+        p.add_argument("--law", default=None,
+                       help=f"friction law: {' | '.join(sorted(REGISTRY))} (default: two-phase)")
     p.add_argument("--eps-v", type=_float, default=None, help="eps_v, m/s (eq. 5)")
     p.add_argument("--mu-s", type=_float, default=None, help="static coefficient mu_s")
     p.add_argument("--mu-k", type=_float, default=None, help="kinetic coefficient mu_k")
@@ -57,6 +59,9 @@ def add_scene_args(p, laws=True):
     p.add_argument("--method", default="auto", help="DOP853 RK45 RK23 Radau BDF LSODA auto")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="override a scene parameter by the paper's symbol (repeatable)")
+    p.add_argument("--project", action="store_true",
+                   help="project an initial state that violates the contact constraints onto "
+                        "them instead of stopping with an error (simulate(project=True))")
 
 
 def scene_overrides(args) -> dict:
@@ -100,7 +105,8 @@ def _run(args) -> int:
     sc = build(args.scene, law=args.law, **scene_overrides(args))
     t_end = args.t_end if args.t_end is not None else SCENES[args.scene].t_end
     res = simulate(sc, t_end, rtol=args.rtol, atol=args.atol, method=args.method,
-                   progress=args.progress or sys.stderr.isatty(), record=args.rrd)
+                   progress=args.progress or sys.stderr.isatty(), record=args.rrd,
+                   project=getattr(args, "project", False))
     print(res.report())
     if args.json:
         res.to_json(args.json)

@@ -61,7 +61,9 @@ def _fmt(value) -> str:
     if isinstance(value, float):
         return f"{value:.6g}"
     if isinstance(value, np.ndarray):
-        return np.array2string(value, precision=6)
+        # one line whatever the shape (the CLI prints the message as one line)
+        return np.array2string(value, precision=6, separator=", ",
+                               max_line_width=10**9).replace("\n", "")
     return repr(value)
 
 

@@ -142,6 +142,8 @@ def _resolve(spec: SceneSpec, overrides: dict) -> dict:
             p[k] = float(v)
         except (TypeError, ValueError):
             raise ParameterError(k, v, "must be a number") from None
+        if not math.isfinite(p[k]):
+            raise ParameterError(k, p[k], "must be finite (no NaN or infinity)")
     return p
 
 

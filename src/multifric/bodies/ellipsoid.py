@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ..errors import check_finite, check_positive
+from ..errors import ParameterError, check_finite, check_positive
 from .base import Body
 
 __all__ = ["Ellipsoid"]
@@ -42,6 +42,9 @@ class Ellipsoid(Body):
         self.b = check_positive("b", b)
         self.c = check_positive("c", c)
         self.h = float(check_finite("h", h))
+        if not abs(self.h) < self.a:
+            raise ParameterError("h", self.h, f"must satisfy |h| < a={self.a:g} m "
+                                 "(the mass centre lies inside the body)")
         if inertia is None:  # uniform solid ellipsoid
             m = check_positive("mass", mass)
             inertia = np.diag(

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import check_finite, check_positive
+from ..errors import ParameterError, check_finite, check_positive
 from .base import Body
 
 __all__ = ["Sphere"]
@@ -35,6 +35,9 @@ class Sphere(Body):
     def __init__(self, radius, h=0.0, mass=1.0, inertia=None):
         self.radius = check_positive("radius", radius)
         self.h = float(check_finite("h", h))
+        if not abs(self.h) < self.radius:
+            raise ParameterError("h", self.h, f"must satisfy |h| < radius={self.radius:g} m "
+                                 "(the mass centre lies inside the body)")
         if inertia is None:
             m = check_positive("mass", mass)
             inertia = np.eye(3) * (0.4 * m * self.radius**2)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from .base import SLIP, FrictionLaw, Phase, check_eps, directed_rows
+from .base import SLIP, FrictionLaw, Phase, check_eps, check_nonnegative, directed_rows
 
 __all__ = ["Continuous", "continuous_factor"]
 
@@ -40,6 +40,8 @@ class Continuous(FrictionLaw):
     phases = (SLIP,)
 
     def __init__(self, mu_k, eps_v, mu_s=None):
+        # validate mu_k under its own name first (mu_s defaults to it)
+        mu_k = check_nonnegative("mu_k", mu_k)
         super().__init__(mu_k if mu_s is None else mu_s, mu_k)
         self.eps_v = check_eps("eps_v", eps_v)
 
