@@ -144,13 +144,20 @@ def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta,
 
 @njit(cache=True)
 def dop_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form,
-            ev, evsign, nsub, guard, T, Y, K, cnt, kin, x):
+            ev, evsign, nsub, guard, T, Y, K, cnt, kin, x, have, dense_guard):
     """Integrate from (st[0], y, f) with step guess st[1] until t_end, a sign change of
     an event (``guard``), or the buffers (capacity len(T) - 1) are full.
 
     Step i is stored as T[i], T[i+1], Y[i] (start state), K[i, :13] (stages and
     the end slope); the end state is Y[i+1].  ``cnt`` += [rhs evals, event evals].
     Returns (status, steps); st[0], st[1] and y, f, evsign are updated in place.
+
+    Interior event samples use the cubic Hermite interpolant of the step's end
+    values and slopes, or -- with ``dense_guard``, set when a slip-speed event
+    (|v| against eps_v) is watched -- the 7th-order dense output (three more
+    rhs evaluations per step, marked in ``have``): a slip speed of order
+    eps_v = 1e-7 m/s is far below the cubic's interpolation error, and the
+    cubic missed returns to sticking that the dense output finds.
     """
     n = y.shape[0]
     cap = T.shape[0] - 1
@@ -248,12 +255,20 @@ def dop_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form
             for jj in range(1, nsub + 1):
                 if jj < nsub:
                     th = jj / nsub
-                    h00 = (1 + 2 * th) * (1 - th) ** 2
-                    h10 = th * (1 - th) ** 2
-                    h01 = th * th * (3 - 2 * th)
-                    h11 = th * th * (th - 1)
-                    for i in range(n):
-                        ys[i] = h00 * y[i] + h10 * h * f[i] + h01 * yn[i] + h11 * h * fn[i]
+                    if dense_guard:
+                        nev = dense_eval(t + th * h, nsteps - 1, T, Y, K, have, bp, lp, sp, g,
+                                         beta, qg, form, kin2, x2, ys)
+                        cnt[0] += abs(nev)
+                        if nev < 0:
+                            st[0], st[1] = t, h_abs
+                            return ST_NAN, nsteps - 1
+                    else:
+                        h00 = (1 + 2 * th) * (1 - th) ** 2
+                        h10 = th * (1 - th) ** 2
+                        h01 = th * th * (3 - 2 * th)
+                        h11 = th * th * (th - 1)
+                        for i in range(n):
+                            ys[i] = h00 * y[i] + h10 * h * f[i] + h01 * yn[i] + h11 * h * fn[i]
                     err = _K.evaluate(ys, bp, lp, sp, g, beta, form, kin2, x2)
                     cnt[1] += 1
                     if err:
@@ -428,6 +443,8 @@ class CompiledDOP853:
         if not self.guard:
             self.ev = np.zeros((0, 5))
         self.evsign = np.zeros(len(self.ev), dtype=np.int64)
+        # slip-speed events need the 7th-order interpolant (see dop_run)
+        self.dense_guard = bool(np.any(self.ev[:, 1] >= EV_SPEED)) if len(self.ev) else False
         self.nsub = int(substeps)
         self.rtol, self.atol, self.max_step = float(rtol), float(atol), float(max_step)
         self.t_bound = float(t_bound)
@@ -482,7 +499,7 @@ class CompiledDOP853:
         status, ns = dop_run(self.st, self.yl, self.fl, self.t_bound, self.rtol, self.atol,
                              self.max_step, self.bp, self.lp, self.sp, self.g, self.beta,
                              self.qg, self.form, self.ev, self.evsign, self.nsub, self.guard,
-                             T, Y, K, self.cnt, self.kin, self.x)
+                             T, Y, K, self.cnt, self.kin, self.x, have, self.dense_guard)
         self.system.nfev += int(self.cnt[0])
         ev_evals = int(self.cnt[1])
         if self.guard:
