@@ -220,9 +220,6 @@ def test_cli_project_flag(capsys):
     assert "status      completed" in out
 
 
-@pytest.mark.xfail(strict=True, reason="integrator.simulate does not validate beta (drift "
-                   "damping): NaN ends in a bare SimulationError from _initial_state, "
-                   "beta < 0 is accepted (anti-damping)")
 @pytest.mark.parametrize("beta", [NAN, -1.0])
 def test_beta_validated(beta):
     with pytest.raises(ParameterError, match="beta"):

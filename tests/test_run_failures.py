@@ -188,9 +188,6 @@ def test_painleve_configuration_exists():
     assert _normal_gain(_rod(1.5, 60, 1.0)) < 0
 
 
-@pytest.mark.xfail(strict=True, reason="integrator: a start (or crossing) where the Painleve "
-                   "normal gain is <= 0 is integrated with tau1 < 0 instead of ending as "
-                   "'singular system' at t = 0")
 def test_painleve_start_reports_singular_system():
     res = mf.simulate(_rod(1.5, 60, 1.0), 0.2, method="DOP853", check=False)
     assert res.status == "singular system"
@@ -198,9 +195,6 @@ def test_painleve_start_reports_singular_system():
     assert "slip" in res.message
 
 
-@pytest.mark.xfail(strict=True, reason="integrator: a start with tau1 < 0 (contact cannot "
-                   "hold) is integrated with a pulling normal force; the contact_lost event is "
-                   "not armed until tau1 has been seen > 0")
 def test_start_with_negative_normal_force_reports_contact_lost_at_zero():
     sc = mf.Scene()
     sc.add(Sphere(radius=0.1, h=0.05, mass=1.0, inertia=np.eye(3) * 2e-3), Rolling(),

@@ -29,7 +29,8 @@ import warnings
 import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 
-from .errors import ParameterError, SimulationError, check_finite, check_positive
+from .errors import (ParameterError, SimulationError, check_finite, check_nonnegative,
+                     check_positive)
 from .laws.base import Phase
 from .result import Event, Result, Segment
 from .rotation import euler123_from_C, quat_to_C
@@ -148,6 +149,7 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
             raise ParameterError("t_eval", t_eval, f"must be sorted and within [0, t_end={t_end:g}]")
     else:
         output_rate = check_positive("output_rate", output_rate)
+    beta = check_nonnegative("beta", beta)
     if check is None:
         check = _debug_default()
 
@@ -289,7 +291,10 @@ class _Engine:
                     else:
                         solver = self.cls(fun, t, y, t_end, rtol=self.rtol, atol=self.atol,
                                           max_step=self.max_step)
-                vals, _ = self._values(t, y, phases, specs)
+                vals, views = self._values(t, y, phases, specs)
+                if self._inconsistent(t, y, phases, views):
+                    seg.t1 = t
+                    return self._finish(wall0)
                 armed = [self._pre(v, sp.direction) for v, (k, sp) in zip(vals, specs)]
                 fired = None
                 while True:
@@ -351,6 +356,50 @@ class _Engine:
                 seg.t1 = tt
         return self._finish(wall0)
 
+    def _inconsistent(self, t, y, phases, views):
+        """At a segment start: end the run if a contact cannot hold (tau1 <= 0) or the
+        normal force of a non-sticking contact is indeterminate (Painleve).
+
+        The normal gain ``G = J_n W^-1 J^T d`` (d = the contact force per unit tau1,
+        ``(1, -mu w2, -mu w3)`` for the law's directed rows) is the normal
+        acceleration one newton of tau1 produces; for ``G <= 0`` eq. (28) has no
+        solution with tau1 > 0 that depends continuously on the state (the
+        Painleve paradox) and the run stops with status "singular system".
+        """
+        for k, view in enumerate(views):
+            if not phases[k].sticking and self._painleve(t, k, phases, view):
+                return True
+            if view.tau[0] <= 0.0:
+                self.events.append(Event(t, k, phases[k].name, "lost", "contact_lost"))
+                self.status = "contact lost"
+                self.message = (f"contact {k}: the normal force tau1 = {view.tau[0]:.6g} N <= 0 "
+                                f"at t={t:.9g} s: the contact cannot hold (free flight is not "
+                                f"modelled)")
+                return True
+        return False
+
+    def _painleve(self, t, k, phases, view):
+        """True (and the status set) if non-sticking contact k is a Painleve case."""
+        sysm = self.system
+        Y2, Z2, _ = sysm.laws[k].rows(phases[k], view.kin)
+        if np.any(Y2) or not np.allclose(Z2[:, 1:], np.eye(2)):
+            return False  # not a directed-friction row pair: no simple gain
+        i = sysm.contact_body[k]
+        cu = slice(6 * i, 6 * i + 6)
+        J = view.kin.J
+        Wi = sysm.W_inv[cu, cu]
+        d = np.array([1.0, -Z2[0, 0], -Z2[1, 0]])
+        G = float(J[0] @ Wi @ (J.T @ d))
+        G0 = float(J[0] @ Wi @ J[0])
+        if G <= 1e-9 * G0:
+            self.status = "singular system"
+            self.message = (f"contact {k} in phase {phases[k].name} at t={t:.9g} s: the "
+                            f"normal gain J_n W^-1 J^T (n - mu w) = {G:.3g} <= 0 (Painleve "
+                            f"paradox: no consistent tau1 >= 0); the unified system (28) is "
+                            f"singular or inconsistent here")
+            return True
+        return False
+
     def _finish(self, wall0):
         self.wall_s = time.perf_counter() - wall0
         # drop empty trailing segments (a stop right after a restart)
@@ -408,11 +457,38 @@ class _Engine:
         for k in range(sysm.nc):
             qs = slice(BODY_STATES * sysm.contact_body[k], BODY_STATES * sysm.contact_body[k] + 4)
             y[qs] /= np.linalg.norm(y[qs])
-            if new[k].sticking and not phases[k].sticking:
+        y = self._enter(t_ev, y, phases, new)
+        # A phase just entered may already be past one of its own exits (e.g. the
+        # sticking force at the projected state lies outside the cone): fire that
+        # exit now rather than leave it unarmed.  Bounded, strict (a value exactly
+        # at zero is not past it), and only for contacts whose phase just changed.
+        for _ in range(4):
+            changed = [k for k in range(sysm.nc) if new[k] != phases[k]]
+            if stop or not changed:
+                break
+            views = sysm.views(t_ev, y, tuple(new))
+            nxt = list(new)
+            for k in changed:
+                for sp in sysm.laws[k].events(new[k]):
+                    v = sp.fn(views[k])
+                    if (v > 0.0) if sp.direction > 0 else (v < 0.0):
+                        ph = sysm.laws[k].on_event(new[k], sp.name, views[k])
+                        self.events.append(Event(t_ev, k, new[k].name, ph.name, sp.name))
+                        nxt[k] = ph
+                        break
+            phases, new = tuple(new), nxt
+            y = self._enter(t_ev, y, phases, new)
+        return tuple(new), y, stop
+
+    def _enter(self, t, y, old, new):
+        """Project away the slip of contacts entering stick; book the energy removed."""
+        sysm = self.system
+        for k in range(sysm.nc):
+            if new[k].sticking and not old[k].sticking:
                 y, dE = sysm.project_to_stick(y, k)
                 y[sysm.E_diss_index(k)] += dE
-                self.E_jump.append((t_ev, k, dE))
-        return tuple(new), y, stop
+                self.E_jump.append((t, k, dE))
+        return y
 
 
 # ---------------------------------------------------------------------------
@@ -442,7 +518,7 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     for j, tt in enumerate(ts):
         if have:
             seg = stub._segment(tt)
-            y = stub._piece(tt)[2](tt)
+            y = stub._piece(tt)(tt)
             phs = seg.phases
         else:  # nothing integrated: the initial state only
             y = _initial_y(engine, scene, system)
@@ -493,33 +569,52 @@ def _initial_y(engine, scene, system):
 
 
 def _max_cone_ratio(system, stub, engine, ts, tau, phase):
-    """Largest |F_t| / (mu_s tau1) over sticking samples and step ends."""
+    """Largest |F_t| / (mu_s tau1) while sticking (mu_s taken as 1 where it is 0 or inf).
+
+    The largest value over the output samples and the solver's step ends is
+    refined by a bounded scalar search on the dense output around it, so the
+    report is the true peak (to 1e-9 s in time), not a sampled one.
+    """
+    mus = []
+    for law in system.laws:
+        mu = law.mu_s
+        mus.append(mu if (math.isfinite(mu) and mu > 0) else 1.0)
+
+    def ratio(seg, t, k):
+        try:
+            _, _, f = system.evaluate(stub._piece_in(seg, t)(t), seg.phases)
+        except SimulationError:
+            return 0.0
+        return math.hypot(f[3 * k + 1], f[3 * k + 2]) / (mus[k] * f[3 * k])
+
     best = 0.0
-    for k, law in enumerate(system.laws):
-        if not math.isfinite(law.mu_s) or law.mu_s == 0:
-            mu = 1.0 if not math.isfinite(law.mu_s) else law.mu_s
-        else:
-            mu = law.mu_s
+    segs = stub.segments if (stub.segments and stub.segments[0].pieces) else []
+    from scipy.optimize import minimize_scalar
+    for k in range(system.nc):
         m = phase[:, k] == "stick"
-        if np.any(m):
-            r = np.hypot(tau[m, k, 1], tau[m, k, 2]) / (mu * tau[m, k, 0])
-            best = max(best, float(np.nanmax(r)))
-    # step ends add the extremes between output samples
-    if stub.segments and stub.segments[0].pieces:
-        for seg in stub.segments:
-            if not any(p.sticking for p in seg.phases):
+        if not np.any(m):
+            continue
+        tk = ts[m]
+        r = np.hypot(tau[m, k, 1], tau[m, k, 2]) / (mus[k] * tau[m, k, 0])
+        r = np.where(np.isfinite(r), r, 0.0)
+        best = max(best, float(r.max()))
+        if not segs or len(tk) < 3:
+            continue
+        # refine the five highest sampled local maxima on the dense output
+        inner = np.nonzero((r[1:-1] >= r[:-2]) & (r[1:-1] >= r[2:]))[0] + 1
+        ends = [j for j in (0, len(r) - 1) if r[j] == r.max()]
+        peaks = sorted(set(inner.tolist() + ends), key=lambda j: -r[j])[:5]
+        for j in peaks:
+            seg = stub._segment(tk[j])
+            if not seg.phases[k].sticking:
                 continue
-            for (ta, tb, dense) in seg.pieces:
-                y = dense(tb)
-                try:
-                    _, _, f = system.evaluate(y, seg.phases)
-                except SimulationError:
-                    continue
-                for k, p in enumerate(seg.phases):
-                    if p.sticking:
-                        mu = system.laws[k].mu_s
-                        mu = 1.0 if not math.isfinite(mu) or mu == 0 else mu
-                        best = max(best, math.hypot(f[3 * k + 1], f[3 * k + 2]) / (mu * f[3 * k]))
+            lo = max(seg.t0, tk[max(j - 1, 0)])
+            hi = min(seg.t1, tk[min(j + 1, len(tk) - 1)])
+            if hi <= lo:
+                continue
+            opt = minimize_scalar(lambda t: -ratio(seg, t, k), bounds=(lo, hi),
+                                  method="bounded", options={"xatol": 1e-9})
+            best = max(best, -float(opt.fun))
     return best
 
 

@@ -163,7 +163,7 @@ class Result:
         ts = np.atleast_1d(np.asarray(t, float))
         out = np.empty((self.y.shape[1], ts.size))
         for j, tt in enumerate(ts):
-            out[:, j] = self._piece(tt)[2](tt)
+            out[:, j] = self._piece(tt)(tt)
         return out[:, 0] if np.ndim(t) == 0 else out
 
     def phases_at(self, t):
@@ -177,11 +177,14 @@ class Result:
         return self.segments[-1]
 
     def _piece(self, t):
-        seg = self._segment(t)
+        return self._piece_in(self._segment(t), t)
+
+    def _piece_in(self, seg, t):
+        """The dense interpolant of segment ``seg`` covering time t."""
         for pc in seg.pieces:
             if t <= pc[1]:
-                return pc
-        return seg.pieces[-1]
+                return pc[2]
+        return seg.pieces[-1][2]
 
     # ---- reporting --------------------------------------------------------
     @property

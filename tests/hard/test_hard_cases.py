@@ -114,10 +114,6 @@ def test_mu_just_below_stick_threshold_breaks_away_without_chatter(peak):
     assert len(res.events) <= 10
 
 
-@pytest.mark.xfail(strict=True, reason="core: after a breakaway the two-phase contact can "
-                   "re-stick at once and, since the breakaway event is not armed when its margin "
-                   "is already <= 0 after the stick projection, then stays stuck outside the "
-                   "static cone (found by the breakaway property test)")
 def test_restick_outside_cone():
     I = np.array([[0.02615, 0, 0], [0, 0.02507, -0.00524], [0, -0.00524, 0.03196]])
     body = Ellipsoid(a=0.03, b=0.223957, c=0.241576, h=-0.0112938, mass=3.89501, inertia=I)
