@@ -24,7 +24,7 @@ class GridDrop(TwoPhase):
             # falls through 0 at each 0.01 s boundary while |v| > eps_v
             ev.append(EventSpec("drop_v0",
                                 lambda v: ((v.t / 0.01) % 1.0) - 0.5 if v.speed > eps else -1.0,
-                                -1))
+                                -1, condition=False))  # a clock, not a condition
         return tuple(ev)
 
 

@@ -2,8 +2,8 @@
 
 ``MULTIFRIC_DEBUG=1`` makes every simulation check, at each output sample,
 that the state has no NaN, events are in time order and friction lies in
-the cone of its phase.  ``MULTIFRIC_HYPOTHESIS=thorough`` selects a larger
-Hypothesis profile than the CI default.
+the cone of its phase.  ``MULTIFRIC_HYPOTHESIS=thorough`` selects a larger,
+randomized Hypothesis profile than the (derandomized) CI default.
 """
 
 import os
@@ -12,7 +12,9 @@ os.environ.setdefault("MULTIFRIC_DEBUG", "1")
 
 from hypothesis import HealthCheck, settings  # noqa: E402
 
-settings.register_profile("ci", max_examples=25, deadline=None,
+# "ci" is derandomized: the same examples on every run, so CI is reproducible;
+# "thorough" explores new random examples each time.
+settings.register_profile("ci", max_examples=25, deadline=None, derandomize=True,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("thorough", max_examples=300, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])

@@ -35,13 +35,14 @@ from .laws.base import Phase
 from .result import Event, Result, Segment
 from .rotation import euler123_from_C, quat_to_C
 from .fastsolve import CompiledDOP853, _guarded
+from .stiff import CompiledRadau
 from .system import BODY_STATES, UnifiedSystem
 
 __all__ = ["simulate", "METHODS"]
 
 METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": BDF,
            "LSODA": LSODA, "DOP853c": CompiledDOP853, "LSODAc": _guarded(LSODA),
-           "Radauc": _guarded(Radau), "BDFc": _guarded(BDF)}
+           "Radauc": _guarded(Radau), "BDFc": _guarded(BDF), "Radau5c": CompiledRadau}
 
 _STATUS_OK = "completed"
 
@@ -461,7 +462,8 @@ class _Engine:
         # A phase just entered may already be past one of its own exits (e.g. the
         # sticking force at the projected state lies outside the cone): fire that
         # exit now rather than leave it unarmed.  Bounded, strict (a value exactly
-        # at zero is not past it), and only for contacts whose phase just changed.
+        # at zero is not past it), only for contacts whose phase just changed and
+        # only for condition-type events (EventSpec.condition).
         for _ in range(4):
             changed = [k for k in range(sysm.nc) if new[k] != phases[k]]
             if stop or not changed:
@@ -470,6 +472,8 @@ class _Engine:
             nxt = list(new)
             for k in changed:
                 for sp in sysm.laws[k].events(new[k]):
+                    if not getattr(sp, "condition", True):
+                        continue
                     v = sp.fn(views[k])
                     if (v > 0.0) if sp.direction > 0 else (v < 0.0):
                         ph = sysm.laws[k].on_event(new[k], sp.name, views[k])
@@ -629,8 +633,8 @@ def _debug_checks(res, system):
         for j in range(res.t.size):
             ph = res.phase[j, k]
             f = res.tau[j, k]
-            if not np.all(np.isfinite(f)):
-                continue
+            if not np.all(np.isfinite(f)) or f[0] <= 0.0:
+                continue  # no force to bound (tau1 <= 0 ends the run as "contact lost")
             ft = math.hypot(f[1], f[2])
             if ph == "stick":
                 if law.name == "rolling":

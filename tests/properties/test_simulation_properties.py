@@ -211,11 +211,14 @@ def test_rotation_about_plane_normal_leaves_scalars_unchanged(data):
     assert np.max(np.abs(r2.energy - r1.energy)) <= 1e-6 * E
     assert np.max(np.abs(r2.E_diss - r1.E_diss)) <= 1e-6 * E
     assert np.max(np.abs(r2.delta_deg - r1.delta_deg)) <= 1e-5   # degrees
+    # forces are acceleration-level: after a return to sticking at event times that
+    # differ by up to 1e-7 s, the two runs' forces differ by that time shift times
+    # their rate (observed 2e-5 relative on a slipping sphere), so 1e-4 relative
     F = np.abs(r1.tau).max() + 1e-9
-    assert np.max(np.abs(r2.tau[:, 0, 0] - r1.tau[:, 0, 0])) <= 1e-6 * F
+    assert np.max(np.abs(r2.tau[:, 0, 0] - r1.tau[:, 0, 0])) <= 1e-4 * F
     ft1 = np.hypot(r1.tau[:, 0, 1], r1.tau[:, 0, 2])
     ft2 = np.hypot(r2.tau[:, 0, 1], r2.tau[:, 0, 2])
-    assert np.max(np.abs(ft2 - ft1)) <= 1e-6 * F
+    assert np.max(np.abs(ft2 - ft1)) <= 1e-4 * F
     assert np.max(np.abs(r2.v_slip - r1.v_slip)) <= 1e-6 * vS
     assert np.max(np.abs(r2.u[:, 0, :3] - r1.u[:, 0, :3])) <= 1e-6 * (np.abs(w).max() + 1)
     # the trajectory rotates: mass-centre velocity u4..u6 -> R u

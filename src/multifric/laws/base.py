@@ -87,12 +87,20 @@ class EventSpec:
         ``("speed", eps)`` (``speed - eps``) or ``("stick", eps, mu)``
         (``min(eps - speed, cone_margin(mu, stick_tau()))``).  ``None``:
         the event is evaluated in Python only (correct, slower).
+    condition : bool, default True
+        The sign of ``fn`` says whether the exit condition holds (post-crossing
+        side: it holds).  Then a phase entered at a state already strictly past
+        the crossing is left at once, at the switch time, instead of waiting
+        for a crossing that will not come.  Set False for clock-like functions
+        (e.g. a tick at output steps) whose sign means nothing between
+        crossings.
     """
 
     name: str
     fn: Callable
     direction: int
     numeric: Optional[tuple] = None
+    condition: bool = True
 
 
 def stick_rows(kin):

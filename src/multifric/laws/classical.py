@@ -197,7 +197,7 @@ class ClassicalKaneLevinson(FrictionLaw):
             x = v.t / h
             return (x - math.floor(x)) - 0.5
 
-        return (EventSpec(STEP_CHECK, tick, -1),)
+        return (EventSpec(STEP_CHECK, tick, -1, condition=False),)
 
     @property
     def max_step_hint(self) -> float:
