@@ -39,8 +39,8 @@ def parse_sets(items) -> dict:
     return out
 
 
-def add_scene_args(p, laws=True):
-    """Options shared by commands that build a scene."""
+def add_scene_args(p, laws=True, eps_v_many=False, tol=1e-10, project=True):
+    """Options shared by commands that build a scene (run, compare)."""
     from .laws import REGISTRY
     p.add_argument("scene", help="rattleback | sleeping-top | sphere")
     if laws:
@@ -48,20 +48,28 @@ def add_scene_args(p, laws=True):
         # ParameterError of scenes.make_law, which lists the valid names
         p.add_argument("--law", default=None,
                        help=f"friction law: {' | '.join(sorted(REGISTRY))} (default: two-phase)")
-    p.add_argument("--eps-v", type=_float, default=None, help="eps_v, m/s (eq. 5)")
+    if eps_v_many:
+        p.add_argument("--eps-v", type=_float, nargs="+", default=None, metavar="X",
+                       help="eps_v values, m/s, for two-phase/continuous laws given without one "
+                            "(one run each; default: the scene's for two-phase, 1e-3 for "
+                            "continuous)")
+    else:
+        p.add_argument("--eps-v", type=_float, default=None, help="eps_v, m/s (eq. 5)")
     p.add_argument("--mu-s", type=_float, default=None, help="static coefficient mu_s")
     p.add_argument("--mu-k", type=_float, default=None, help="kinetic coefficient mu_k")
     p.add_argument("--eps1", type=_float, default=None, help="classical law eps1, m/s")
     p.add_argument("--eps2", type=_float, default=None, help="classical law eps2, m/s")
     p.add_argument("--t-end", type=_float, default=None, help="final time, s (default: the paper's)")
-    p.add_argument("--rtol", type=_float, default=1e-10)
-    p.add_argument("--atol", type=_float, default=1e-10)
-    p.add_argument("--method", default="auto", help="DOP853 RK45 RK23 Radau BDF LSODA auto")
+    p.add_argument("--rtol", type=_float, default=tol)
+    p.add_argument("--atol", type=_float, default=tol)
+    p.add_argument("--method", default="auto",
+                   help="DOP853c DOP853 RK45 RK23 LSODAc LSODA Radau BDF ... auto")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="override a scene parameter by the paper's symbol (repeatable)")
-    p.add_argument("--project", action="store_true",
-                   help="project an initial state that violates the contact constraints onto "
-                        "them instead of stopping with an error (simulate(project=True))")
+    if project:
+        p.add_argument("--project", action="store_true",
+                       help="project an initial state that violates the contact constraints "
+                            "onto them instead of stopping with an error (simulate(project=True))")
 
 
 def scene_overrides(args) -> dict:
@@ -204,28 +212,15 @@ def _bench(args) -> int:
 
 # ---- compare ------------------------------------------------------------
 def _compare_args(p):
-    p.add_argument("scene", help="rattleback | sleeping-top | sphere")
+    add_scene_args(p, laws=False, eps_v_many=True, tol=1e-8, project=False)
     p.add_argument("--laws", default=None, metavar="SPEC[,SPEC...]",
                    help="comma-separated law specs NAME[:VALUE[:VALUE]][:KEY=VALUE], e.g. "
                         "classical,classical:1e-4,two-phase:1e-7,continuous:1e-3,rolling,"
                         "classical:switch_step=0.01 (default: classical,two-phase,continuous,"
                         "rolling)")
-    p.add_argument("--eps-v", type=_float, nargs="+", default=None, metavar="X",
-                   help="eps_v values, m/s, for two-phase/continuous laws given without one "
-                        "(one run each; default: the scene's for two-phase, 1e-3 for continuous)")
     p.add_argument("--reference", default=None,
                    help="two-phase:1e-9 | closed-form (sphere) | any law spec | none "
                         "(default: closed-form for the sphere, two-phase:1e-9 otherwise)")
-    p.add_argument("--mu-s", type=_float, default=None, help="static coefficient mu_s")
-    p.add_argument("--mu-k", type=_float, default=None, help="kinetic coefficient mu_k")
-    p.add_argument("--eps1", type=_float, default=None, help="classical law eps1, m/s")
-    p.add_argument("--eps2", type=_float, default=None, help="classical law eps2, m/s")
-    p.add_argument("--t-end", type=_float, default=None, help="final time, s (default: the paper's)")
-    p.add_argument("--rtol", type=_float, default=1e-8)
-    p.add_argument("--atol", type=_float, default=1e-8)
-    p.add_argument("--method", default="auto", help="DOP853 RK45 RK23 Radau BDF LSODA auto")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="override a scene parameter by the paper's symbol (repeatable)")
     p.add_argument("--json", metavar="FILE", help="write the records as JSON")
     p.add_argument("--md", metavar="FILE", help="write the table as markdown")
     p.add_argument("--rrd", metavar="FILE", help="write one rerun recording of every run")
