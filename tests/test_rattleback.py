@@ -75,5 +75,5 @@ def test_continuous_law_rows(eps_v, paper):
     res = mf.simulate(sc, 5.0, rtol=1e-8, atol=1e-8)  # method "auto"
     assert res.status == "completed"
     # stiff for eps_v < 1e-3: auto picks the stiff solver there
-    assert res.method == ("LSODAc" if eps_v < 1e-3 else "DOP853c")
+    assert res.method == ("Radau5c" if eps_v < 1e-3 else "DOP853c")
     assert abs(abs(res.q1_deg[-1]) - paper) < 0.02

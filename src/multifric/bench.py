@@ -29,7 +29,8 @@ CONFIGS = {
         ("rolling", {}, "DOP853c", "reduced"),
         ("rolling", {}, "DOP853c", "unified"),
         ("rolling", {}, "DOP853", "reduced"),
-        ("continuous", {"eps_v": 1e-3}, "LSODAc", "reduced"),
+        ("continuous", {"eps_v": 1e-5}, "Radau5c", "reduced"),
+        ("continuous", {"eps_v": 1e-5}, "LSODAc", "reduced"),
     ],
     "sphere": [
         ("two-phase", {"eps_v": 1e-5}, "DOP853c", "reduced"),
@@ -38,6 +39,8 @@ CONFIGS = {
     ],
 }
 LADDER = (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
+STIFF = ("Radau5c", "LSODAc")
+STIFF_LADDER = (1e-5, 1e-6, 1e-7, 1e-8)   # the continuous law at eps_v = 1e-5: 0.3-2 s a run
 QUICK_LADDER = (1e-5, 1e-7, 1e-9)
 REF_TOL = 1e-12
 
@@ -53,8 +56,10 @@ def _reference(scene, law, ov):
     sc = build(scene, law=law, **ov)
     if scene == "sphere":
         return sphere_closed_form(sc).slip_duration, "closed form"
-    res = simulate(sc, SCENES[scene].t_end, rtol=REF_TOL, atol=REF_TOL, method="DOP853c"
-                   if law != "continuous" else "LSODAc")
+    if law == "continuous":   # stiff: the compiled Radau IIA at 1e-10 (1e-12 is ~100k steps)
+        res = simulate(sc, SCENES[scene].t_end, rtol=1e-10, atol=1e-10, method="Radau5c")
+        return _quantity(scene, res), "Radau5c rtol=atol=1e-10"
+    res = simulate(sc, SCENES[scene].t_end, rtol=REF_TOL, atol=REF_TOL, method="DOP853c")
     return _quantity(scene, res), f"rtol=atol={REF_TOL:g}"
 
 
@@ -65,13 +70,13 @@ def run_bench(scenes=("rattleback", "sphere"), quick=False, repeats=3, progress=
     refs = {}
     for scene in scenes:
         for law, ov, method, form in CONFIGS[scene]:
-            if quick and method == "LSODAc":
+            if quick and method in STIFF:
                 continue
             key = (scene, law, tuple(sorted(ov.items())))
             if key not in refs:
                 refs[key] = _reference(scene, law, ov)
             ref, how = refs[key]
-            for tol in ladder:
+            for tol in (STIFF_LADDER if method in STIFF else ladder):
                 if method == "DOP853" and tol < 1e-8 and quick:
                     continue
                 walls = []

@@ -63,7 +63,7 @@ def add_scene_args(p, laws=True, eps_v_many=False, tol=1e-10, project=True):
     p.add_argument("--rtol", type=_float, default=tol)
     p.add_argument("--atol", type=_float, default=tol)
     p.add_argument("--method", default="auto",
-                   help="DOP853c DOP853 RK45 RK23 LSODAc LSODA Radau BDF ... auto")
+                   help="DOP853c Radau5c LSODAc DOP853 RK45 RK23 LSODA Radau BDF ... auto")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="override a scene parameter by the paper's symbol (repeatable)")
     if project:

@@ -64,15 +64,17 @@ class _ContactLost:
 
 
 def choose_method(scene, method: str) -> str:
-    """Resolve ``method="auto"``: LSODA (``"LSODAc"``: compiled RHS and event guard,
-    :mod:`multifric.fastsolve`) when a contact uses the continuous law
+    """Resolve ``method="auto"``: the compiled Radau IIA (``"Radau5c"``,
+    :mod:`multifric.stiff`) when a contact uses the continuous law
     everywhere with a small eps_v (stiff), the compiled DOP853 (``"DOP853c"``,
     :mod:`multifric.fastsolve`) otherwise."""
     if method != "auto":
         return method
     for pl in scene.placements:
         if pl.law.name == "continuous" and pl.law.eps_v < 1e-3:
-            return "LSODAc"  # measured: ~3x fewer RHS calls than Radau at eps_v = 1e-5
+            # measured (eps_v = 1e-5 rattleback, equal q1 error ~1e-4 deg): 0.39 s
+            # Radau5c at 1e-6 vs 2.1 s LSODAc at 1e-8 (scipy Radau: 15 s)
+            return "Radau5c"
     return "DOP853c"
 
 
