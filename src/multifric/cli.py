@@ -100,6 +100,9 @@ def _list(args) -> int:
 # ---- run ----------------------------------------------------------------
 def _run_args(p):
     add_scene_args(p)
+    p.add_argument("--switch-step", type=_float, default=None, metavar="H",
+                   help="classical law: test phase switches only every H s (Ref. 6's policy, "
+                        "switch_at='steps') instead of at located events")
     p.add_argument("--json", metavar="FILE", help="write the run's summary as JSON")
     p.add_argument("--rrd", metavar="FILE", help="write a rerun recording (.rrd)")
     p.add_argument("--progress", action="store_true", help="progress lines on stderr")
@@ -110,7 +113,10 @@ def _run(args) -> int:
     from .scenes import SCENES, build
     if args.scene not in SCENES:
         raise ParameterError("scene", args.scene, f"must be one of {', '.join(SCENES)}")
-    sc = build(args.scene, law=args.law, **scene_overrides(args))
+    opts = None
+    if args.switch_step is not None:
+        opts = {"switch_at": "steps", "switch_step": args.switch_step}
+    sc = build(args.scene, law=args.law, law_options=opts, **scene_overrides(args))
     t_end = args.t_end if args.t_end is not None else SCENES[args.scene].t_end
     res = simulate(sc, t_end, rtol=args.rtol, atol=args.atol, method=args.method,
                    progress=args.progress or sys.stderr.isatty(), record=args.rrd,

@@ -239,12 +239,7 @@ def compare(scene_name, laws=DEFAULT_LAWS, eps_v=None, reference=None, t_end=Non
         law = _law_from(sc, name, params)
         sc.placements[0].law = law
         label = _label(law)
-        steps_mode = getattr(law, "switch_at", "events") == "steps"
-        kw = {}
-        if steps_mode:
-            # Ref. 6's policy holds a phase past its exit condition until the next
-            # grid instant: the debug cone checks do not apply.
-            kw = {"max_step": law.max_step_hint, "check": False}
+        kw = {}  # simulate caps the step at law.max_step_hint; cone_mu relaxes the check
         t0 = time.perf_counter()
         try:
             res = simulate(sc, t_end, rtol=rtol, atol=atol, method=method, **kw)

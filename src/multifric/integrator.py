@@ -141,6 +141,8 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     max_step = float(max_step)
     if not max_step > 0:
         raise ParameterError("max_step", max_step, "must be > 0")
+    for pl in scene.placements:  # a law may need a step cap (e.g. output-step switching)
+        max_step = min(max_step, float(getattr(pl.law, "max_step_hint", math.inf)))
     if int(max_steps) < 1:
         raise ParameterError("max_steps", max_steps, "must be >= 1")
     event_tol = check_positive("event_tol", event_tol)
@@ -638,12 +640,9 @@ def _debug_checks(res, system):
             if not np.all(np.isfinite(f)) or f[0] <= 0.0:
                 continue  # no force to bound (tau1 <= 0 ends the run as "contact lost")
             ft = math.hypot(f[1], f[2])
-            if ph == "stick":
-                if law.name == "rolling":
-                    continue  # Rolling reports cone exits instead
-                mu = law.mu_s
-            else:
-                mu = law.mu_k
+            mu = law.cone_mu(Phase(ph))
+            if not math.isfinite(mu):
+                continue
             lim = mu * max(f[0], 0.0) * (1 + 1e-6) + 1e-9 * (1 + abs(f[0]))
             if ft > lim:
                 raise AssertionError(

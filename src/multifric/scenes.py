@@ -147,7 +147,7 @@ def _resolve(spec: SceneSpec, overrides: dict) -> dict:
     return p
 
 
-def build(name: str, law: str = None, **overrides) -> Scene:
+def build(name: str, law: str = None, law_options: dict = None, **overrides) -> Scene:
     """A built-in scene with the paper's parameters, overridden by symbol.
 
     Parameters
@@ -156,6 +156,9 @@ def build(name: str, law: str = None, **overrides) -> Scene:
         ``"rattleback"``, ``"sleeping-top"`` or ``"sphere"``.
     law : str, optional
         Friction law name (``multifric.laws.REGISTRY``); default two-phase.
+    law_options : dict, optional
+        Further constructor arguments of the law, e.g.
+        ``{"switch_at": "steps", "switch_step": 0.01}`` for the classical law.
     **overrides
         Paper symbols, e.g. ``eps_v=1e-7, u2=0.043``.
 
@@ -170,8 +173,13 @@ def build(name: str, law: str = None, **overrides) -> Scene:
     spec = SCENES[name]
     p = _resolve(spec, overrides)
     law_name = law or spec.default_law
+    if law_options and law_name in LAWS:
+        accepted = inspect.signature(LAWS[law_name].__init__).parameters
+        for k, v in law_options.items():
+            if k not in accepted:
+                raise ParameterError(k, v, f"is not an option of the {law_name} law")
     lawobj = make_law(law_name, mu_s=p["mu_s"], mu_k=p["mu_k"], eps_v=p["eps_v"],
-                      eps1=p["eps1"], eps2=p["eps2"])
+                      eps1=p["eps1"], eps2=p["eps2"], **(law_options or {}))
     I = np.array([[p["I11"], 0.0, 0.0], [0.0, p["I22"], p["I23"]], [0.0, p["I23"], p["I33"]]])
     if spec.body == "ellipsoid":
         body = Ellipsoid(a=p["a"], b=p["b"], c=p["c"], h=p["h"], mass=p["M"], inertia=I)

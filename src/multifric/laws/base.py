@@ -202,8 +202,18 @@ class FrictionLaw(ABC):
 
     # ---- shared surface --------------------------------------------------
     def cone_mu(self, phase: Phase) -> float:
-        """Friction coefficient bounding |F_t|/tau1 in ``phase`` (checked in debug mode)."""
+        """Friction coefficient bounding |F_t|/tau1 in ``phase`` (checked in debug mode).
+
+        ``inf`` for a phase the law lets exceed the cone on purpose (Rolling's
+        sticking, which reports cone exits; the classical law's sticking under
+        ``switch_at="steps"``, tested only at output steps).
+        """
         return self.mu_s if phase.sticking else self.mu_k
+
+    @property
+    def max_step_hint(self) -> float:
+        """Largest solver step, s, the law needs (``simulate`` honours it); inf: none."""
+        return math.inf
 
     def stick_speed_tol(self) -> float:
         """Largest initial slip speed (m/s) that a sticking start may project away."""

@@ -81,10 +81,10 @@ class ClassicalKaneLevinson(FrictionLaw):
         step (sec. II: "switching ... occur[s] only at user-specified
         integration time steps").  Between grid instants a sticking contact
         may need more than ``mu_s tau1`` and a slipping one may pass through
-        ``v = 0`` (its friction then chatters); run such scenes with
-        ``check=False``.  Implemented within the event contract as a grid
-        tick event (see :meth:`events`); pass ``max_step=law.max_step_hint``
-        to :func:`~multifric.integrator.simulate` so no tick is stepped over.
+        ``v = 0`` (its friction then chatters); the debug cone check allows
+        the first (:meth:`cone_mu`).  Implemented within the event contract
+        as a grid tick event (see :meth:`events`); ``simulate`` caps the step
+        at :attr:`max_step_hint` so no tick is stepped over.
         Every grid instant is an integration restart (and an event in
         ``Result.events``, kind ``step_check``, phase unchanged when no
         switch is due).
@@ -203,6 +203,13 @@ class ClassicalKaneLevinson(FrictionLaw):
     def max_step_hint(self) -> float:
         """Largest solver step, s, for ``switch_at="steps"`` (inf otherwise)."""
         return self.switch_step if self.switch_at == "steps" else math.inf
+
+    def cone_mu(self, phase):
+        # under switch_at="steps" a sticking phase may need more than mu_s tau1
+        # until the next output step: that is the policy, not an error
+        if phase.sticking and self.switch_at == "steps":
+            return math.inf
+        return super().cone_mu(phase)
 
     def on_event(self, phase, name, view):
         if name == STEP_CHECK:

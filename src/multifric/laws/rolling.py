@@ -50,3 +50,6 @@ class Rolling(FrictionLaw):
 
     def on_event(self, phase, name, view):
         return phase  # a report, never a switch
+
+    def cone_mu(self, phase):
+        return float("inf")  # the required force may leave the cone: reported, not bounded
