@@ -147,12 +147,11 @@ def test_nan_in_state_ends_with_status_nan(monkeypatch):
 
 
 def test_nan_from_geometry_ends_with_status_nan(monkeypatch):
-    orig = Sphere.contact_point
     count = [0]
 
-    def cp(self, n, ndot):
+    def cp(self, n, ndot):  # a Python-only body (no compiled descriptor): s = -r n
         count[0] += 1
-        s, sd = orig(self, n, ndot)
+        s, sd = -self.radius * np.asarray(n), -self.radius * np.asarray(ndot)
         return (s * np.nan, sd) if count[0] > 400 else (s, sd)
     monkeypatch.setattr(Sphere, "contact_point", cp)
     monkeypatch.setattr(Sphere, "numeric", lambda self: None)  # force the Python path

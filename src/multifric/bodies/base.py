@@ -92,6 +92,18 @@ class Body(ABC):
         recorder draws an ellipsoid with the given half sizes there.
         """
 
+    def _compiled_contact_point(self, n, ndot):
+        """``contact_point`` by the compiled formula of :meth:`numeric` (one copy of it)."""
+        from .. import _kernel as _K
+        kind, gs = self.numeric()
+        bpi = np.zeros(_K.BP_SIZE)
+        bpi[0] = kind
+        bpi[1:5] = gs
+        out = np.empty(6)
+        _K._contact_point(bpi, float(n[0]), float(n[1]), float(n[2]), float(ndot[0]),
+                          float(ndot[1]), float(ndot[2]), out, out)
+        return out[:3].copy(), out[3:].copy()
+
     def numeric(self):
         """Descriptor of a contact-point formula compiled in :mod:`multifric._kernel`.
 

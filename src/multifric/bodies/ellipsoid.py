@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..errors import ParameterError, check_finite, check_positive
@@ -52,20 +50,12 @@ class Ellipsoid(Body):
                  m * (self.a**2 + self.b**2) / 5]
             )
         super().__init__(mass, inertia, (-self.h, 0.0, 0.0))
-        self._D = np.array([self.a**2, self.b**2, self.c**2])
 
     def contact_point(self, n, ndot):
-        # eqs (12)-(15): s = lambda D n, lambda = -1/sqrt(n.D.n)
-        D = self._D
-        m = D * n
-        k2 = n[0] * m[0] + n[1] * m[1] + n[2] * m[2]
-        k = math.sqrt(k2)
-        s = -m / k
-        # time derivative of eqs (12)-(15): d/dt(-D n / k)
-        mdot = D * ndot
-        kdot = (n[0] * mdot[0] + n[1] * mdot[1] + n[2] * mdot[2]) / k
-        sdot = (-mdot + m * (kdot / k)) / k
-        return s, sdot
+        """Eqs (12)-(15), ``s = lambda D n`` with ``lambda = -1/sqrt(n.D.n)``,
+        ``D = diag(a^2, b^2, c^2)``, and their time derivative; the formula is
+        the compiled one of :func:`multifric._kernel._contact_point`."""
+        return self._compiled_contact_point(n, ndot)
 
     def numeric(self):
         return 0.0, (self.a**2, self.b**2, self.c**2, 0.0)  # _kernel.BODY_ELLIPSOID

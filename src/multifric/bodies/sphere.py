@@ -44,8 +44,8 @@ class Sphere(Body):
         super().__init__(mass, inertia, (-self.h, 0.0, 0.0))
 
     def contact_point(self, n, ndot):
-        r = self.radius
-        return -r * n, -r * ndot
+        """``s = -r n``, ``sdot = -r ndot`` (compiled: :func:`multifric._kernel._contact_point`)."""
+        return self._compiled_contact_point(n, ndot)
 
     def numeric(self):
         return 1.0, (self.radius, 0.0, 0.0, 0.0)  # _kernel.BODY_SPHERE
