@@ -32,12 +32,14 @@ import math
 
 import numpy as np
 from numba import njit
+from scipy.integrate import DOP853
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from . import _kernel as _K
 from .errors import SimulationError
 
-__all__ = ["CompiledDOP853", "event_descriptor", "EV_TAU1", "EV_CONE", "EV_SPEED", "EV_STICK"]
+__all__ = ["CompiledDOP853", "MacroStepSolver", "event_descriptor", "EV_TAU1", "EV_CONE",
+           "EV_SPEED", "EV_STICK"]
 
 _A = np.ascontiguousarray(_dc.A, dtype=np.float64)
 _C = np.ascontiguousarray(_dc.C, dtype=np.float64)
@@ -370,7 +372,11 @@ def dense_eval(tq, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out)
 
 # ---------------------------------------------------------------------------
 class _MacroDense:
-    """Dense output over internal steps [i0, i1) of one buffer set."""
+    """Dense output over internal steps [i0, i1) of one buffer set.
+
+    Each time is located among the internal steps by bisection and evaluated
+    on that step's interpolant (:meth:`MacroStepSolver._interp`).
+    """
 
     def __init__(self, solver, buf, i0, i1):
         self.solver, self.buf, self.i0, self.i1 = solver, buf, i0, i1
@@ -379,21 +385,15 @@ class _MacroDense:
         self.t_old, self.t = self.t_min, self.t_max
 
     def _one(self, tq):
-        T, Y, K, have = self.buf
+        T, Y = self.buf[0], self.buf[1]
         i0, i1 = self.i0, self.i1
         if i1 - i0 == 1:
             i = i0
         else:
             i = int(np.searchsorted(T[i0:i1 + 1], tq, side="left")) + i0 - 1
             i = min(max(i, i0), i1 - 1)
-        s = self.solver
         out = np.empty(Y.shape[1])
-        nev = dense_eval(float(tq), i, T, Y, K, have, s.bp, s.lp, s.sp, s.g, s.beta, s.qg,
-                         s.form, s.kin, s.x, out)
-        if nev:
-            s.system.nfev += abs(nev)
-            if nev < 0:
-                raise SimulationError("nan", "the dense output's extra stages failed")
+        self.solver._interp(tq, i, self.buf, out)
         return out
 
     def __call__(self, t):
@@ -403,38 +403,72 @@ class _MacroDense:
         return np.stack([self._one(float(tt)) for tt in t], axis=1)
 
 
-class CompiledDOP853:
-    """scipy-``OdeSolver``-like driver of :func:`dop_run` (see the module docstring).
+class MacroStepSolver:
+    """Python driver of a compiled macro-step loop, in the style of scipy's ``OdeSolver``.
 
-    Build with :meth:`for_engine`; the engine calls ``step()``, reads ``t``,
-    ``t_old``, ``y``, ``status`` and ``dense_output()`` as for scipy's solvers,
-    plus ``n_inner_last`` (internal steps in the last macro step) and
-    ``event_evals_last``.
+    The engine-facing interface is that of :class:`CompiledDOP853` and
+    :class:`multifric.stiff.CompiledRadau`.  Each ``step()`` runs the compiled
+    loop for as many internal steps as it takes (see the module docstring);
+    the step in which an event function changes sign is handed back on its
+    own by the next ``step()``.
+
+    This class does the bookkeeping: the descriptor arrays, event rows and
+    signs, the live state (``yl``, ``fl``, ``st``) of the compiled loop, the
+    buffers' capacity, the counters and the dense output.  A subclass
+    implements the method through private hooks.
+
+    Attributes
+    ----------
+    _fallback : type
+        scipy's solver class, used (on the Python ``fun``) where the scene has
+        a body or law without compiled descriptors.
+
+    Notes
+    -----
+    The hooks are
+
+    ``_setup()``
+        Method-specific initial state, called once ``yl`` and ``fl`` hold the
+        initial state and slope; must set ``st``, whose ``st[0]`` is the
+        loop's current time.
+    ``_alloc(cap, n)``
+        Buffers for ``cap`` internal steps of ``n`` states: a tuple starting
+        with ``T`` (cap + 1,) and ``Y`` (cap + 1, n).
+    ``_run(buf)``
+        Run the compiled loop into ``buf``; returns its (status, steps).
+    ``_outcome(status, ns, ev_evals, end)``
+        The end status of a macro step of ``ns`` internal steps that stopped
+        with loop ``status`` (``end`` if nothing went wrong), or None if the
+        step failed; raises for a kernel error that cannot be handed back.
+    ``_interp(tq, i, buf, out)``
+        Internal step ``i``'s interpolant at ``tq``, into ``out``.
     """
 
     CAP0, CAP_MAX = 64, 8192
+    _fallback = None
 
     @classmethod
     def for_engine(cls, system, phases, specs, fun, t0, y0, t_bound, rtol, atol, max_step,
                    substeps, max_inner=None):
-        """The compiled solver, or scipy's DOP853 on ``fun`` where the scene has a
-        body or law without compiled descriptors."""
+        """The compiled solver, or scipy's ``_fallback`` solver on ``fun`` where the
+        scene has a body or law without compiled descriptors."""
         _, py = system.law_rows_array(phases)
         if py or system._py_bodies:
-            from scipy.integrate import DOP853
-            return DOP853(fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step)
+            return cls._fallback(fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step)
         return cls(system, phases, specs, t0, y0, t_bound, rtol, atol, max_step, substeps,
                    max_inner)
 
     def __init__(self, system, phases, specs, t0, y0, t_bound, rtol, atol, max_step, substeps,
                  max_inner=None):
         self.system = system
+        self.phases = phases
         self.budget = np.inf if max_inner is None else int(max_inner)  # internal steps left
         lp, py = system.law_rows_array(phases)
         if py or system._py_bodies:
-            raise ValueError("CompiledDOP853 needs compiled body and law descriptors")
+            raise ValueError(f"{type(self).__name__} needs compiled body and law descriptors")
         self.bp, self.lp, self.sp = system._bp, lp, system._sp
         self.g, self.beta, self.qg, self.form = system.g, system.beta, system.quat_gain, system.form
+        self._kargs = (self.bp, self.lp, self.sp, self.g, self.beta, self.qg, self.form)
         self.kin = np.empty((system.nb, _K.KIN_SIZE))
         self.x = np.empty((system.nb, 9))
         rows = [event_descriptor(k, sp) for k, sp in specs]
@@ -443,30 +477,19 @@ class CompiledDOP853:
         if not self.guard:
             self.ev = np.zeros((0, 5))
         self.evsign = np.zeros(len(self.ev), dtype=np.int64)
-        # slip-speed events need the 7th-order interpolant (see dop_run)
-        self.dense_guard = bool(np.any(self.ev[:, 1] >= EV_SPEED)) if len(self.ev) else False
         self.nsub = int(substeps)
         self.rtol, self.atol, self.max_step = float(rtol), float(atol), float(max_step)
         self.t_bound = float(t_bound)
         self.t = self.t_old = float(t0)
         self.y = np.array(y0, dtype=float)
         self.yl = self.y.copy()            # the live state of the compiled loop
-        self.f = np.empty_like(self.y)
+        self.fl = np.empty_like(self.y)
         self.cnt = np.zeros(2, dtype=np.int64)
-        err = _f(self.t, self.y, self.bp, self.lp, self.sp, self.g, self.beta, self.qg,
-                 self.form, self.f, self.kin, self.x)
+        err = _f(self.t, self.yl, *self._kargs, self.fl, self.kin, self.x)
         system.nfev += 1
         if err:
             system._raise(err, phases)
-        h, err = initial_step(self.t, self.y, self.f, self.t_bound, self.max_step, self.rtol,
-                              self.atol, self.bp, self.lp, self.sp, self.g, self.beta, self.qg,
-                              self.form, self.kin, self.x)
-        system.nfev += 1
-        if err:
-            system._raise(err, phases)
-        self.st = np.array([self.t, h])
-        self.fl = self.f
-        self.phases = phases
+        self._setup()
         self.status = "running" if self.t < self.t_bound else "finished"
         self.n_inner_last = 0
         self.event_evals_last = 0
@@ -480,38 +503,31 @@ class CompiledDOP853:
             self.event_evals_last = 1
 
     def dense_output(self):
+        """Dense output of the last macro step."""
         return self._dense
 
     def step(self):
+        """One macro step (see the module docstring); None, or a message on failure."""
         if self._pending is not None:   # the step with a sign change, alone
             buf, i, end_status = self._pending
             self._pending = None
             self._emit(buf, i, i + 1, end_status)
             return None
         cap = int(max(1, min(self._cap, self.budget)))
-        n = self.y.size
-        T = np.empty(cap + 1)
-        Y = np.empty((cap + 1, n))
-        K = np.empty((cap, NX, n))
-        have = np.zeros(cap, dtype=np.bool_)
-        buf = (T, Y, K, have)
+        buf = self._alloc(cap, self.y.size)
         self.cnt[:] = 0
-        status, ns = dop_run(self.st, self.yl, self.fl, self.t_bound, self.rtol, self.atol,
-                             self.max_step, self.bp, self.lp, self.sp, self.g, self.beta,
-                             self.qg, self.form, self.ev, self.evsign, self.nsub, self.guard,
-                             T, Y, K, self.cnt, self.kin, self.x, have, self.dense_guard)
+        status, ns = self._run(buf)
         self.system.nfev += int(self.cnt[0])
         ev_evals = int(self.cnt[1])
         if self.guard:
             self._cap = min(2 * cap, self.CAP_MAX)
-        if status in (ST_SINGULAR, ST_NAN):
-            self.system._raise(1 if status == ST_SINGULAR else -1, self.phases)
-        if status == ST_SMALL and ns == 0:
+        end = self._outcome(status, ns, ev_evals,
+                            "finished" if self.st[0] >= self.t_bound else "running")
+        if end is None:
             self.status = "failed"
             self.n_inner_last = 0
             self.event_evals_last = ev_evals
             return "Required step size is less than spacing between numbers."
-        end = "finished" if self.st[0] >= self.t_bound else "running"
         if status == ST_EVENT and ns > 1:
             self._pending = (buf, ns - 1, end)
             self._emit(buf, 0, ns - 1, "running")
@@ -529,6 +545,61 @@ class CompiledDOP853:
         self.event_evals_last = 0
         self._dense = _MacroDense(self, buf, i0, i1)
         self.status = status
+
+    def _loop_args(self, T, Y, X):
+        """The leading arguments of :func:`dop_run` and ``stiff.radau_run``, up to x."""
+        return (self.st, self.yl, self.fl, self.t_bound, self.rtol, self.atol, self.max_step,
+                *self._kargs, self.ev, self.evsign, self.nsub, self.guard, T, Y, X, self.cnt,
+                self.kin, self.x)
+
+    def _raise_status(self, status):
+        """Raise the kernel error of loop status ST_SINGULAR or ST_NAN."""
+        self.system._raise(1 if status == ST_SINGULAR else -1, self.phases)
+
+
+class CompiledDOP853(MacroStepSolver):
+    """scipy-``OdeSolver``-like driver of :func:`dop_run` (see the module docstring).
+
+    Build with :meth:`for_engine`; the engine calls ``step()``, reads ``t``,
+    ``t_old``, ``y``, ``status`` and ``dense_output()`` as for scipy's solvers,
+    plus ``n_inner_last`` (internal steps in the last macro step) and
+    ``event_evals_last``.
+    """
+
+    _fallback = DOP853
+
+    def _setup(self):
+        # slip-speed events need the 7th-order interpolant (see dop_run)
+        self.dense_guard = bool(np.any(self.ev[:, 1] >= EV_SPEED)) if len(self.ev) else False
+        h, err = initial_step(self.t, self.yl, self.fl, self.t_bound, self.max_step, self.rtol,
+                              self.atol, *self._kargs, self.kin, self.x)
+        self.system.nfev += 1
+        if err:
+            self.system._raise(err, self.phases)
+        self.st = np.array([self.t, h])
+
+    def _alloc(self, cap, n):
+        return (np.empty(cap + 1), np.empty((cap + 1, n)), np.empty((cap, NX, n)),
+                np.zeros(cap, dtype=np.bool_))
+
+    def _run(self, buf):
+        T, Y, K, have = buf
+        return dop_run(*self._loop_args(T, Y, K), have, self.dense_guard)
+
+    def _outcome(self, status, ns, ev_evals, end):
+        if status in (ST_SINGULAR, ST_NAN):
+            self._raise_status(status)
+        if status == ST_SMALL and ns == 0:
+            return None
+        return end
+
+    def _interp(self, tq, i, buf, out):
+        T, Y, K, have = buf
+        nev = dense_eval(tq, i, T, Y, K, have, *self._kargs, self.kin, self.x, out)
+        if nev:
+            self.system.nfev += abs(nev)
+            if nev < 0:
+                raise SimulationError("nan", "the dense output's extra stages failed")
 
 
 # ---------------------------------------------------------------------------

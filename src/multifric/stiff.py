@@ -46,10 +46,11 @@ import math
 
 import numpy as np
 from numba import njit
+from scipy.integrate import Radau
 
 from . import _kernel as _K
 from .fastsolve import (ST_END, ST_EVENT, ST_FULL, ST_NAN, ST_SINGULAR, ST_SMALL,
-                        _event_values, _sgn, event_descriptor, init_signs)
+                        MacroStepSolver, _event_values, _sgn)
 
 __all__ = ["CompiledRadau", "radau_run", "radau_dense"]
 
@@ -522,172 +523,57 @@ def _wrms(e, y, yn, rtol, atol):
 
 
 # ---------------------------------------------------------------------------
-class _RadauDense:
-    """Dense output over internal steps [i0, i1) of one buffer set."""
-
-    def __init__(self, buf, i0, i1):
-        self.buf, self.i0, self.i1 = buf, i0, i1
-        T = buf[0]
-        self.t_min, self.t_max = T[i0], T[i1]
-        self.t_old, self.t = self.t_min, self.t_max
-
-    def _one(self, tq):
-        T, Y, Q = self.buf
-        i0, i1 = self.i0, self.i1
-        if i1 - i0 == 1:
-            i = i0
-        else:
-            i = int(np.searchsorted(T[i0:i1 + 1], tq, side="left")) + i0 - 1
-            i = min(max(i, i0), i1 - 1)
-        out = np.empty(Y.shape[1])
-        radau_dense(tq, i, T, Y, Q, out)
-        return out
-
-    def __call__(self, t):
-        t = np.asarray(t, dtype=float)
-        if t.ndim == 0:
-            return self._one(float(t))
-        return np.stack([self._one(float(tt)) for tt in t], axis=1)
-
-
-class CompiledRadau:
+class CompiledRadau(MacroStepSolver):
     """scipy-``OdeSolver``-like driver of :func:`radau_run` (see the module docstring).
 
     Build with :meth:`for_engine`; the engine calls ``step()``, reads ``t``,
-    ``t_old``, ``y``, ``status`` and ``dense_output()`` as for scipy's solvers,
-    plus ``n_inner_last`` (internal steps in the last macro step) and
-    ``event_evals_last``.
+    ``t_old``, ``y``, ``status`` and ``dense_output()`` (the collocation
+    polynomials) as for scipy's solvers, plus ``n_inner_last`` (internal steps
+    in the last macro step) and ``event_evals_last``.
     """
 
-    CAP0, CAP_MAX = 64, 8192
+    _fallback = Radau
 
-    @classmethod
-    def for_engine(cls, system, phases, specs, fun, t0, y0, t_bound, rtol, atol, max_step,
-                   substeps, max_inner=None):
-        """The compiled solver, or scipy's Radau on ``fun`` where the scene has a
-        body or law without compiled descriptors."""
-        _, py = system.law_rows_array(phases)
-        if py or system._py_bodies:
-            from scipy.integrate import Radau
-            return Radau(fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step)
-        return cls(system, phases, specs, t0, y0, t_bound, rtol, atol, max_step, substeps,
-                   max_inner)
-
-    def __init__(self, system, phases, specs, t0, y0, t_bound, rtol, atol, max_step, substeps,
-                 max_inner=None):
-        self.system = system
-        self.phases = phases
-        self.budget = np.inf if max_inner is None else int(max_inner)
-        lp, py = system.law_rows_array(phases)
-        if py or system._py_bodies:
-            raise ValueError("CompiledRadau needs compiled body and law descriptors")
-        self.bp, self.lp, self.sp = system._bp, lp, system._sp
-        self.g, self.beta, self.qg, self.form = system.g, system.beta, system.quat_gain, system.form
-        self.kin = np.empty((system.nb, _K.KIN_SIZE))
-        self.x = np.empty((system.nb, 9))
-        rows = [event_descriptor(k, sp) for k, sp in specs]
-        self.guard = all(r is not None for r in rows)
-        self.ev = np.array([r for r in rows if r is not None], dtype=float).reshape(-1, 5)
-        if not self.guard:
-            self.ev = np.zeros((0, 5))
-        self.evsign = np.zeros(len(self.ev), dtype=np.int64)
-        self.nsub = int(substeps)
-        self.rtol, self.atol, self.max_step = float(rtol), float(atol), float(max_step)
-        self.t_bound = float(t_bound)
-        self.t = self.t_old = float(t0)
-        self.y = np.array(y0, dtype=float)
+    def _setup(self):
         n = self.y.size
-        self.yl = self.y.copy()            # the live state of the compiled loop
-        self.fl = np.empty(n)
-        self.cnt = np.zeros(2, dtype=np.int64)
-        args = (self.bp, self.lp, self.sp, self.g, self.beta, self.qg, self.form)
-        err = _K.rhs(self.yl, *args, self.fl, self.kin, self.x)
-        system.nfev += 1
-        if err:
-            system._raise(err, phases)
         h, err = _initial_step(self.yl, self.fl, self.t_bound - self.t, self.max_step,
-                               self.rtol, self.atol, *args, self.kin, self.x)
-        system.nfev += 1
+                               self.rtol, self.atol, *self._kargs, self.kin, self.x)
+        self.system.nfev += 1
         if err:
-            system._raise(err, phases)
+            self.system._raise(err, self.phases)
         self.J = np.empty((n, n))
-        err = _jacobian(self.yl, self.fl, *args, self.J, self.kin, self.x, np.empty(n),
+        err = _jacobian(self.yl, self.fl, *self._kargs, self.J, self.kin, self.x, np.empty(n),
                         np.empty(n))
-        system.nfev += n
+        self.system.nfev += n
         if err:
-            system._raise(err, phases)
+            self.system._raise(err, self.phases)
         self.LUr = np.empty((n, n))
         self.pr = np.empty(n, dtype=np.int64)
         self.LUc = np.empty((n, n), dtype=np.complex128)
         self.pc = np.empty(n, dtype=np.int64)
         self.Qp = np.empty((n, 3))
         self.yp = np.empty(n)
-        self.st = np.zeros(ST_LEN)
+        self.st = np.zeros(ST_LEN)     # st[S_T] is st[0], the loop's time
         self.st[S_T], self.st[S_H], self.st[S_HOLD], self.st[S_EOLD] = self.t, h, -1.0, -1.0
         self.st[S_CURJAC] = 1.0
-        self.status = "running" if self.t < self.t_bound else "finished"
-        self.n_inner_last = 0
-        self.event_evals_last = 0
-        self._pending = None
-        self._dense = None
-        self._cap = self.CAP0 if self.guard else 1
-        if self.guard and len(self.ev):
-            if not init_signs(self.y, self.bp, self.lp, self.sp, self.g, self.beta, self.form,
-                              self.ev, self.evsign, self.kin, self.x):
-                system._raise(1, phases)
-            self.event_evals_last = 1
 
-    def dense_output(self):
-        """Dense output of the last macro step (the collocation polynomials)."""
-        return self._dense
+    def _alloc(self, cap, n):
+        return np.empty(cap + 1), np.empty((cap + 1, n)), np.empty((cap, n, 3))
 
-    def step(self):
-        """One macro step (see the module docstring); None, or a message on failure."""
-        if self._pending is not None:   # the step with a sign change, alone
-            buf, i, end_status = self._pending
-            self._pending = None
-            self._emit(buf, i, i + 1, end_status)
-            return None
-        cap = int(max(1, min(self._cap, self.budget)))
-        n = self.y.size
-        T = np.empty(cap + 1)
-        Y = np.empty((cap + 1, n))
-        Q = np.empty((cap, n, 3))
-        buf = (T, Y, Q)
-        self.cnt[:] = 0
-        status, ns = radau_run(self.st, self.yl, self.fl, self.t_bound, self.rtol, self.atol,
-                               self.max_step, self.bp, self.lp, self.sp, self.g, self.beta,
-                               self.qg, self.form, self.ev, self.evsign, self.nsub, self.guard,
-                               T, Y, Q, self.cnt, self.kin, self.x, self.J, self.LUr, self.pr,
-                               self.LUc, self.pc, self.Qp, self.yp)
-        self.system.nfev += int(self.cnt[0])
-        ev_evals = int(self.cnt[1])
-        if self.guard:
-            self._cap = min(2 * cap, self.CAP_MAX)
+    def _run(self, buf):
+        return radau_run(*self._loop_args(*buf), self.J, self.LUr, self.pr, self.LUc, self.pc,
+                         self.Qp, self.yp)
+
+    def _outcome(self, status, ns, ev_evals, end):
         if ns == 0:
             self.event_evals_last = ev_evals
             if status in (ST_SINGULAR, ST_NAN):
-                self.system._raise(1 if status == ST_SINGULAR else -1, self.phases)
-            self.status = "failed"
-            self.n_inner_last = 0
-            return "Required step size is less than spacing between numbers."
-        end = "finished" if self.st[S_T] >= self.t_bound else "running"
+                self._raise_status(status)
+            return None
         if status in (ST_SINGULAR, ST_NAN, ST_SMALL):
-            end = "running"   # hand back the steps made; the failure recurs next step()
-        if status == ST_EVENT and ns > 1:
-            self._pending = (buf, ns - 1, end)
-            self._emit(buf, 0, ns - 1, "running")
-        else:
-            self._emit(buf, 0, ns, end)
-        self.event_evals_last = ev_evals
-        return None
+            return "running"   # hand back the steps made; the failure recurs next step()
+        return end
 
-    def _emit(self, buf, i0, i1, status):
-        T, Y = buf[0], buf[1]
-        self.t_old, self.t = float(T[i0]), float(T[i1])
-        self.y = Y[i1].copy()
-        self.n_inner_last = i1 - i0
-        self.budget -= i1 - i0
-        self.event_evals_last = 0
-        self._dense = _RadauDense(buf, i0, i1)
-        self.status = status
+    def _interp(self, tq, i, buf, out):
+        T, Y, Q = buf
+        radau_dense(tq, i, T, Y, Q, out)
