@@ -264,3 +264,16 @@ def test_blueprint_3d_view_beside_plots(rattle_rec):
             origins += [v[0] for v in rb.column("ViewBlueprint:space_origin").to_pylist()]
     assert sorted(kinds) == ["3D", "TextLog"] + ["TimeSeries"] * 6
     assert origins[kinds.index("3D")] == "/world"
+
+
+def test_cli_compare_rrd_one_tree_per_law(tmp_path, capsys):
+    path = tmp_path / "cmp.rrd"
+    rc = main(["compare", "sphere", "--laws", "two-phase,classical", "--t-end", "0.2",
+               "--rrd", str(path)])
+    assert rc == 0
+    temporal, static = read_rrd(path)
+    roots = sorted({k.split("/world")[0] for k in temporal if "/world/body0" in k})
+    assert len(roots) == 2 and all(r.startswith("/law/") for r in roots)
+    for r in roots:
+        # 240 Hz x 0.2 s + 1 samples of each law's pose and plots
+        assert temporal[f"{r}/plots/q1_deg/body0"]["t"].size == 49
