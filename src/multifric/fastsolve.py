@@ -109,6 +109,18 @@ def _sgn(v):
     return (v > 0.0) - (v < 0.0)
 
 
+@njit(cache=True, inline="always")
+def _update_signs(vals, evsign):
+    """Store the signs of ``vals`` in ``evsign``; True if any of them changed."""
+    changed = False
+    for e in range(vals.shape[0]):
+        sg = _sgn(vals[e])
+        if sg != evsign[e]:
+            evsign[e] = sg
+            changed = True
+    return changed
+
+
 @njit(cache=True)
 def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta, qg, form,
                  kin, x):
@@ -282,12 +294,8 @@ def dop_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form
                 if not ok:
                     changed = True
                     break
-                for e in range(ne):
-                    sg = _sgn(vals[e])
-                    if sg != evsign[e]:
-                        changed = True
-                        evsign[e] = sg
-                if changed:
+                if _update_signs(vals, evsign):
+                    changed = True
                     break
         t = t_new
         for i in range(n):
@@ -612,13 +620,7 @@ def _signs_changed(y, bp, lp, sp, g, beta, form, ev, evsign, kin, x):
     vals = np.empty(ev.shape[0])
     if not _event_values(y, bp, lp, kin, x, g, form, ev, vals, np.empty((9, 9)), np.empty(9)):
         return -1
-    ch = 0
-    for e in range(ev.shape[0]):
-        sg = _sgn(vals[e])
-        if sg != evsign[e]:
-            evsign[e] = sg
-            ch = 1
-    return ch
+    return 1 if _update_signs(vals, evsign) else 0
 
 
 class _PiecewiseDense:

@@ -50,7 +50,7 @@ from scipy.integrate import Radau
 
 from . import _kernel as _K
 from .fastsolve import (ST_END, ST_EVENT, ST_FULL, ST_NAN, ST_SINGULAR, ST_SMALL,
-                        MacroStepSolver, _event_values, _sgn)
+                        MacroStepSolver, _event_values, _update_signs)
 
 __all__ = ["CompiledRadau", "radau_run", "radau_dense"]
 
@@ -483,12 +483,8 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
                 if not ok:
                     changed = True
                     break
-                for e in range(ne):
-                    sg = _sgn(vals[e])
-                    if sg != evsign[e]:
-                        changed = True
-                        evsign[e] = sg
-                if changed:
+                if _update_signs(vals, evsign):
+                    changed = True
                     break
         t = t_new
         for r in range(n):
