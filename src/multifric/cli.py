@@ -60,8 +60,10 @@ def add_scene_args(p, laws=True, eps_v_many=False, tol=1e-10, project=True):
     p.add_argument("--eps1", type=_float, default=None, help="classical law eps1, m/s")
     p.add_argument("--eps2", type=_float, default=None, help="classical law eps2, m/s")
     p.add_argument("--t-end", type=_float, default=None, help="final time, s (default: the paper's)")
-    p.add_argument("--rtol", type=_float, default=tol)
-    p.add_argument("--atol", type=_float, default=tol)
+    p.add_argument("--rtol", type=_float, default=tol,
+                   help=f"solver relative tolerance (default {tol:g})")
+    p.add_argument("--atol", type=_float, default=tol,
+                   help=f"solver absolute tolerance, in each state's units (default {tol:g})")
     p.add_argument("--method", default="auto",
                    help="DOP853c Radau5c LSODAc DOP853 RK45 RK23 LSODA Radau BDF ... auto")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
