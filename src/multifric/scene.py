@@ -141,10 +141,13 @@ class Scene:
 
     def __repr__(self):
         lines = [f"Scene({self.name!r}, g={self.g:g} m/s^2, {len(self.placements)} bodies)"]
+        def clean(x):  # no "-0" or 1e-19 round-off in the printout
+            return 0.0 if abs(x) < 1e-12 else float(x)
         for pl in self.placements:
-            q1, q2, q3 = _q123_deg(pl.quaternion)
+            q1, q2, q3 = (clean(a) for a in _q123_deg(pl.quaternion))
+            u = [clean(round(x, 7)) for x in np.r_[pl.omega, pl.velocity]]
             lines.append(f"  {pl.name}: {pl.body!r} law={pl.law!r} q123=({q1:.4g}, {q2:.4g}, "
-                         f"{q3:.4g}) deg u={np.r_[pl.omega, pl.velocity].round(7).tolist()}")
+                         f"{q3:.4g}) deg u={u}")
         return "\n".join(lines)
 
 
