@@ -220,16 +220,22 @@ def body_Q(y, o, bpi, g, Q):
     Q[5] = 0.0
 
 
+@njit(cache=True, inline="always")
+def _mass_block(A, bpi):
+    """W of eq. (30) into A[:6, :6]: the inertia matrix, then M on the diagonal."""
+    for r in range(3):
+        for c in range(3):
+            A[r, c] = bpi[6 + 3 * r + c]
+        A[3 + r, 3 + r] = bpi[5]
+
+
 @njit(cache=True)
 def assemble_body(y, o, bpi, lpk, kin, g, A, b):
     """The 9 x 9 block of eq. (28) of one body and its contact (into A, b)."""
     for r in range(9):
         for c in range(9):
             A[r, c] = 0.0
-    for r in range(3):
-        for c in range(3):
-            A[r, c] = bpi[6 + 3 * r + c]
-        A[3 + r, 3 + r] = bpi[5]
+    _mass_block(A, bpi)
     body_Q(y, o, bpi, g, b)
     # X = -J^T (eq. 31)
     for j in range(3):
@@ -280,10 +286,7 @@ def solve_body(y, o, bpi, lpk, kin, g, form, x, A):
         for r in range(7):
             for c in range(7):
                 A[r, c] = 0.0
-        for r in range(3):
-            for c in range(3):
-                A[r, c] = bpi[6 + 3 * r + c]
-            A[3 + r, 3 + r] = bpi[5]
+        _mass_block(A, bpi)
         body_Q(y, o, bpi, g, x)
         for c in range(3):
             A[c, 6] = -kin[K_JW + c] + kin[K_JW + 3 + c] * z2 + kin[K_JW + 6 + c] * z3

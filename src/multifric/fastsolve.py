@@ -121,10 +121,21 @@ def _update_signs(vals, evsign):
     return changed
 
 
+@njit(cache=True, inline="always")
+def _stage_state(s, y0, h, Ki, ys):
+    """ys = y0 + h sum_j A[s, j] K_j: the state at which DOP853 stage s is evaluated."""
+    for r in range(y0.shape[0]):
+        acc = 0.0
+        for j in range(s):
+            acc += _A[s, j] * Ki[j, r]
+        ys[r] = y0[r] + h * acc
+
+
 @njit(cache=True)
 def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta, qg, form,
-                 kin, x):
-    """scipy's select_initial_step (order 7); returns (h, err)."""
+                 kin, x, order):
+    """scipy's select_initial_step for an error estimator of ``order`` (DOP853: 7,
+    Radau IIA: 3); returns (h, err)."""
     n = y0.shape[0]
     interval = abs(t_bound - t0)
     if interval == 0.0:
@@ -152,7 +163,7 @@ def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta,
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1))
     return min(100.0 * h0, h1, interval, max_step), 0
 
 
@@ -212,11 +223,7 @@ def dop_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form
             for i in range(n):
                 Ki[0, i] = f[i]
             for s in range(1, NS):
-                for i in range(n):
-                    acc = 0.0
-                    for j in range(s):
-                        acc += _A[s, j] * Ki[j, i]
-                    ys[i] = y[i] + h * acc
+                _stage_state(s, y, h, Ki, ys)
                 err = _f(t + _C[s] * h, ys, bp, lp, sp, g, beta, qg, form, Ki[s], kin, x)
                 cnt[0] += 1
                 if err:
@@ -336,11 +343,7 @@ def dense_eval(tq, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out)
     if not have[i]:
         ys = np.empty(n)
         for s in range(NS + 1, NX):
-            for r in range(n):
-                acc = 0.0
-                for j in range(s):
-                    acc += _A[s, j] * Ki[j, r]
-                ys[r] = y0[r] + h * acc
+            _stage_state(s, y0, h, Ki, ys)
             err = _f(t0 + _C[s] * h, ys, bp, lp, sp, g, beta, qg, form, Ki[s], kin, x)
             nev += 1
             if err:
@@ -580,7 +583,7 @@ class CompiledDOP853(MacroStepSolver):
         # slip-speed events need the 7th-order interpolant (see dop_run)
         self.dense_guard = bool(np.any(self.ev[:, 1] >= EV_SPEED)) if len(self.ev) else False
         h, err = initial_step(self.t, self.yl, self.fl, self.t_bound, self.max_step, self.rtol,
-                              self.atol, *self._kargs, self.kin, self.x)
+                              self.atol, *self._kargs, self.kin, self.x, 7)
         self.system.nfev += 1
         if err:
             self.system._raise(err, self.phases)

@@ -50,7 +50,7 @@ from scipy.integrate import Radau
 
 from . import _kernel as _K
 from .fastsolve import (ST_END, ST_EVENT, ST_FULL, ST_NAN, ST_SINGULAR, ST_SMALL,
-                        MacroStepSolver, _event_values, _update_signs)
+                        MacroStepSolver, _event_values, _update_signs, initial_step)
 
 __all__ = ["CompiledRadau", "radau_run", "radau_dense"]
 
@@ -157,39 +157,6 @@ def _jacobian(y, f0, bp, lp, sp, g, beta, qg, form, J, kin, x, ys, fs):
         for i in range(n):
             J[i, j] = (fs[i] - f0[i]) * inv
     return 0
-
-
-@njit(cache=True)
-def _initial_step(y0, f0, t_span, max_step, rtol, atol, bp, lp, sp, g, beta, qg, form, kin, x):
-    """scipy's select_initial_step for an error estimator of order 3; returns (h, err)."""
-    n = y0.shape[0]
-    if t_span <= 0.0:
-        return 0.0, 0
-    d0 = 0.0
-    d1 = 0.0
-    for i in range(n):
-        sc = atol + abs(y0[i]) * rtol
-        d0 += (y0[i] / sc) ** 2
-        d1 += (f0[i] / sc) ** 2
-    d0 = math.sqrt(d0 / n)
-    d1 = math.sqrt(d1 / n)
-    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    h0 = min(h0, t_span)
-    y1 = y0 + h0 * f0
-    f1 = np.empty(n)
-    err = _K.rhs(y1, bp, lp, sp, g, beta, qg, form, f1, kin, x)
-    if err:
-        return 0.0, err
-    d2 = 0.0
-    for i in range(n):
-        sc = atol + abs(y0[i]) * rtol
-        d2 += ((f1[i] - f0[i]) / sc) ** 2
-    d2 = math.sqrt(d2 / n) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** 0.25
-    return min(100.0 * h0, h1, t_span, max_step), 0
 
 
 @njit(cache=True)
@@ -532,8 +499,8 @@ class CompiledRadau(MacroStepSolver):
 
     def _setup(self):
         n = self.y.size
-        h, err = _initial_step(self.yl, self.fl, self.t_bound - self.t, self.max_step,
-                               self.rtol, self.atol, *self._kargs, self.kin, self.x)
+        h, err = initial_step(self.t, self.yl, self.fl, self.t_bound, self.max_step,
+                              self.rtol, self.atol, *self._kargs, self.kin, self.x, 3)
         self.system.nfev += 1
         if err:
             self.system._raise(err, self.phases)
