@@ -102,8 +102,21 @@ def test_entity_paths_exist(fx, request):
         assert ep in static, ep
     surf = static["/world/body0/surface"]
     body = res.system.bodies[0]
-    np.testing.assert_allclose(surf["Ellipsoids3D:half_sizes"][0][0], body.shape()["half_sizes"],
-                               rtol=F32)
+    # the surface mesh lies on the body's ellipsoid and reaches its half size on every axis
+    sh = body.shape()
+    hs, c = np.asarray(sh["half_sizes"]), np.asarray(sh["center"])
+    v = np.asarray(surf["Mesh3D:vertex_positions"][0], float).reshape(-1, 3)
+    np.testing.assert_allclose(np.linalg.norm((v - c) / hs, axis=1), 1.0, atol=4 * F32)
+    np.testing.assert_allclose(np.abs(v - c).max(axis=0), hs, rtol=F32)
+    # outward unit normals: along the gradient of the ellipsoid's implicit function
+    nrm = np.asarray(surf["Mesh3D:vertex_normals"][0], float).reshape(-1, 3)
+    g = (v - c) / hs**2
+    g /= np.linalg.norm(g, axis=1, keepdims=True)
+    np.testing.assert_allclose(np.einsum("ij,ij->i", nrm, g), 1.0, atol=1e-5)
+    # chequered: two shades of the body colour, each on half the cells
+    cols = np.asarray(surf["Mesh3D:vertex_colors"][0], dtype=np.uint32)
+    shades, counts = np.unique(cols, return_counts=True)
+    assert shades.size == 2 and counts[0] == counts[1]
 
 
 @pytest.mark.parametrize("fx,rate", [("sphere_rec", 240.0), ("rattle_rec", 100.0)])

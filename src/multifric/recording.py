@@ -22,11 +22,14 @@ Entity tree (``ROOT`` is ``""`` for one result, ``/law/<name>`` for each
 result of :func:`record_results`)::
 
     ROOT/world                          ViewCoordinates RIGHT_HAND_Z_UP (static)
-    ROOT/world/ground                   the plane, a thin box (static)
+    ROOT/world/ground                   the plane's pose (static); below it ``surface``, a
+                                        solid thin box sized to the motion, and ``grid``,
+                                        lines on it (:func:`draw_plane`)
     ROOT/world/body<i>                  Transform3D: translation (X, Y, Z) of B0, m;
                                         quaternion (x, y, z, w) of the body frame
     ROOT/world/body<i>/surface          drawn by ``Body.draw`` (static, body frame):
-    ROOT/world/body<i>/marker             spin marker (meridians + a dot)
+                                          a solid chequered mesh (spin shows)
+    ROOT/world/body<i>/marker             a dot off every axis
     ROOT/world/body<i>/axes               body axes b1 b2 b3 (red, green, blue)
     ROOT/world/contact<k>               Points3D: the contact point on the plane
     ROOT/world/contact<k>/trace         Points3D, one per sample; shown from t = 0
@@ -34,7 +37,8 @@ result of :func:`record_results`)::
     ROOT/world/contact<k>/normal_force  Arrows3D, tau1 n1 scaled by ``force_scale``
     ROOT/world/contact<k>/friction      Arrows3D, tau2 n2 + tau3 n3 scaled by
                                         ``force_scale / mu_k`` (mu_k finite, else
-                                        ``force_scale``): a full kinetic cone reads L
+                                        ``force_scale``), shortened if needed so that
+                                        the largest is at most L
     ROOT/world/contact<k>/slip_velocity Arrows3D, slip velocity scaled so its largest
                                         value over the run has length L
     ROOT/plots/q1_deg/body<i>           Scalars: q1 (eq. 8, unwrapped), deg
@@ -51,7 +55,15 @@ result of :func:`record_results`)::
                                         arrow scales, the frame convention
 
 ``L`` is the body's largest half size (``Body.support_extent``) and
-``force_scale = L / (M g)`` m/N, so the weight would be an arrow of length L.
+``force_scale = L / max(M g, max tau1)`` m/N: the largest normal force of
+the run (at least the weight) is an arrow of length L, so arrows stay
+inside the framed view.
+
+The stored blueprint (:func:`make_blueprint`) is made the active one and
+opens the 3-D view framed by :func:`frame_scene`: from a fixed direction
+(azimuth 30 deg, elevation 30 deg), at a distance set by the bodies' size
+and the ground their mass centres cover, with rerun's own infinite grid off
+(the plane carries its grid).
 
 The file is written to a temporary name beside ``path`` and renamed when
 complete (:func:`multifric.io.atomic_path`), so an interrupted run never
@@ -85,7 +97,11 @@ __all__ = [
     "record_results",
     "log_result",
     "make_blueprint",
+    "Frame",
+    "frame_scene",
+    "draw_plane",
     "draw_shape",
+    "ellipsoid_mesh",
     "entity_root",
     "RERUN_VERSION",
 ]
@@ -99,7 +115,16 @@ WORLD_FROM_GROUND = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]
 #: The rerun-sdk version this module is written and tested against.
 RERUN_VERSION = "0.41.0"
 
-_BODY_COLORS = [(214, 160, 60), (90, 150, 220), (120, 190, 110), (200, 100, 160)]
+#: Body colours (RGB), by body index; the chequer's dark cells are 0.55 x these.
+BODY_COLORS = [(214, 160, 60), (90, 150, 220), (120, 190, 110), (200, 100, 160)]
+_BODY_COLORS = BODY_COLORS
+#: Colours of the other drawn things (RGB): each hue apart from the first body's orange.
+CONTACT_COLOR = (230, 30, 30)
+TRACE_COLOR = (200, 60, 220)
+NORMAL_FORCE_COLOR = (60, 120, 235)
+FRICTION_COLOR = (235, 50, 50)
+SLIP_COLOR = (40, 200, 210)
+GROUND_COLOR = (150, 150, 150)
 
 
 @dataclass
@@ -289,15 +314,68 @@ def sample_result(result, rate: float = 240.0) -> Samples:
                    v_slip=vs, cone=cone)
 
 
+def ellipsoid_mesh(half_sizes, center=(0.0, 0.0, 0.0), color=(214, 160, 60), n_lat=24,
+                   n_lon=48, bands=4, sectors=8, dark=0.55):
+    """A triangle mesh of an ellipsoid, chequered so that its rotation shows.
+
+    The surface ``center + half_sizes * d`` with ``d = (cos th, sin th cos ph,
+    sin th sin ph)``: polar angle ``th`` from the b1 axis, azimuth ``ph``
+    about it.  ``bands`` x ``sectors`` cells (a beach ball) alternate between
+    ``color`` and ``dark * color``; each cell has its own vertices, so the
+    colour boundary is sharp.  Winding is counter-clockwise seen from outside.
+
+    Parameters
+    ----------
+    half_sizes : array_like (3,)
+        Half sizes along b1, b2, b3, m.
+    center : array_like (3,)
+        Centre of the ellipsoid relative to the entity origin, m.
+    color : tuple of 3 ints
+        RGB of the light cells, 0-255.
+    n_lat, n_lon : int
+        Cells in polar angle and azimuth (multiples of ``bands``, ``sectors``).
+
+    Returns
+    -------
+    positions : ndarray (4 n_lat n_lon, 3), float32
+    normals : ndarray (same), float32
+        Unit outward normals (gradient of the ellipsoid's implicit function).
+    colors : ndarray (4 n_lat n_lon, 3), uint8
+    triangles : ndarray (2 n_lat n_lon, 3), uint32
+    """
+    hs = np.asarray(half_sizes, float)
+    c = np.asarray(center, float)
+    th = np.linspace(0.0, np.pi, n_lat + 1)
+    ph = np.linspace(0.0, 2.0 * np.pi, n_lon + 1)
+    i, j = np.meshgrid(np.arange(n_lat), np.arange(n_lon), indexing="ij")
+    i, j = i.ravel(), j.ravel()
+    # corners of each cell in CCW order seen from outside: (i,j) (i+1,j) (i+1,j+1) (i,j+1)
+    ti = np.stack([th[i], th[i + 1], th[i + 1], th[i]], 1)
+    pj = np.stack([ph[j], ph[j], ph[j + 1], ph[j + 1]], 1)
+    d = np.stack([np.cos(ti), np.sin(ti) * np.cos(pj), np.sin(ti) * np.sin(pj)], -1)
+    pos = (c + hs * d).reshape(-1, 3)
+    nrm = (d / hs).reshape(-1, 3)
+    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
+    light = ((i * bands // n_lat) + (j * sectors // n_lon)) % 2 == 0
+    base = np.asarray(color, float)
+    cell = np.where(light[:, None], base, dark * base)
+    cols = np.repeat(np.round(cell).astype(np.uint8), 4, axis=0)
+    k = 4 * np.arange(i.size)
+    tri = np.concatenate([np.stack([k, k + 1, k + 2], 1), np.stack([k, k + 2, k + 3], 1)])
+    return (pos.astype(np.float32), nrm.astype(np.float32), cols, tri.astype(np.uint32))
+
+
 def draw_shape(body, rec, entity: str, color=(214, 160, 60)) -> list:
     """Default :meth:`Body.draw <multifric.bodies.base.Body.draw>`: the surface of ``body.shape()``.
 
     Logs (static, body frame, origin at the mass centre B0):
-    ``entity/surface`` an ellipsoid with ``shape()["half_sizes"]`` centred at
-    ``shape()["center"]`` (S0 relative to B0, m); ``entity/marker`` two
-    meridians (b1-b2 plane red, b1-b3 plane blue) and ``entity/marker/dot``
-    a dot off every axis, so spin is visible on a symmetric body;
-    ``entity/axes`` the body axes b1, b2, b3 as red, green, blue arrows.
+    ``entity/surface`` a solid, shaded ellipsoid mesh with
+    ``shape()["half_sizes"]`` centred at ``shape()["center"]`` (S0 relative
+    to B0, m), chequered in ``color`` and a darker shade of it (4 bands about
+    b1 x 8 sectors, :func:`ellipsoid_mesh`), so spin and rolling show on a
+    symmetric body; ``entity/marker`` a black dot on the surface off every
+    axis (it tells apart poses the chequer repeats); ``entity/axes`` the body
+    axes b1, b2, b3 as red, green, blue arrows.
 
     Returns
     -------
@@ -308,26 +386,157 @@ def draw_shape(body, rec, entity: str, color=(214, 160, 60)) -> list:
     sh = body.shape()
     hs = np.asarray(sh["half_sizes"], float)
     c = np.asarray(sh["center"], float)
-    rec.log(f"{entity}/surface", rr.Ellipsoids3D(
-        half_sizes=[hs], centers=[c], colors=[(*color, 200)],
-        fill_mode="TransparentFillMajorWireframe", line_radii=[0.004 * hs.max()]), static=True)
-    # spin marker: two meridians (b1-b2 and b1-b3 planes) and a dot off every axis
-    th = np.linspace(0.0, 2.0 * np.pi, 97)
-    k = 1.01
-    m12 = np.stack([hs[0] * np.cos(th), hs[1] * np.sin(th), 0 * th], -1) * k + c
-    m13 = np.stack([hs[0] * np.cos(th), 0 * th, hs[2] * np.sin(th)], -1) * k + c
+    pos, nrm, cols, tri = ellipsoid_mesh(hs, c, color)
+    rec.log(f"{entity}/surface", rr.Mesh3D(vertex_positions=pos, vertex_normals=nrm,
+                                           vertex_colors=cols, triangle_indices=tri), static=True)
     d = np.ones(3) / np.sqrt(3.0)
-    dot = c + d / np.sqrt(np.sum((d / hs) ** 2)) * k
-    rec.log(f"{entity}/marker", rr.LineStrips3D(
-        [m12, m13], colors=[(170, 30, 30), (30, 30, 170)], radii=[0.006 * hs.max()]),
-        static=True)
-    rec.log(f"{entity}/marker/dot", rr.Points3D([dot], radii=[0.06 * hs.max()],
-                                                colors=[(20, 20, 20)]), static=True)
+    dot = c + d / np.sqrt(np.sum((d / hs) ** 2))
+    rec.log(f"{entity}/marker", rr.Points3D([dot], radii=[0.08 * hs.min() + 0.02 * hs.max()],
+                                            colors=[(20, 20, 20)]), static=True)
     rec.log(f"{entity}/axes", rr.Arrows3D(
         origins=np.zeros((3, 3)), vectors=np.diag(1.3 * (np.abs(c) + hs)),
+        radii=[0.01 * hs.max()] * 3,
         colors=[(220, 40, 40), (40, 180, 40), (40, 80, 230)], labels=["b1", "b2", "b3"]),
         static=True)
     return [f"{entity}/surface", f"{entity}/marker", f"{entity}/axes"]
+
+
+# ---------------------------------------------------------------------------
+#: Vertical field of view of rerun 0.41's 3-D view camera, deg (its default eye).
+VIEWER_FOV_Y_DEG = 55.0
+
+#: Direction from the look target to the eye, world frame: azimuth 30 deg off -Y
+#: towards -X, elevation 30 deg.  Every scene is looked at from here.
+EYE_AZIMUTH_DEG, EYE_ELEVATION_DEG = 30.0, 30.0
+
+
+@dataclass
+class Frame:
+    """Where the 3-D view looks, and the ground it draws (world frame, m).
+
+    Attributes
+    ----------
+    target : ndarray (3,)
+        Look target: the centre of the box the mass centres cover, at their
+        mean height.
+    radius : float
+        Half size of what is framed, m: ``1.05 L`` plus half the diagonal of
+        the box the mass centres cover, ``L`` the farthest any body's surface
+        reaches from its mass centre (a spinning body sweeps a disc of radius
+        L; its contact point stays inside it).
+    eye : ndarray (3,)
+        Eye position, ``target + D u`` with ``D = radius / tan(fov_y / 2)``
+        and ``u`` the fixed viewing direction.
+    ground_centre, ground_half : ndarray (2,)
+        The drawn plane's centre and half extents in (X, Y): the box of the
+        mass centres and contact points plus ``1.5 L`` on every side.
+    grid_step : float
+        Spacing of the lines drawn on the plane, m (1, 2 or 5 x 10^k).
+    L : float
+        Largest body half size, m.
+    """
+
+    target: np.ndarray
+    radius: float
+    eye: np.ndarray
+    ground_centre: np.ndarray
+    ground_half: np.ndarray
+    grid_step: float
+    L: float
+
+
+def _nice_step(x):
+    """The largest of 1, 2, 5 x 10^k not above ``x`` (> 0)."""
+    e = 10.0 ** math.floor(math.log10(x))
+    for m in (5.0, 2.0, 1.0):
+        if m * e <= x:
+            return m * e
+    return e
+
+
+def frame_scene(samples: Samples, bodies) -> Frame:
+    """Frame the 3-D view on the bodies and the ground they cover.
+
+    Parameters
+    ----------
+    samples : Samples
+        The recorded samples (mass centres and contact points over the run).
+    bodies : sequence of Body
+        Their ``support_extent()`` (largest half size) sets the body scale L.
+
+    Returns
+    -------
+    Frame
+    """
+    # L: the farthest a body's surface reaches from its mass centre
+    L = max([b.support_extent() + float(np.linalg.norm(b.shape()["center"])) for b in bodies]
+            or [1.0])
+
+    def box(p):
+        p = p.reshape(-1, 2)
+        p = p[np.all(np.isfinite(p), axis=1)]
+        return (p.min(axis=0), p.max(axis=0)) if p.size else (np.zeros(2), np.zeros(2))
+    # what the bodies cover: discs of radius L about the mass-centre path (the contact
+    # points lie inside them); the plane also spans every contact point
+    clo, chi = box(samples.pos[:, :, :2])
+    xlo, xhi = box(samples.x_contact[:, :, :2])
+    lo, hi = np.minimum(clo, xlo), np.maximum(chi, xhi)
+    centre = 0.5 * (clo + chi)
+    radius = 1.05 * L + 0.5 * float(np.hypot(*(chi - clo)))
+    z = samples.pos[:, :, 2]
+    zt = float(np.mean(z[np.isfinite(z)])) if np.isfinite(z).any() else 0.0
+    target = np.array([centre[0], centre[1], zt])
+    az, el = np.radians(EYE_AZIMUTH_DEG), np.radians(EYE_ELEVATION_DEG)
+    u = np.array([-np.sin(az) * np.cos(el), -np.cos(az) * np.cos(el), np.sin(el)])
+    dist = radius / math.tan(math.radians(VIEWER_FOV_Y_DEG) / 2.0)
+    gc = 0.5 * (lo + hi)
+    half = 0.5 * (hi - lo) + 1.5 * L
+    return Frame(target=target, radius=radius, eye=target + dist * u, ground_centre=gc,
+                 ground_half=half, grid_step=_nice_step(max(half) / 3.0), L=L)
+
+
+def draw_plane(rec, entity, centre, normal, half, step, thick, color=(150, 150, 150)):
+    """A solid plane (a thin box) with lines every ``step`` on its top face.
+
+    Parameters
+    ----------
+    centre : array_like (3,)
+        A point of the plane (the box's top face lies in the plane), m, world.
+    normal : array_like (3,)
+        The plane's outward normal, world (need not be vertical).
+    half : array_like (2,)
+        Half extents along the plane's two in-plane axes, m.
+    step : float
+        Grid spacing, m.
+    thick : float
+        Half thickness of the box, m.
+    """
+    import rerun as rr
+    n = np.asarray(normal, float)
+    n = n / np.linalg.norm(n)
+    # the rotation taking world Z to n (about Z x n), as a quaternion (x, y, z, w)
+    z = np.array([0.0, 0.0, 1.0])
+    ax = np.cross(z, n)
+    s, cth = np.linalg.norm(ax), float(n @ z)
+    if s < 1e-12:
+        q = np.array([0.0, 0.0, 0.0, 1.0]) if cth > 0 else np.array([1.0, 0.0, 0.0, 0.0])
+    else:
+        ang = math.atan2(s, cth)
+        q = np.concatenate([ax / s * math.sin(ang / 2), [math.cos(ang / 2)]])
+    rec.log(entity, rr.Transform3D(translation=np.asarray(centre, float), quaternion=q),
+            static=True)
+    hx, hy = float(half[0]), float(half[1])
+    rec.log(f"{entity}/surface", rr.Boxes3D(
+        half_sizes=[[hx, hy, thick]], centers=[[0.0, 0.0, -thick]], colors=[color],
+        fill_mode="solid"), static=True)
+    xs = np.arange(math.ceil(-hx / step), math.floor(hx / step) + 1) * step
+    ys = np.arange(math.ceil(-hy / step), math.floor(hy / step) + 1) * step
+    lift = 0.4 * thick
+    lines = [[[x, -hy, lift], [x, hy, lift]] for x in xs] + \
+            [[[-hx, y, lift], [hx, y, lift]] for y in ys]
+    rec.log(f"{entity}/grid", rr.LineStrips3D(np.asarray(lines, np.float32),
+                                              radii=rr.Radius.ui_points(1.0),
+                                              colors=[(95, 95, 95)]), static=True)
 
 
 # ---------------------------------------------------------------------------
@@ -344,9 +553,11 @@ def _time(ts):
     return [rr.TimeColumn(TIMELINE, duration=np.asarray(ts, float))]
 
 
-def _arrows(rec, path, ts, origins, vectors, color):
+def _arrows(rec, path, ts, origins, vectors, color, radius=None):
     import rerun as rr
-    rec.log(path, rr.Arrows3D.from_fields(colors=[color]), static=True)
+    rec.log(path, rr.Arrows3D.from_fields(colors=[color],
+                                          radii=None if radius is None else [radius]),
+            static=True)
     rec.send_columns(path, indexes=_time(ts),
                      columns=rr.Arrows3D.columns(origins=origins.astype(np.float32),
                                                  vectors=vectors.astype(np.float32)))
@@ -401,17 +612,10 @@ def log_result(rec, result, root: str = "", rate: float = 240.0, label: str = No
             translation=S.pos[:, i].astype(np.float32),
             quaternion=S.quat_xyzw[:, i].astype(np.float32)))
     # ground --------------------------------------------------------------
-    xy = S.x_contact[:, :, :2].reshape(-1, 2)
-    if system.nb:
-        xy = np.vstack([xy, S.pos[:, :, :2].reshape(-1, 2)])
-    Lmax = max(L_body) if L_body else 1.0
-    lo, hi = np.nanmin(xy, axis=0), np.nanmax(xy, axis=0)
-    centre = 0.5 * (lo + hi)
-    half = 0.5 * (hi - lo) + 2.0 * Lmax
-    thick = 0.005 * Lmax
-    rec.log(f"{w}/ground", rr.Boxes3D(
-        half_sizes=[[half[0], half[1], thick]], centers=[[centre[0], centre[1], -thick]],
-        colors=[(150, 150, 150, 110)], fill_mode="solid"), static=True)
+    fr = frame_scene(S, system.bodies)
+    thick = 0.005 * fr.L
+    draw_plane(rec, f"{w}/ground", [fr.ground_centre[0], fr.ground_centre[1], 0.0],
+               [0.0, 0.0, 1.0], fr.ground_half, fr.grid_step, thick, GROUND_COLOR)
 
     # contacts --------------------------------------------------------------
     scales = []
@@ -420,17 +624,24 @@ def log_result(rec, result, root: str = "", rate: float = 240.0, label: str = No
         L = body.support_extent()
         cp = f"{w}/contact{k}"
         xc = S.x_contact[:, k]
-        rec.log(cp, rr.Points3D.from_fields(radii=[0.04 * L], colors=[(230, 40, 40)]), static=True)
+        rec.log(cp, rr.Points3D.from_fields(radii=[0.05 * L], colors=[CONTACT_COLOR]),
+                static=True)
         rec.send_columns(cp, indexes=_time(ts), columns=rr.Points3D.columns(
             positions=xc.astype(np.float32)))
-        rec.log(f"{cp}/trace", rr.Points3D.from_fields(radii=[0.012 * L], colors=[(230, 120, 40)]),
+        rec.log(f"{cp}/trace", rr.Points3D.from_fields(radii=[0.015 * L], colors=[TRACE_COLOR]),
                 static=True)
         rec.send_columns(f"{cp}/trace", indexes=_time(ts), columns=rr.Points3D.columns(
             positions=xc.astype(np.float32)))
-        f_scale = L / (body.mass * system.g)
-        mu = law.mu_k if (math.isfinite(law.mu_k) and law.mu_k > 0) else 1.0
-        ft_scale = f_scale / mu
         tau = np.nan_to_num(S.tau[:, k])
+        # the largest normal force of the run (at least the weight) is an arrow of length L
+        tmax = max(body.mass * system.g, float(np.max(np.abs(tau[:, 0]))) if ts.size else 0.0)
+        f_scale = L / tmax if tmax > 0 else 0.0
+        mu = law.mu_k if (math.isfinite(law.mu_k) and law.mu_k > 0) else 1.0
+        ftmax = float(np.max(np.hypot(tau[:, 1], tau[:, 2]))) if ts.size else 0.0
+        # friction: a full kinetic cone (mu_k tau1) reads as long as tau1, but never beyond L
+        ft_scale = f_scale / mu
+        if ftmax * ft_scale > L:
+            ft_scale = L / ftmax
         normal = np.zeros((ts.size, 3))
         normal[:, 2] = tau[:, 0] * f_scale
         fric = np.zeros((ts.size, 3))
@@ -438,9 +649,11 @@ def log_result(rec, result, root: str = "", rate: float = 240.0, label: str = No
         fric[:, 1] = tau[:, 2] * ft_scale
         vmax = float(np.max(np.linalg.norm(S.v_slip[:, k], axis=1))) if ts.size else 0.0
         v_scale = L / vmax if vmax > 0 else 0.0
-        _arrows(rec, f"{cp}/normal_force", ts, xc, normal, (60, 120, 230))
-        _arrows(rec, f"{cp}/friction", ts, xc, fric, (230, 60, 60))
-        _arrows(rec, f"{cp}/slip_velocity", ts, xc, S.v_slip[:, k] * v_scale, (240, 200, 40))
+        r_arrow = 0.02 * L
+        _arrows(rec, f"{cp}/normal_force", ts, xc, normal, NORMAL_FORCE_COLOR, r_arrow)
+        _arrows(rec, f"{cp}/friction", ts, xc, fric, FRICTION_COLOR, r_arrow)
+        _arrows(rec, f"{cp}/slip_velocity", ts, xc, S.v_slip[:, k] * v_scale, SLIP_COLOR,
+                r_arrow)
         scales.append((k, f_scale, ft_scale, v_scale))
 
     # plots -----------------------------------------------------------------
@@ -474,7 +687,12 @@ def log_result(rec, result, root: str = "", rate: float = 240.0, label: str = No
              f"timeline `{TIMELINE}`; method {result.method} rtol={result.rtol:g} "
              f"atol={result.atol:g}", "",
              "World frame: (X, Y, Z) = (n2, n3, n1), Z up; body axes b1 b2 b3 = red, green, blue.",
-             ""]
+             "",
+             "Contact point red, its trace magenta; normal force blue, friction red, slip "
+             "velocity cyan (arrows from the contact point).  The largest normal force of the "
+             "run (at least the weight) is drawn as long as the body's largest half size L; "
+             "friction so that a full kinetic cone mu_k tau1 is as long as tau1 (shorter if "
+             "that would exceed L); the largest slip velocity is L long.", ""]
     for k, fs, fts, vs in scales:
         lines.append(f"contact {k}: normal force {fs:.4g} m/N, friction {fts:.4g} m/N, "
                      f"slip velocity {vs:.4g} s (arrow length per unit)")
@@ -495,7 +713,7 @@ def _plot_views(roots, nb, nc):
             view("tau1_N", "tau1, N"), view("cone_usage", "|F_t| / (mu_s tau1)")]
 
 
-def make_blueprint(roots=("",), nc: int = 1, names=None):
+def make_blueprint(roots=("",), nc: int = 1, names=None, frames=None):
     """The default layout: 3-D view(s) beside the time-series plots.
 
     Parameters
@@ -506,6 +724,10 @@ def make_blueprint(roots=("",), nc: int = 1, names=None):
         Contacts per result (one trace override each).
     names : sequence of str, optional
         View titles, one per root.
+    frames : sequence of Frame, optional
+        One per root (:func:`frame_scene`): each 3-D view opens with its eye
+        at ``Frame.eye`` looking at ``Frame.target`` (orbit camera, Z up).
+        Without, rerun frames the whole scene itself.
 
     Returns
     -------
@@ -513,14 +735,19 @@ def make_blueprint(roots=("",), nc: int = 1, names=None):
     """
     import rerun.blueprint as rrb
     names = list(names) if names is not None else [r.rsplit("/", 1)[-1] or "3-D" for r in roots]
+    frames = list(frames) if frames is not None else [None] * len(roots)
     trail = rrb.VisibleTimeRanges(rrb.VisibleTimeRange(
         TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
         end=rrb.TimeRangeBoundary.cursor_relative()))
     views3d = []
-    for r, nm in zip(roots, names):
+    for r, nm, fr in zip(roots, names, frames):
         ov = {f"{r}/world/contact{k}/trace": trail for k in range(nc)}
+        eye = None if fr is None else rrb.EyeControls3D(
+            kind=rrb.Eye3DKind.Orbital, position=fr.eye.tolist(),
+            look_target=fr.target.tolist(), eye_up=[0.0, 0.0, 1.0])
         views3d.append(rrb.Spatial3DView(origin=f"{r}/world", name=f"3-D {nm}".strip(),
-                                         overrides=ov))
+                                         overrides=ov, eye_controls=eye,
+                                         line_grid=rrb.LineGrid3D(visible=False)))
     left = views3d[0] if len(views3d) == 1 else (
         rrb.Vertical(*views3d) if len(views3d) <= 3 else rrb.Tabs(*views3d))
     plots = rrb.Grid(*_plot_views(roots, 1, nc), grid_columns=2)
@@ -530,12 +757,24 @@ def make_blueprint(roots=("",), nc: int = 1, names=None):
     return rrb.Blueprint(rrb.Horizontal(left, right, column_shares=[3, 2]), collapse_panels=True)
 
 
-def _open(path, blueprint, name):
+def _open(path, name):
     import rerun as rr
     rec = rr.RecordingStream("multifric", recording_id=uuid.uuid4())
-    rec.save(path, default_blueprint=blueprint)
+    rec.save(path)
     rec.send_recording_name(name)
     return rec
+
+
+def _send_blueprint(rec, blueprint):
+    """Store ``blueprint`` as the recording's active and default layout.
+
+    Active, not only default: every multifric file has the application id
+    ``multifric``, and rerun keeps one active blueprint per application, so a
+    default-only blueprint would leave a second file shown with the first
+    file's views and camera.
+    """
+    if blueprint is not None:
+        rec.send_blueprint(blueprint, make_active=True, make_default=True)
 
 
 def record_results(results, path, rate: float = 240.0, *, blueprint: bool = True):
@@ -578,14 +817,17 @@ def record_results(results, path, rate: float = 240.0, *, blueprint: bool = True
     names = list(results)
     roots = [entity_root(nm) for nm in names]
     nc = max(r.system.nc for r in results.values())
-    bp = make_blueprint(roots, nc, names) if blueprint else None
     first = next(iter(results.values()))
     title = f"{first.scene_name}: " + " vs ".join(names)
     with atomic_path(path) as tmp:
-        rec = _open(tmp, bp, title)
+        rec = _open(tmp, title)
         try:
+            frames = []
             for nm, root in zip(names, roots):
-                log_result(rec, results[nm], root, rate, label=nm)
+                S = log_result(rec, results[nm], root, rate, label=nm)
+                frames.append(frame_scene(S, results[nm].system.bodies))
+            if blueprint:
+                _send_blueprint(rec, make_blueprint(roots, nc, names, frames))
             rec.flush()
         finally:
             rec.disconnect()
@@ -611,12 +853,13 @@ def record_result(result, path, rate: float = 240.0, *, blueprint: bool = True):
         ``path``.
     """
     rate = check_positive("rate", rate)
-    bp = make_blueprint(("",), result.system.nc,
-                        [result.scene_name]) if blueprint else None
     with atomic_path(path) as tmp:
-        rec = _open(tmp, bp, f"{result.scene_name} ({','.join(result.law_names)})")
+        rec = _open(tmp, f"{result.scene_name} ({','.join(result.law_names)})")
         try:
-            log_result(rec, result, "", rate)
+            S = log_result(rec, result, "", rate)
+            if blueprint:
+                _send_blueprint(rec, make_blueprint(("",), result.system.nc, [result.scene_name],
+                                                    [frame_scene(S, result.system.bodies)]))
             rec.flush()
         finally:
             rec.disconnect()
