@@ -179,8 +179,9 @@ def _view(args) -> int:
     import os
     import shutil
     import subprocess
-    if not os.path.isfile(args.file):
-        raise ParameterError("file", args.file, "does not exist or is not a file")
+
+    from .snapshot import recording_time_range
+    t0, t1 = recording_time_range(args.file)  # missing or corrupt file: one line, exit 2
     cmd = ["rerun", args.file] + (["--web-viewer"] if args.web else [])
     shown = " ".join(cmd)
     exe = shutil.which("rerun")
@@ -190,12 +191,64 @@ def _view(args) -> int:
         why = ("dry run" if args.dry_run else
                "rerun's viewer (the `rerun` command of rerun-sdk) is not on PATH" if exe is None else
                "no display here (DISPLAY / WAYLAND_DISPLAY unset)")
+        mid = f"{0.5 * (t0 + t1):g}"
         print(f"multifric view: {why}. To look at the recording, run:\n\n    {shown}\n\n"
               f"on a machine with a display and rerun-sdk==0.41.0 installed "
-              f"(pip install rerun-sdk==0.41.0), or `rerun {args.file} --web-viewer` for a browser.")
+              f"(pip install rerun-sdk==0.41.0), or `rerun {args.file} --web-viewer` for a "
+              f"browser.  For pictures here (rendered headless, no display needed):\n\n"
+              f"    multifric snapshot {args.file} --at {t0:g},{mid},{t1:g} --out snapshots\n")
         return 0 if args.dry_run else 1
     print(f"opening {args.file} with: {shown}")
     return subprocess.call([exe] + cmd[1:])
+
+
+# ---- snapshot -----------------------------------------------------------
+def _snapshot_args(p):
+    from .snapshot import DEFAULT_TIMEOUT, WINDOW_SIZE
+    p.add_argument("file", help="a .rrd recording (from run --rrd, compare --rrd or reproduce --out)")
+    p.add_argument("--at", default=None, metavar="T[,T...]",
+                   help="times on sim_time, s, inside the recording (default: start, middle, end)")
+    p.add_argument("--out", metavar="DIR", default="snapshots",
+                   help="output directory (default ./snapshots)")
+    p.add_argument("--max-size", type=int, default=None, metavar="PX",
+                   help="longest side of each picture, pixels (default: full size)")
+    p.add_argument("--size", default=f"{WINDOW_SIZE[0]}x{WINDOW_SIZE[1]}", metavar="WxH",
+                   help="viewer window size, logical points (default %(default)s)")
+    p.add_argument("--timeout", type=_float, default=DEFAULT_TIMEOUT, metavar="S",
+                   help="seconds for the viewer to start and the file to load "
+                        "(default %(default)g; each later viewer call: rerun's 15 s)")
+    p.add_argument("--viewer", metavar="URL", default=None,
+                   help="use this running viewer (rerun+http://HOST:PORT/proxy) instead of "
+                        "starting one headless")
+
+
+def _snapshot(args) -> int:
+    from .snapshot import parse_times, recording_time_range, snapshot
+    # every input is checked before a viewer starts
+    t_range = recording_time_range(args.file)
+    if args.at is None:
+        t0, t1 = t_range
+        times = [t0, 0.5 * (t0 + t1), t1]
+    else:
+        times = parse_times(args.at, t_range)
+    try:
+        w, h = (int(x) for x in args.size.lower().split("x"))
+        if w < 64 or h < 64:
+            raise ValueError
+    except ValueError:
+        raise ParameterError("--size", args.size, "must be WxH, whole points >= 64, "
+                             "e.g. 1280x800") from None
+    if args.max_size is not None and args.max_size < 1:
+        raise ParameterError("--max-size", args.max_size, "must be >= 1 pixel")
+    rep = snapshot(args.file, times, args.out, max_size=args.max_size, size=(w, h),
+                   timeout=args.timeout, url=args.viewer, progress=print)
+    for view, sev, summary in rep["reports"]:
+        print(f"viewer {sev} in view {view!r}: {summary}", file=sys.stderr)
+    shots = rep["shot_s"]
+    print(f"{len(rep['files'])} pictures in {rep['wall_s']:.1f} s (viewer start "
+          f"{rep['start_s']:.1f} s, open {rep['open_s']:.1f} s, per picture "
+          f"{min(shots):.2f}-{max(shots):.2f} s)")
+    return 1 if any(sev == "error" for _, sev, _ in rep["reports"]) else 0
 
 
 # ---- bench --------------------------------------------------------------
@@ -267,6 +320,7 @@ COMMANDS = {
     "run": (_run_args, _run, "simulate one scene and print a summary"),
     "reproduce": (_reproduce_args, _reproduce, "the paper's Tables 1-3, ours beside theirs"),
     "view": (_view_args, _view, "open a .rrd recording in rerun's viewer (or say what to run)"),
+    "snapshot": (_snapshot_args, _snapshot, "PNGs of a .rrd recording at given times, rendered headless by rerun's viewer"),
     "bench": (_bench_args, _bench, "speed against error: solvers x tolerances vs a tight reference"),
     "compare": (_compare_args, _compare, "friction laws side by side on one scene: outputs, error vs a reference, cost"),
 }

@@ -628,8 +628,9 @@ def log_result(rec, result, root: str = "", rate: float = 240.0, label: str = No
                 static=True)
         rec.send_columns(cp, indexes=_time(ts), columns=rr.Points3D.columns(
             positions=xc.astype(np.float32)))
-        rec.log(f"{cp}/trace", rr.Points3D.from_fields(radii=[0.015 * L], colors=[TRACE_COLOR]),
-                static=True)
+        # the trace: 1.5 screen points wide at any zoom
+        rec.log(f"{cp}/trace", rr.Points3D.from_fields(radii=rr.Radius.ui_points(1.5),
+                                                       colors=[TRACE_COLOR]), static=True)
         rec.send_columns(f"{cp}/trace", indexes=_time(ts), columns=rr.Points3D.columns(
             positions=xc.astype(np.float32)))
         tau = np.nan_to_num(S.tau[:, k])
