@@ -267,3 +267,100 @@ def test_every_plot_has_data(played):
 def test_no_visualizer_reports(played):
     for name in SCENES:
         assert played[name]["reports"] == [], played[name]["reports"]
+
+
+# ---- bad input: one line on stderr, exit 2, nothing written, within a stated time ----
+@pytest.fixture(scope="module")
+def small_rrd(tmp_path_factory):
+    path = tmp_path_factory.mktemp("rrd") / "sphere.rrd"
+    simulate(scenes.build("sphere"), 0.2, record=path, record_rate=50.0)
+    return path
+
+
+def _run_cli(args, capsys):
+    from multifric.cli import main
+    t0 = time.perf_counter()
+    rc = main(args)
+    wall = time.perf_counter() - t0
+    cap = capsys.readouterr()
+    return rc, cap.out, cap.err, wall
+
+
+def _one_line_exit_2(rc, out, err, *words):
+    assert rc == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("multifric: error: "), err
+    assert "Traceback" not in err + out
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+
+
+@pytest.mark.parametrize("content,words", [
+    (None, ["does not exist"]),
+    (b"not an rrd file at all", ["not a readable rerun recording"]),
+    ("truncated", ["not a readable rerun recording"]),
+])
+@pytest.mark.parametrize("cmd", ["snapshot", "view"])
+def test_missing_or_corrupt_file(cmd, content, words, small_rrd, tmp_path, capsys):
+    """Rejected by rerun's own file reader before any viewer starts: within 10 s
+    (measured < 0.1 s once rerun is imported)."""
+    path = tmp_path / "bad.rrd"
+    if content == "truncated":
+        path.write_bytes(small_rrd.read_bytes()[:1000])
+    elif content is not None:
+        path.write_bytes(content)
+    out_dir = tmp_path / "pics"
+    args = [cmd, str(path)] + (["--at", "0", "--out", str(out_dir)] if cmd == "snapshot" else [])
+    rc, out, err, wall = _run_cli(args, capsys)
+    _one_line_exit_2(rc, out, err, "file=", *words)
+    assert not out_dir.exists()
+    print(f"{cmd} {content!r}: rejected in {wall:.2f} s")
+    assert wall < 10.0
+
+
+@pytest.mark.parametrize("at,words", [
+    ("0,0.5", ["--at=0.5", "outside the recording", "from 0 to 0.2 s"]),
+    ("-0.1", ["--at=-0.1", "outside the recording"]),
+    ("0,x", ["--at=", "comma-separated"]),
+    ("nan", ["must be a finite time"]),
+])
+def test_time_outside_the_recording(at, words, small_rrd, tmp_path, capsys):
+    out_dir = tmp_path / "pics"
+    rc, out, err, wall = _run_cli(["snapshot", str(small_rrd), "--at", at, "--out",
+                                   str(out_dir)], capsys)
+    _one_line_exit_2(rc, out, err, *words)
+    assert not out_dir.exists()
+    assert wall < 10.0
+
+
+def test_unreachable_viewer(small_rrd, tmp_path, capsys):
+    """--viewer URL where nothing listens: one line, exit 2, after --timeout 2 s (plus
+    at most 10 s for the client's last attempt)."""
+    from multifric.snapshot import free_port
+    url = f"rerun+http://127.0.0.1:{free_port()}/proxy"
+    out_dir = tmp_path / "pics"
+    rc, out, err, wall = _run_cli(["snapshot", str(small_rrd), "--at", "0", "--out",
+                                   str(out_dir), "--viewer", url, "--timeout", "2"], capsys)
+    _one_line_exit_2(rc, out, err, url, "did not answer within 2 s")
+    assert not out_dir.exists()
+    print(f"unreachable viewer rejected in {wall:.1f} s")
+    assert 2.0 <= wall < 12.0
+
+
+def test_no_renderer(small_rrd, tmp_path, capsys, monkeypatch):
+    """The real viewer with no Vulkan driver to find (the loader pointed at a missing
+    manifest): it falls back to GL and exits at start (status 102 with llvmpipe's GL,
+    which lacks R32Float); reported in one line naming the package, exit 2, well within
+    the default 30 s timeout."""
+    if shutil.which("rerun") is None:
+        pytest.skip("rerun's viewer executable is not on PATH")
+    missing = str(tmp_path / "no_such_icd.json")
+    monkeypatch.setenv("VK_ICD_FILENAMES", missing)
+    monkeypatch.setenv("VK_DRIVER_FILES", missing)
+    out_dir = tmp_path / "pics"
+    rc, out, err, wall = _run_cli(["snapshot", str(small_rrd), "--at", "0", "--out",
+                                   str(out_dir)], capsys)
+    _one_line_exit_2(rc, out, err, "viewer=", "exited at start", "mesa-vulkan-drivers")
+    assert not out_dir.exists()
+    print(f"no renderer reported in {wall:.1f} s")
+    assert wall < 30.0

@@ -427,7 +427,7 @@ def snapshot(path, times, out, max_size: int = None, size=WINDOW_SIZE,
     times : sequence of float
         Times on ``sim_time``, s, inside the recording.
     out : str or path
-        Output directory (created).  Files ``<stem>_3d_t<t>.png`` (one per
+        Output directory (created with the first picture).  Files ``<stem>_3d_t<t>.png`` (one per
         3-D view; ``<stem>_3d-<view>_t<t>.png`` when there are several) and
         ``<stem>_viewer_t<t>.png``, each written atomically.
     max_size : int, optional
@@ -456,7 +456,6 @@ def snapshot(path, times, out, max_size: int = None, size=WINDOW_SIZE,
     if max_size is not None and not (isinstance(max_size, int) and max_size > 0):
         raise ParameterError("max_size", max_size, "must be a whole number of pixels > 0")
     stem = os.path.splitext(os.path.basename(os.fspath(path)))[0]
-    os.makedirs(out, exist_ok=True)
     files, shot_s, reports = [], [], []
 
     def write(name, png):
