@@ -245,6 +245,22 @@ def test_cli_view_says_what_to_run(tmp_path, capsys, sphere_rec):
     assert main(["view", str(tmp_path / "missing.rrd")]) == 2
 
 
+def test_cli_view_without_display_points_to_snapshot(sphere_rec, capsys, monkeypatch):
+    """No display: nothing is started; the message gives the command for a machine with
+    one and the snapshot command (with times inside the recording) for pictures here."""
+    import sys
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the no-display rule is Linux's (DISPLAY / WAYLAND_DISPLAY)")
+    res, path, _ = sphere_rec
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    rc = main(["view", str(path)])
+    out = capsys.readouterr().out
+    assert rc == 1
+    assert f"rerun {path}" in out
+    assert f"multifric snapshot {path} --at 0,{0.5 * res.t_final:g},{res.t_final:g}" in out
+
+
 def test_rate_must_be_positive(sphere_rec, tmp_path):
     from multifric.errors import ParameterError
     res, _, _ = sphere_rec
