@@ -333,6 +333,22 @@ def test_time_outside_the_recording(at, words, small_rrd, tmp_path, capsys):
     assert wall < 10.0
 
 
+@pytest.mark.parametrize("opts,words", [
+    (["--size", "10x10"], ["--size="]),
+    (["--size", "big"], ["--size="]),
+    (["--max-size", "0"], ["--max-size=0"]),
+    (["--timeout", "0"], ["--timeout=0"]),
+    (["--timeout", "nan"], ["--timeout=nan"]),
+])
+def test_bad_snapshot_options(opts, words, small_rrd, tmp_path, capsys):
+    out_dir = tmp_path / "pics"
+    rc, out, err, wall = _run_cli(["snapshot", str(small_rrd), "--at", "0", "--out",
+                                   str(out_dir)] + opts, capsys)
+    _one_line_exit_2(rc, out, err, *words)
+    assert not out_dir.exists()
+    assert wall < 10.0
+
+
 def test_unreachable_viewer(small_rrd, tmp_path, capsys):
     """--viewer URL where nothing listens: one line, exit 2, after --timeout 2 s (plus
     at most 10 s for the client's last attempt)."""

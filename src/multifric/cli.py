@@ -240,6 +240,8 @@ def _snapshot(args) -> int:
                              "e.g. 1280x800") from None
     if args.max_size is not None and args.max_size < 1:
         raise ParameterError("--max-size", args.max_size, "must be >= 1 pixel")
+    if not (args.timeout > 0 and args.timeout < float("inf")):
+        raise ParameterError("--timeout", args.timeout, "must be a finite number of seconds > 0")
     rep = snapshot(args.file, times, args.out, max_size=args.max_size, size=(w, h),
                    timeout=args.timeout, url=args.viewer, progress=print)
     for view, sev, summary in rep["reports"]:

@@ -29,9 +29,11 @@ answer, ``timeout`` s (default :data:`DEFAULT_TIMEOUT`); loading a file,
 is always killed on exit (``with`` block, error or interrupt).
 
 Measured on the 2-core development machine (software rendering): viewer start
-to first answer 0.6 s, opening a 0.56 MB recording 0.4-1.5 s, a screenshot of
-the 3-D view 0.2-1.0 s (the first one compiles shaders); ``multifric snapshot``
-of a 5 s rattleback at three times, end to end, about 6 s.
+to first answer 0.6-0.7 s idle, 2-6 s under load from other jobs; opening a
+0.64 MB recording 0.2-1.6 s; a screenshot of the 3-D view 0.2-0.7 s idle
+(1.7 s for the first, which compiles shaders), 1-9 s under load;
+``multifric snapshot`` of a 5 s rattleback at three times, end to end, 9 s
+idle and 14-30 s under load.
 """
 
 from __future__ import annotations
@@ -243,15 +245,20 @@ class HeadlessViewer:
                 env[var] = os.path.join(self._home, sub)
             # errors only: info/warning log lines become toasts drawn over the pictures
             env["RUST_LOG"] = "error"
-            subprocess.run([exe, "analytics", "disable"], env=env, capture_output=True,
-                           timeout=self.timeout, check=False)
             port = free_port()
             self.url = f"rerun+http://127.0.0.1:{port}/proxy"
             self._log = open(os.path.join(self._home, "viewer.log"), "w+b")
-            self.proc = subprocess.Popen(
-                [exe, "--headless", "--bind", "127.0.0.1", "--port", str(port),
-                 "--window-size", f"{self.size[0]}x{self.size[1]}", "--hide-welcome-screen"],
-                stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT, env=env)
+            try:
+                subprocess.run([exe, "analytics", "disable"], env=env, capture_output=True,
+                               timeout=self.timeout, check=False)
+                self.proc = subprocess.Popen(
+                    [exe, "--headless", "--bind", "127.0.0.1", "--port", str(port),
+                     "--window-size", f"{self.size[0]}x{self.size[1]}",
+                     "--hide-welcome-screen"],
+                    stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT,
+                    env=env)
+            except (OSError, subprocess.SubprocessError) as e:
+                raise ViewerUnavailable("viewer", exe, f"cannot be started ({e})") from None
         deadline = t0 + self.timeout
         last = None
         while True:
