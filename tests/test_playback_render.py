@@ -133,7 +133,7 @@ def played(tmp_path_factory):
                 out["wall"][f"3-D {name} t={t:g}"] = time.perf_counter() - t0
             v.set_time(times[0])
             again = v.shot(v3.view_id)
-            plots = {x.name: decode(v.shot(x.view_id)) for x in st.views
+            plots = {x.name: decode(v.shot(x.view_id, settle=0)) for x in st.views
                      if x.view_class == "TimeSeries"}
             reports = [(x.name, r.severity, r.summary) for x in v.views() for r in x.reports]
             out[name] = dict(res=res, S=S, frame=fr, times=times,

@@ -216,7 +216,7 @@ def _snapshot_args(p):
                    help="viewer window size, logical points (default %(default)s)")
     p.add_argument("--timeout", type=_float, default=DEFAULT_TIMEOUT, metavar="S",
                    help="seconds for the viewer to start and the file to load "
-                        "(default %(default)g; each later viewer call: rerun's 15 s)")
+                        "(default %(default)g; each later viewer call: rerun's 15 s, tried twice)")
     p.add_argument("--viewer", metavar="URL", default=None,
                    help="use this running viewer (rerun+http://HOST:PORT/proxy) instead of "
                         "starting one headless")

@@ -25,7 +25,8 @@ pictures for their first ~10 s.
 
 Timeouts (each stated, none unbounded): starting the viewer and its first
 answer, ``timeout`` s (default :data:`DEFAULT_TIMEOUT`); loading a file,
-``timeout`` s; every other viewer call, rerun's own 15 s.  The viewer process
+``timeout`` s; every other viewer call, rerun's own 15 s, tried twice if the
+viewer is still running (30 s at most).  The viewer process
 is always killed on exit (``with`` block, error or interrupt).
 
 Measured on the 2-core development machine (software rendering): viewer start
@@ -282,11 +283,19 @@ class HeadlessViewer:
         self.start_s = time.perf_counter() - t0
         return self
 
-    def _call(self, fn, *args, **kwargs):
-        """Call the viewer; a dead or silent viewer becomes a one-line ViewerUnavailable."""
+    def _call(self, fn, *args, retry: bool = True, **kwargs):
+        """Call the viewer; a dead or silent viewer becomes a one-line ViewerUnavailable.
+
+        ``retry``: one more attempt if the viewer is alive but did not answer in
+        rerun's 15 s (software rendering on a heavily loaded machine can take ~10 s a
+        frame), so a call takes 30 s at most.
+        """
         try:
             return fn(*args, **kwargs)
         except Exception as e:
+            alive = self.proc is None or self.proc.poll() is None
+            if retry and alive:
+                return self._call(fn, *args, retry=False, **kwargs)
             if self.proc is not None:
                 try:
                     self.proc.wait(timeout=2.0)
