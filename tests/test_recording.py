@@ -306,3 +306,33 @@ def test_cli_compare_rrd_one_tree_per_law(tmp_path, capsys):
     for r in roots:
         # 240 Hz x 0.2 s + 1 samples of each law's pose and plots
         assert temporal[f"{r}/plots/q1_deg/body0"]["t"].size == 49
+
+
+@pytest.mark.parametrize("normal", [(0.0, 0.0, 1.0), (0.0, 0.6, 0.8), (1.0, 0.0, 0.0),
+                                    (0.0, 0.0, -1.0)])
+def test_draw_plane_any_pose(tmp_path, normal):
+    """A plane of any pose: its Transform3D takes the box's top-face normal (Z) onto the
+    given normal and its origin onto the given point; the top face lies in the plane."""
+    from multifric.recording import draw_plane
+    path = tmp_path / "plane.rrd"
+    rec = rr.RecordingStream("multifric-test")
+    rec.save(path)
+    centre = np.array([0.3, -0.2, 0.1])
+    draw_plane(rec, "/plane", centre, normal, (2.0, 1.0), 0.5, 0.01)
+    rec.flush()
+    rec.disconnect()
+    _, static = read_rrd(path)
+    q = np.array(static["/plane"]["Transform3D:quaternion"][0], float).reshape(4)
+    t = np.array(static["/plane"]["Transform3D:translation"][0], float).reshape(3)
+    R = _quat_xyzw_to_R(q[None])[0]
+    n = np.asarray(normal) / np.linalg.norm(normal)
+    np.testing.assert_allclose(R @ [0.0, 0.0, 1.0], n, atol=F32)
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=F32)
+    np.testing.assert_allclose(t, centre, rtol=F32)
+    box = static["/plane/surface"]
+    hz = np.array(box["Boxes3D:half_sizes"][0][0], float)
+    cz = np.array(box["Boxes3D:centers"][0][0], float)
+    assert cz[2] + hz[2] == pytest.approx(0.0, abs=1e-9)  # top face in the plane
+    np.testing.assert_allclose(hz[:2], [2.0, 1.0], rtol=F32)
+    # grid lines every 0.5 m across the 4 m x 2 m face: 9 + 5 lines
+    assert len(static["/plane/grid"]["LineStrips3D:strips"][0]) == 9 + 5
