@@ -102,8 +102,21 @@ def test_entity_paths_exist(fx, request):
         assert ep in static, ep
     surf = static["/world/body0/surface"]
     body = res.system.bodies[0]
-    np.testing.assert_allclose(surf["Ellipsoids3D:half_sizes"][0][0], body.shape()["half_sizes"],
-                               rtol=F32)
+    # the surface mesh lies on the body's ellipsoid and reaches its half size on every axis
+    sh = body.shape()
+    hs, c = np.asarray(sh["half_sizes"]), np.asarray(sh["center"])
+    v = np.asarray(surf["Mesh3D:vertex_positions"][0], float).reshape(-1, 3)
+    np.testing.assert_allclose(np.linalg.norm((v - c) / hs, axis=1), 1.0, atol=4 * F32)
+    np.testing.assert_allclose(np.abs(v - c).max(axis=0), hs, rtol=F32)
+    # outward unit normals: along the gradient of the ellipsoid's implicit function
+    nrm = np.asarray(surf["Mesh3D:vertex_normals"][0], float).reshape(-1, 3)
+    g = (v - c) / hs**2
+    g /= np.linalg.norm(g, axis=1, keepdims=True)
+    np.testing.assert_allclose(np.einsum("ij,ij->i", nrm, g), 1.0, atol=1e-5)
+    # chequered: two shades of the body colour, each on half the cells
+    cols = np.asarray(surf["Mesh3D:vertex_colors"][0], dtype=np.uint32)
+    shades, counts = np.unique(cols, return_counts=True)
+    assert shades.size == 2 and counts[0] == counts[1]
 
 
 @pytest.mark.parametrize("fx,rate", [("sphere_rec", 240.0), ("rattle_rec", 100.0)])
@@ -232,6 +245,22 @@ def test_cli_view_says_what_to_run(tmp_path, capsys, sphere_rec):
     assert main(["view", str(tmp_path / "missing.rrd")]) == 2
 
 
+def test_cli_view_without_display_points_to_snapshot(sphere_rec, capsys, monkeypatch):
+    """No display: nothing is started; the message gives the command for a machine with
+    one and the snapshot command (with times inside the recording) for pictures here."""
+    import sys
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the no-display rule is Linux's (DISPLAY / WAYLAND_DISPLAY)")
+    res, path, _ = sphere_rec
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    rc = main(["view", str(path)])
+    out = capsys.readouterr().out
+    assert rc == 1
+    assert f"rerun {path}" in out
+    assert f"multifric snapshot {path} --at 0,{0.5 * res.t_final:g},{res.t_final:g}" in out
+
+
 def test_rate_must_be_positive(sphere_rec, tmp_path):
     from multifric.errors import ParameterError
     res, _, _ = sphere_rec
@@ -277,3 +306,33 @@ def test_cli_compare_rrd_one_tree_per_law(tmp_path, capsys):
     for r in roots:
         # 240 Hz x 0.2 s + 1 samples of each law's pose and plots
         assert temporal[f"{r}/plots/q1_deg/body0"]["t"].size == 49
+
+
+@pytest.mark.parametrize("normal", [(0.0, 0.0, 1.0), (0.0, 0.6, 0.8), (1.0, 0.0, 0.0),
+                                    (0.0, 0.0, -1.0)])
+def test_draw_plane_any_pose(tmp_path, normal):
+    """A plane of any pose: its Transform3D takes the box's top-face normal (Z) onto the
+    given normal and its origin onto the given point; the top face lies in the plane."""
+    from multifric.recording import draw_plane
+    path = tmp_path / "plane.rrd"
+    rec = rr.RecordingStream("multifric-test")
+    rec.save(path)
+    centre = np.array([0.3, -0.2, 0.1])
+    draw_plane(rec, "/plane", centre, normal, (2.0, 1.0), 0.5, 0.01)
+    rec.flush()
+    rec.disconnect()
+    _, static = read_rrd(path)
+    q = np.array(static["/plane"]["Transform3D:quaternion"][0], float).reshape(4)
+    t = np.array(static["/plane"]["Transform3D:translation"][0], float).reshape(3)
+    R = _quat_xyzw_to_R(q[None])[0]
+    n = np.asarray(normal) / np.linalg.norm(normal)
+    np.testing.assert_allclose(R @ [0.0, 0.0, 1.0], n, atol=F32)
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=F32)
+    np.testing.assert_allclose(t, centre, rtol=F32)
+    box = static["/plane/surface"]
+    hz = np.array(box["Boxes3D:half_sizes"][0][0], float)
+    cz = np.array(box["Boxes3D:centers"][0][0], float)
+    assert cz[2] + hz[2] == pytest.approx(0.0, abs=1e-9)  # top face in the plane
+    np.testing.assert_allclose(hz[:2], [2.0, 1.0], rtol=F32)
+    # grid lines every 0.5 m across the 4 m x 2 m face: 9 + 5 lines
+    assert len(static["/plane/grid"]["LineStrips3D:strips"][0]) == 9 + 5
