@@ -297,7 +297,7 @@ def solve_body(y, o, bpi, lpk, kin, g, form, x, A):
             A[6, c] = kin[K_JW + c]
         A[6, 3] = 1.0
         x[6] = -kin[K_BIAS]
-        if not _gauss(A, x, 7):
+        if not _gauss(A, x, np.int64(7)):
             return False
         t1 = x[6]
         x[7] = -z2 * t1
@@ -323,7 +323,7 @@ def solve_body(y, o, bpi, lpk, kin, g, form, x, A):
         x[0] = q0 - (kin[K_JW] * r0 + kin[K_JW + 3] * r1 + kin[K_JW + 6] * r2)
         x[1] = q1 - (kin[K_JW + 1] * r0 + kin[K_JW + 4] * r1 + kin[K_JW + 7] * r2)
         x[2] = q2 - (kin[K_JW + 2] * r0 + kin[K_JW + 5] * r1 + kin[K_JW + 8] * r2)
-        if not _gauss(A, x, 3):
+        if not _gauss(A, x, np.int64(3)):
             return False
         a0, a1, a2 = x[0], x[1], x[2]
         for r in range(3):  # step 4: dependent accelerations
@@ -334,7 +334,7 @@ def solve_body(y, o, bpi, lpk, kin, g, form, x, A):
         x[8] = M * x[5]
         return True
     assemble_body(y, o, bpi, lpk, kin, g, A, x)
-    return _gauss(A, x, 9)
+    return _gauss(A, x, np.int64(9))
 
 
 @njit(cache=True)

@@ -75,7 +75,7 @@ def event_descriptor(k, spec):
 
 
 # ---------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _f(t, y, bp, lp, sp, g, beta, qg, form, out, kin, x):
     return _K.rhs(y, bp, lp, sp, g, beta, qg, form, out, kin, x)
 
@@ -150,7 +150,9 @@ def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta,
     d1 = math.sqrt(d1 / n)
     h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
     h0 = min(h0, interval)
-    y1 = y0 + h0 * f0
+    y1 = np.empty(n)
+    for i in range(n):
+        y1[i] = y0[i] + h0 * f0[i]
     f1 = np.empty(n)
     err = _f(t0 + h0, y1, bp, lp, sp, g, beta, qg, form, f1, kin, x)
     if err:
@@ -198,7 +200,8 @@ def dop_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form
     A9 = np.empty((9, 9))
     xs = np.empty(9)
     T[0] = t
-    Y[0] = y
+    for i in range(n):
+        Y[0, i] = y[i]
     nsteps = 0
     while nsteps < cap:
         if t >= t_end:
@@ -269,7 +272,8 @@ def dop_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form
             fn[i] = Ki[NS, i]
         nsteps += 1
         T[nsteps] = t_new
-        Y[nsteps] = yn
+        for i in range(n):
+            Y[nsteps, i] = yn[i]
         changed = False
         if guard and ne > 0:
             # interior samples on the cubic Hermite interpolant, then the end

@@ -34,6 +34,8 @@ from .errors import (ParameterError, SimulationError, check_finite, check_nonneg
 from .laws.base import Phase
 from .result import Event, Result, Segment
 from .rotation import euler123_from_C, quat_to_C
+from . import _batch
+from ._compile import WATCH as _COMPILE_WATCH
 from .fastsolve import CompiledDOP853, _guarded
 from .stiff import CompiledRadau
 from .system import BODY_STATES, UnifiedSystem
@@ -130,6 +132,8 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     -------
     Result
     """
+    call0 = time.perf_counter()
+    compile0 = _COMPILE_WATCH.elapsed()
     t_end = check_positive("t_end", t_end)
     rtol = check_positive("rtol", rtol)
     atol = check_positive("atol", atol)
@@ -162,17 +166,33 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     y0, phases, E0_extra = _initial_state(scene, system, project)
     engine = _Engine(system, method, rtol, atol, max_step, int(max_steps), event_tol,
                      int(event_substeps), progress)
+    setup_s = time.perf_counter() - call0
     engine.run(y0, phases, t_end)
     post0 = time.perf_counter()
     res = _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rtol, atol,
                         E0_extra, check)
-    res.post_s = time.perf_counter() - post0
     if scene.outputs is not None and len(res.t) > 1:
         res.outputs = scene.outputs(res)
+    res.post_s = time.perf_counter() - post0
+    _set_timing(res, call0, compile0, setup_s, engine.wall_s, res.post_s, 0.0)
     if record is not None:
         from .recording import record_result
+        rec0 = time.perf_counter()
         record_result(res, record, rate=record_rate)
+        _set_timing(res, call0, compile0, setup_s, engine.wall_s, res.post_s,
+                    time.perf_counter() - rec0)
     return res
+
+
+def _set_timing(res, call0, compile0, setup_s, integration_s, results_s, recording_s):
+    """Fill ``res.timing``, ``res.compiled_s`` and ``res.wall_s`` (the whole call, s,
+    without the one-time numba compile time, which is reported in ``compiled_s``)."""
+    total = time.perf_counter() - call0
+    compiled = _COMPILE_WATCH.elapsed() - compile0
+    res.timing = {"setup": setup_s, "integration": integration_s, "results": results_s,
+                  "recording": recording_s, "compile": compiled, "total": total}
+    res.compiled_s = compiled
+    res.wall_s = max(total - compiled, 0.0)
 
 
 # ---------------------------------------------------------------------------
@@ -511,6 +531,77 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
         ts = t_eval[t_eval <= t_last + 1e-15]
         if ts.size == 0:
             ts = np.array([0.0])
+    nb, nc = system.nb, system.nc
+    stub = Result.__new__(Result)
+    stub.segments = segs
+    have = bool(segs and segs[0].pieces)
+    if have and _compiled_outputs(system, segs):
+        res_y, q123, delta, xc, tau, phase, vs, energy = _outputs_batch(system, segs, ts)
+    else:
+        res_y, q123, delta, xc, tau, phase, vs, energy = _outputs_python(
+            scene, system, engine, stub, ts, have)
+    # q1 continuous in time (no wrapping jumps)
+    if ts.size > 1:
+        q123[:, :, 0] = np.degrees(np.unwrap(np.radians(q123[:, :, 0]), axis=0))
+    u = np.stack([res_y[:, BODY_STATES * i + 4:BODY_STATES * i + 10] for i in range(nb)], axis=1)
+    xcm = np.stack([res_y[:, BODY_STATES * i + 10:BODY_STATES * i + 12] for i in range(nb)], axis=1)
+    E_diss = res_y[:, BODY_STATES * nb:].sum(axis=1) + E0_extra
+    max_cone = _max_cone_ratio(system, stub, engine, ts, tau, phase)
+    res = Result(
+        scene_name=scene.name, law_names=[law.name for law in system.laws],
+        law_params=[law.params() for law in system.laws], method=method, rtol=rtol, atol=atol,
+        t_end=t_end, t=ts, y=res_y, q123_deg=q123, delta_deg=delta, u=u, x_cm=xcm,
+        x_contact=xc, tau=tau, phase=phase, v_slip=vs, energy=energy, E_diss=E_diss,
+        events=list(engine.events), status=engine.status, message=engine.message,
+        nfev=system.nfev, n_event_evals=engine.n_event_evals, steps=engine.steps,
+        n_restarts=max(0, len(segs) - 1), wall_s=engine.wall_s, post_s=0.0,
+        timing={"integration": engine.wall_s},
+        max_cone_ratio=max_cone, segments=segs, system=system, scene_params=dict(scene.params),
+    )
+    if check:
+        _debug_checks(res, system)
+    return res
+
+
+def _compiled_outputs(system, segs) -> bool:
+    """True if every sample can be evaluated by the compiled batch code
+    (:mod:`multifric._batch`): compiled body and law descriptors in every segment,
+    one contact per body."""
+    if system._py_bodies or system.nc != system.nb or system.contact_body != list(range(system.nb)):
+        return False
+    return all(not system.law_rows_array(seg.phases)[1] for seg in segs)
+
+
+def _outputs_batch(system, segs, ts):
+    """The output arrays at times ``ts`` in compiled batch code: one dense-output call per
+    macro step, one kernel call per segment (see :mod:`multifric._batch`)."""
+    nb, nc = system.nb, system.nc
+    m = ts.size
+    res_y, si = _batch.dense_states(segs, ts)
+    q123 = np.empty((m, nb, 3))
+    delta = np.empty((m, nb))
+    xc = np.empty((m, nc, 2))
+    tau = np.empty((m, nc, 3))
+    phase = np.empty((m, nc), dtype=object)
+    vs = np.empty((m, nc))
+    energy = np.empty(m)
+    runs = _batch._runs(si)
+    for a, b in zip(runs[:-1], runs[1:]):
+        phs = segs[si[a]].phases
+        lp, _ = system.law_rows_array(phs)
+        _batch.sample_outputs(res_y[a:b], system._bp, lp, system._sp, system.g, system.beta,
+                              system.form, q123[a:b], delta[a:b], xc[a:b], tau[a:b], vs[a:b],
+                              energy[a:b])
+        for k in range(nc):
+            phase[a:b, k] = phs[k].name
+    return res_y, q123, delta, xc, tau, phase, vs, energy
+
+
+def _outputs_python(scene, system, engine, stub, ts, have):
+    """The output arrays at times ``ts``, one sample at a time in Python: for scenes
+    whose bodies or laws have no compiled descriptor, and the reference the batch
+    code is tested against."""
+    segs = engine.segments
     nb, nc, ny = system.nb, system.nc, system.ny
     res_y = np.empty((ts.size, ny))
     q123 = np.empty((ts.size, nb, 3))
@@ -520,9 +611,6 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     phase = np.empty((ts.size, nc), dtype=object)
     vs = np.empty((ts.size, nc))
     energy = np.empty(ts.size)
-    stub = Result.__new__(Result)
-    stub.segments = segs
-    have = bool(segs and segs[0].pieces)
     for j, tt in enumerate(ts):
         if have:
             seg = stub._segment(tt)
@@ -549,26 +637,7 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
             phase[j, k] = phs[k].name
             vs[j, k] = math.hypot(kin.v_c[1], kin.v_c[2])
         energy[j] = system.energy(y, kins)
-    # q1 continuous in time (no wrapping jumps)
-    if ts.size > 1:
-        q123[:, :, 0] = np.degrees(np.unwrap(np.radians(q123[:, :, 0]), axis=0))
-    u = np.stack([res_y[:, BODY_STATES * i + 4:BODY_STATES * i + 10] for i in range(nb)], axis=1)
-    xcm = np.stack([res_y[:, BODY_STATES * i + 10:BODY_STATES * i + 12] for i in range(nb)], axis=1)
-    E_diss = res_y[:, BODY_STATES * nb:].sum(axis=1) + E0_extra
-    max_cone = _max_cone_ratio(system, stub, engine, ts, tau, phase)
-    res = Result(
-        scene_name=scene.name, law_names=[law.name for law in system.laws],
-        law_params=[law.params() for law in system.laws], method=method, rtol=rtol, atol=atol,
-        t_end=t_end, t=ts, y=res_y, q123_deg=q123, delta_deg=delta, u=u, x_cm=xcm,
-        x_contact=xc, tau=tau, phase=phase, v_slip=vs, energy=energy, E_diss=E_diss,
-        events=list(engine.events), status=engine.status, message=engine.message,
-        nfev=system.nfev, n_event_evals=engine.n_event_evals, steps=engine.steps,
-        n_restarts=max(0, len(segs) - 1), wall_s=engine.wall_s, post_s=0.0,
-        max_cone_ratio=max_cone, segments=segs, system=system, scene_params=dict(scene.params),
-    )
-    if check:
-        _debug_checks(res, system)
-    return res
+    return res_y, q123, delta, xc, tau, phase, vs, energy
 
 
 def _initial_y(engine, scene, system):
@@ -597,7 +666,6 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase):
 
     best = 0.0
     segs = stub.segments if (stub.segments and stub.segments[0].pieces) else []
-    from scipy.optimize import minimize_scalar
     for k in range(system.nc):
         m = phase[:, k] == "stick"
         if not np.any(m):
@@ -620,9 +688,16 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase):
             hi = min(seg.t1, tk[min(j + 1, len(tk) - 1)])
             if hi <= lo:
                 continue
-            opt = minimize_scalar(lambda t: -ratio(seg, t, k), bounds=(lo, hi),
-                                  method="bounded", options={"xatol": 1e-9})
-            best = max(best, -float(opt.fun))
+            from scipy.optimize import minimize_scalar
+            peak = None
+            if system.nc == system.nb and not system._py_bodies:
+                # compiled: same search, same value (a piece of a compiled solver)
+                peak = _batch.cone_peak_on(seg, lo, hi, k, mus[k])
+            if peak is None:
+                opt = minimize_scalar(lambda t: -ratio(seg, t, k), bounds=(lo, hi),
+                                      method="bounded", options={"xatol": 1e-9})
+                peak = -float(opt.fun)
+            best = max(best, peak)
     return best
 
 

@@ -96,7 +96,22 @@ class Result:
     steps : int
         Accepted integration steps.
     wall_s : float
-        Wall time of the integration alone, s.
+        Wall time of the whole :func:`~multifric.simulate` call, s (setup,
+        integration, results, recording), without any one-time numba
+        compilation (that is ``compiled_s``).
+    post_s : float
+        Wall time of building the output samples (``timing["results"]``), s.
+    timing : dict
+        The split of the call, s: ``setup`` (checks, packing the scene, the
+        initial state), ``integration`` (the event loop), ``results`` (the
+        output samples, cone ratio and scene outputs), ``recording`` (the
+        ``.rrd`` file, 0 without one), ``compile`` (numba compiling the kernel
+        during this call: a cold cache) and ``total`` (all of it, compile
+        included).
+    compiled_s : float
+        One-time numba compile time inside this call, s (0 on a warm cache).
+        A run with ``compiled_s > 0`` is not representative of the run's cost;
+        ``wall_s`` excludes it.
     """
 
     scene_name: str
@@ -132,6 +147,8 @@ class Result:
     system: object = field(repr=False, default=None)
     outputs: dict = field(default_factory=dict)
     scene_params: dict = field(default_factory=dict)
+    timing: dict = field(default_factory=dict)
+    compiled_s: float = 0.0
 
     # ---- single-body conveniences ----------------------------------------
     @property
@@ -160,10 +177,17 @@ class Result:
 
         Returns ndarray (ny,) for scalar t, (ny, m) for an array.
         """
-        ts = np.atleast_1d(np.asarray(t, float))
+        if np.ndim(t) == 0:
+            tt = float(t)
+            dense = self._piece(tt)
+            one = getattr(dense, "_one", None)   # multifric.fastsolve._MacroDense
+            return one(tt) if one is not None else np.array(dense(tt), dtype=float)
+        ts = np.atleast_1d(np.asarray(t, float)).ravel()
+        order = np.argsort(ts, kind="stable")
+        from ._batch import dense_states
+        Y, _ = dense_states(self.segments, ts[order])   # batched, in time order
         out = np.empty((self.y.shape[1], ts.size))
-        for j, tt in enumerate(ts):
-            out[:, j] = self._piece(tt)(tt)
+        out[:, order] = Y.T
         return out[:, 0] if np.ndim(t) == 0 else out
 
     def phases_at(self, t):
@@ -218,6 +242,8 @@ class Result:
             "steps": self.steps,
             "n_events": self.n_events,
             "wall_s": self.wall_s,
+            "timing": dict(self.timing),
+            "compiled_s": self.compiled_s,
             "energy_initial": float(self.energy[0]),
             "energy_final": float(self.energy[-1]),
             "energy_dissipated": float(self.E_diss[-1]),
@@ -255,6 +281,12 @@ class Result:
             f"cost        nfev={s['nfev']} steps={s['steps']} events={s['n_events']} "
             f"event evals={s['n_event_evals']} wall={s['wall_s']:.4f} s",
         ]
+        tm = self.timing
+        if "total" in tm:
+            lines.append(f"time        setup {tm['setup']:.4f} + integration {tm['integration']:.4f} "
+                         f"+ results {tm['results']:.4f} + recording {tm['recording']:.4f} s"
+                         + (f" (+ {tm['compile']:.1f} s one-time numba compile, not the run's "
+                            f"cost)" if tm.get("compile", 0.0) > 0 else ""))
         for k, v in self.outputs.items():
             lines.append(f"{k:<11} {v}")
         if self.events:

@@ -196,9 +196,18 @@ def build(name: str, law: str = None, law_options: dict = None, **overrides) -> 
 # ---- scene outputs ---------------------------------------------------------
 def _q1dot(res, t):
     """Spin rate q1-dot (eq. 18), rad/s, of body 0 at time t."""
-    from .rotation import euler123_from_C, quat_to_C
     y = res.sol(t)
-    q1, q2, q3 = euler123_from_C(quat_to_C(y[0:4]))
+    # q2, q3 of rotation.euler123_from_C(rotation.quat_to_C(y[0:4])): only the first
+    # row of C is needed (same operations, in plain floats: this runs 60 times a run)
+    w, x, yy, z = (float(v) for v in y[0:4])
+    n = 1.0 / math.sqrt(w * w + x * x + yy * yy + z * z)
+    w *= n
+    x *= n
+    yy *= n
+    z *= n
+    c00, c01, c02 = 1 - 2 * (yy * yy + z * z), 2 * (x * yy - w * z), 2 * (x * z + w * yy)
+    q2 = math.asin(min(1.0, max(-1.0, c02)))
+    q3 = math.atan2(-c01, c00)
     u1, u2 = y[4], y[5]
     return (u1 * math.cos(q3) - u2 * math.sin(q3)) / math.cos(q2)
 

@@ -296,7 +296,8 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
     A9 = np.empty((9, 9))
     xs = np.empty(9)
     T[0] = t
-    Y[0] = y
+    for i in range(n):
+        Y[0, i] = y[i]
     nsteps = 0
     status = ST_FULL
     while nsteps < cap:
@@ -432,7 +433,8 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
         st[S_H] = h_abs * factor
         nsteps += 1
         T[nsteps] = t_new
-        Y[nsteps] = yn
+        for i in range(n):
+            Y[nsteps, i] = yn[i]
         changed = False
         if guard and ne > 0:
             for jj in range(1, nsub + 1):

@@ -1,0 +1,356 @@
+"""A run's output samples in compiled batch code (used by :func:`multifric.simulate`).
+
+The integrator leaves a list of :class:`~multifric.result.Segment` objects,
+each with dense interpolants.  :func:`dense_states` evaluates them at all
+output times at once -- one compiled call per macro step of the compiled
+solvers (one array call per step of scipy's) -- and :func:`sample_outputs`
+evaluates the kernel's eq. (28) at every sample in one compiled loop per
+segment: forces ``tau`` (eq. 22), the angles of eqs (8)-(9), the contact
+point, the slip speed and the energy.  Nothing is done per sample in Python
+(:func:`multifric.integrator._outputs_python`, the per-sample reference
+loop, is kept for scenes whose bodies or laws have no compiled descriptor).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from . import _kernel as _K
+from .errors import SimulationError
+from .fastsolve import CompiledDOP853, _MacroDense, _PiecewiseDense, dense_eval
+from .stiff import CompiledRadau, radau_dense
+
+__all__ = ["dense_states", "segment_index", "sample_outputs"]
+
+_DEG = 180.0 / math.pi
+
+
+# ---------------------------------------------------------------------------
+KIND_DOP, KIND_RADAU = 0, 1
+
+
+@njit(cache=True)
+def dense_many(kind, tq, idx, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out):
+    """Dense output of internal steps ``idx[j]`` at ``tq[j]`` into ``out[j]``.
+
+    ``kind`` KIND_DOP: DOP853's interpolant (``K`` its stages, ``have`` which
+    steps have the extra ones); KIND_RADAU: the Radau IIA collocation
+    polynomials (``K`` is Q).  Returns the rhs evaluations made (the lazy extra
+    stages), negative on failure."""
+    nev = 0
+    for j in range(tq.shape[0]):
+        if kind == KIND_RADAU:
+            radau_dense(tq[j], idx[j], T, Y, K, out[j])
+            continue
+        r = dense_eval(tq[j], idx[j], T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x,
+                       out[j])
+        if r < 0:
+            return r - nev
+        nev += r
+    return nev
+
+
+def _kind_buffers(solver, buf):
+    """(kind, T, Y, K, have) of a compiled solver's buffers, or None."""
+    if isinstance(solver, CompiledDOP853):
+        return (KIND_DOP,) + tuple(buf)
+    if isinstance(solver, CompiledRadau):
+        T, Y, Q = buf
+        return KIND_RADAU, T, Y, Q, _NO_HAVE
+    return None
+
+
+_NO_HAVE = np.zeros(1, dtype=np.bool_)
+
+
+def _macro_states(dense, ts):
+    """States (m, ny) of a :class:`~multifric.fastsolve._MacroDense` at sorted times."""
+    solver, buf = dense.solver, dense.buf
+    T = buf[0]
+    i0, i1 = dense.i0, dense.i1
+    if i1 - i0 == 1:
+        idx = np.full(ts.size, i0, dtype=np.int64)
+    else:   # as _MacroDense._one, for all times at once
+        idx = np.searchsorted(T[i0:i1 + 1], ts, side="left").astype(np.int64) + (i0 - 1)
+        np.clip(idx, i0, i1 - 1, out=idx)
+    out = np.empty((ts.size, buf[1].shape[1]))
+    kb = _kind_buffers(solver, buf)
+    if kb is not None:
+        nev = dense_many(kb[0], ts, idx, *kb[1:], *solver._kargs, solver.kin, solver.x, out)
+        if nev:
+            solver.system.nfev += abs(nev)
+            if nev < 0:
+                raise SimulationError("nan", "the dense output's extra stages failed")
+    else:  # another MacroStepSolver: its own interpolant, one time at a time
+        for j in range(ts.size):
+            solver._interp(float(ts[j]), int(idx[j]), buf, out[j])
+    return out
+
+
+def _runs(keys):
+    """Start indices of the runs of equal consecutive values of ``keys`` (plus the end)."""
+    if keys.size == 0:
+        return np.array([0])
+    cut = np.flatnonzero(keys[1:] != keys[:-1]) + 1
+    return np.concatenate(([0], cut, [keys.size]))
+
+
+def dense_at(dense, ts):
+    """States (m, ny) of one dense output at the sorted times ``ts`` (s)."""
+    ts = np.ascontiguousarray(ts, dtype=float)
+    if isinstance(dense, _MacroDense):
+        return _macro_states(dense, ts)
+    if isinstance(dense, _PiecewiseDense):   # as its __call__, grouped by piece
+        n = len(dense.pieces)
+        pi = np.minimum(np.searchsorted(dense._ends, ts, side="left"), n - 1)
+        parts = []
+        r = _runs(pi)
+        for a, b in zip(r[:-1], r[1:]):
+            parts.append(dense_at(dense.pieces[pi[a]][2], ts[a:b]))
+        return np.concatenate(parts, axis=0)
+    # a scipy DenseOutput: vectorised in t, returns (ny, m)
+    return np.asarray(dense(ts), dtype=float).T.copy()
+
+
+def segment_index(segments, ts):
+    """Index of the segment each time belongs to (as :meth:`Result._segment`)."""
+    t1s = np.array([s.t1 for s in segments], dtype=float)
+    if t1s.size > 1 and np.any(np.diff(t1s) < 0):   # not expected; the exact rule
+        out = np.empty(ts.size, dtype=np.int64)
+        for j, t in enumerate(ts):
+            out[j] = next((i for i, s in enumerate(segments) if t < s.t1), len(segments) - 1)
+        return out
+    return np.minimum(np.searchsorted(t1s, ts, side="right"), len(segments) - 1).astype(np.int64)
+
+
+def dense_states(segments, ts):
+    """States (m, ny) at the sorted times ``ts`` and each time's segment index (m,).
+
+    The same interpolant is chosen for each time as by :meth:`Result._segment`
+    and :meth:`Result._piece_in` (the first segment with ``t < t1``, in it the
+    first piece with ``t <= t_b``), and evaluated in batches.
+    """
+    ts = np.ascontiguousarray(ts, dtype=float)
+    si = segment_index(segments, ts)
+    parts = []
+    r = _runs(si)
+    for a, b in zip(r[:-1], r[1:]):
+        seg = segments[si[a]]
+        tt = ts[a:b]
+        ends = np.array([pc[1] for pc in seg.pieces], dtype=float)
+        pi = np.minimum(np.searchsorted(ends, tt, side="left"), len(seg.pieces) - 1)
+        rr = _runs(pi)
+        for c, d in zip(rr[:-1], rr[1:]):
+            parts.append(dense_at(seg.pieces[pi[c]][2], tt[c:d]))
+    Y = np.concatenate(parts, axis=0) if parts else np.empty((0, 0))
+    return Y, si
+
+
+# ---------------------------------------------------------------------------
+@njit(cache=True)
+def sample_outputs(Y, bp, lp, sp, g, beta, form, q123, delta, xc, tau, vs, energy):
+    """Outputs of eq. (28) at every state row of ``Y`` (one body, one contact each).
+
+    Parameters
+    ----------
+    Y : ndarray (m, ny)
+        States (layout of :mod:`multifric.system`).
+    bp, lp, sp, g, beta, form
+        The kernel's descriptors (:func:`multifric._kernel.evaluate`), ``lp``
+        for the phases of all m samples.
+    q123 : ndarray (m, nb, 3), out
+        Body-fixed 1-2-3 angles of eq. (8), degrees (q1 wrapped to (-180, 180]).
+    delta : ndarray (m, nb), out
+        ``arccos(C11)`` of eq. (9), degrees.
+    xc : ndarray (m, nc, 2), out
+        Horizontal position of the contact point, m.
+    tau : ndarray (m, nc, 3), out
+        Contact forces (tau1, tau2, tau3), N (eq. 22); NaN at a sample where
+        eq. (28) is singular or not finite.
+    vs : ndarray (m, nc), out
+        Slip speed, m/s.
+    energy : ndarray (m,), out
+        Kinetic + gravitational energy, J.
+    """
+    m = Y.shape[0]
+    nb = bp.shape[0]
+    kin = np.empty((nb, _K.KIN_SIZE))
+    x = np.empty((nb, 9))
+    for j in range(m):
+        y = Y[j]
+        ok = _K.evaluate(y, bp, lp, sp, g, beta, form, kin, x) == 0
+        if ok:
+            for i in range(nb):
+                for c in range(9):
+                    if not math.isfinite(x[i, c]):
+                        ok = False
+        E = 0.0
+        for i in range(nb):
+            o = _K.BODY_STATES * i
+            kn = kin[i]
+            # eq. (8) inverse (rotation.euler123_from_C) and eq. (9)
+            s2 = min(1.0, max(-1.0, kn[2]))
+            q123[j, i, 0] = math.atan2(-kn[5], kn[8]) * _DEG
+            q123[j, i, 1] = math.asin(s2) * _DEG
+            q123[j, i, 2] = math.atan2(-kn[1], kn[0]) * _DEG
+            delta[j, i] = math.acos(max(-1.0, min(1.0, kn[0]))) * _DEG
+            px, py, pz = kn[_K.K_P], kn[_K.K_P + 1], kn[_K.K_P + 2]
+            xc[j, i, 0] = y[o + 10] + (kn[3] * px + kn[4] * py + kn[5] * pz)
+            xc[j, i, 1] = y[o + 11] + (kn[6] * px + kn[7] * py + kn[8] * pz)
+            for c in range(3):
+                tau[j, i, c] = x[i, 6 + c] if ok else np.nan
+            vs[j, i] = math.hypot(kn[_K.K_VC + 1], kn[_K.K_VC + 2])
+            # system.energy: 0.5 w.I.w + 0.5 M v.v + M g h
+            w0, w1, w2 = 0.5 * y[o + 4], 0.5 * y[o + 5], 0.5 * y[o + 6]
+            rot = 0.0
+            for c in range(3):
+                rot += (w0 * bp[i, 6 + c] + w1 * bp[i, 9 + c] + w2 * bp[i, 12 + c]) * y[o + 4 + c]
+            hm = 0.5 * bp[i, 5]
+            tr = hm * y[o + 7] * y[o + 7] + hm * y[o + 8] * y[o + 8] + hm * y[o + 9] * y[o + 9]
+            E += rot + tr
+            E += bp[i, 5] * g * kn[_K.K_H]
+        energy[j] = E
+
+
+# ---------------------------------------------------------------------------
+_SQRT_EPS = math.sqrt(2.2e-16)
+_GOLDEN = 0.5 * (3.0 - math.sqrt(5.0))
+
+
+@njit(cache=True)
+def _neg_ratio(t, kind, i0, i1, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, ys,
+               k, mu, cnt):
+    """-|F_t| / (mu tau1) of contact k at time t on the dense output of steps [i0, i1);
+    -0.0 where eq. (28) is singular or not finite (as integrator._max_cone_ratio)."""
+    if i1 - i0 == 1:
+        i = i0
+    else:
+        i = np.searchsorted(T[i0:i1 + 1], t) + i0 - 1
+        i = min(max(i, i0), i1 - 1)
+    if kind == KIND_RADAU:
+        radau_dense(t, i, T, Y, K, ys)
+    else:
+        nev = dense_eval(t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, ys)
+        cnt[0] += abs(nev)
+        if nev < 0:
+            return -0.0
+    if _K.evaluate(ys, bp, lp, sp, g, beta, form, kin, x) != 0:
+        return -0.0
+    for r in range(x.shape[0]):
+        for c in range(9):
+            if not math.isfinite(x[r, c]):
+                return -0.0
+    return -(math.hypot(x[k, 7], x[k, 8]) / (mu * x[k, 6]))
+
+
+@njit(cache=True, inline="always")
+def _sign(v):
+    return (v > 0.0) - (v < 0.0) + (v == 0.0) * 1.0
+
+
+@njit(cache=True)
+def cone_peak(lo, hi, xatol, kind, i0, i1, T, Y, K, have, bp, lp, sp, g, beta, qg, form,
+              kin, x, k, mu, cnt):
+    """The largest |F_t| / (mu tau1) of contact k on [lo, hi], s, on one dense piece.
+
+    scipy's ``minimize_scalar(method="bounded")`` (Brent's bounded search,
+    ``_minimize_scalar_bounded``, maxiter 500) transcribed operation by
+    operation, so it visits the same times and returns the same value as
+    that call on the Python objective."""
+    ys = np.empty(Y.shape[1])
+    a, b = lo, hi
+    fulc = a + _GOLDEN * (b - a)
+    nfc, xf = fulc, fulc
+    rat = 0.0
+    e = 0.0
+    xx = xf
+    fx = _neg_ratio(xx, kind, i0, i1, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x,
+                    ys, k, mu, cnt)
+    num = 1
+    ffulc = fx
+    fnfc = fx
+    xm = 0.5 * (a + b)
+    tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
+    tol2 = 2.0 * tol1
+    while abs(xf - xm) > (tol2 - 0.5 * (b - a)):
+        golden = True
+        if abs(e) > tol1:
+            golden = False
+            r = (xf - nfc) * (fx - ffulc)
+            q = (xf - fulc) * (fx - fnfc)
+            p = (xf - fulc) * q - (xf - nfc) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = abs(q)
+            r = e
+            e = rat
+            if (abs(p) < abs(0.5 * q * r)) and (p > q * (a - xf)) and (p < q * (b - xf)):
+                rat = (p + 0.0) / q
+                xx = xf + rat
+                if ((xx - a) < tol2) or ((b - xx) < tol2):
+                    d = xm - xf
+                    rat = tol1 * ((d > 0.0) - (d < 0.0) + (d == 0.0) * 1.0)
+            else:
+                golden = True
+        if golden:
+            if xf >= xm:
+                e = a - xf
+            else:
+                e = b - xf
+            rat = _GOLDEN * e
+        xx = xf + _sign(rat) * max(abs(rat), tol1)
+        fu = _neg_ratio(xx, kind, i0, i1, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x,
+                        ys, k, mu, cnt)
+        num += 1
+        if fu <= fx:
+            if xx >= xf:
+                a = xf
+            else:
+                b = xf
+            fulc, ffulc = nfc, fnfc
+            nfc, fnfc = xf, fx
+            xf, fx = xx, fu
+        else:
+            if xx < xf:
+                a = xx
+            else:
+                b = xx
+            if (fu <= fnfc) or (nfc == xf):
+                fulc, ffulc = nfc, fnfc
+                nfc, fnfc = xx, fu
+            elif (fu <= ffulc) or (fulc == xf) or (fulc == nfc):
+                fulc, ffulc = xx, fu
+        xm = 0.5 * (a + b)
+        tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
+        tol2 = 2.0 * tol1
+        if num >= 500:
+            break
+    return -fx
+
+
+def cone_peak_on(seg, lo, hi, k, mu, xatol=1e-9):
+    """:func:`cone_peak` on segment ``seg`` if [lo, hi] lies in one compiled dense piece,
+    else None (the caller then uses scipy on the Python objective)."""
+    if not seg.pieces:
+        return None
+    ends = [pc[1] for pc in seg.pieces]
+    pa = min(int(np.searchsorted(ends, lo, side="left")), len(ends) - 1)
+    pb = min(int(np.searchsorted(ends, hi, side="left")), len(ends) - 1)
+    if pa != pb:
+        return None
+    dense = seg.pieces[pa][2]
+    if not isinstance(dense, _MacroDense):
+        return None
+    solver = dense.solver
+    kb = _kind_buffers(solver, dense.buf)
+    if kb is None:
+        return None
+    cnt = np.zeros(1, dtype=np.int64)
+    val = cone_peak(float(lo), float(hi), float(xatol), kb[0], dense.i0, dense.i1, *kb[1:],
+                    *solver._kargs, solver.kin, solver.x, int(k), float(mu), cnt)
+    solver.system.nfev += int(cnt[0])
+    return float(val)

@@ -1,0 +1,80 @@
+"""Noticing numba compiling multifric's kernel (a cold cache): say so once, time it.
+
+numba fires a ``numba:compile`` event only when a function is really
+compiled, not when its machine code is loaded from the on-disk cache
+(``__pycache__``).  :data:`WATCH` listens to those events: on the first
+compile of a multifric function in the process it prints one line on stderr
+saying that the kernel is being compiled and roughly how long that takes, and
+it adds up the wall time of every compile of a multifric function (outermost
+only: nested compiles are inside it), so :func:`multifric.simulate` can report
+a run's one-time compile time apart from its cost (``Result.compiled_s``).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from numba.core import event as _ev
+
+__all__ = ["WATCH", "CompileWatch", "COMPILE_ESTIMATE"]
+
+#: Rough first-run compile time on a 2-core machine (measured on a fresh clone,
+#: see the README's Performance section): the explicit solver path, and the
+#: extra for the stiff (Radau5c) path.
+COMPILE_ESTIMATE = "about 10-15 s for the explicit solver, 5-10 s more for the stiff one"
+
+
+def _is_ours(event) -> bool:
+    disp = (event.data or {}).get("dispatcher")
+    mod = getattr(getattr(disp, "py_func", None), "__module__", "") or ""
+    return mod == "multifric" or mod.startswith("multifric.")
+
+
+class CompileWatch(_ev.Listener):
+    """Listener of numba's ``numba:compile`` events.
+
+    Attributes
+    ----------
+    total_s : float
+        Wall time, s, spent compiling multifric functions in this process.
+    announced : bool
+        Whether the one-line notice has been printed.
+    """
+
+    def __init__(self, stream=None):
+        self.total_s = 0.0
+        self.count = 0
+        self.announced = False
+        self.stream = stream
+        self._depth = 0
+        self._t0 = 0.0
+
+    def on_start(self, event):
+        if self._depth == 0:
+            if not _is_ours(event):
+                return
+            self._t0 = time.perf_counter()
+            if not self.announced:
+                self.announced = True
+                print(f"multifric: compiling the numba kernel (first run with an empty cache; "
+                      f"{COMPILE_ESTIMATE}; cached for later runs)",
+                      file=self.stream or sys.stderr, flush=True)
+        self._depth += 1
+
+    def on_end(self, event):
+        if self._depth == 0:
+            return
+        self._depth -= 1
+        if self._depth == 0:
+            self.total_s += time.perf_counter() - self._t0
+            self.count += 1
+
+    def elapsed(self) -> float:
+        """Compile time so far, s (including a compile in progress)."""
+        extra = time.perf_counter() - self._t0 if self._depth else 0.0
+        return self.total_s + extra
+
+
+WATCH = CompileWatch()
+_ev.register("numba:compile", WATCH)
