@@ -3,9 +3,12 @@
 Run:  python benchmarks/targets.py [repeats]
 
 Each row: the configuration, its error against a reference, nfev, and the
-median wall time of the integration (Result.wall_s) over ``repeats`` warm runs
-(one untimed run first pays any numba compilation).  The README's performance
-table is this script's output.
+median wall time of the whole ``simulate()`` call (``Result.wall_s``: setup,
+integration, output samples) over ``repeats`` warm runs (one untimed run first
+pays any numba compilation), with the integration alone
+(``Result.timing["integration"]``) and the ratio whole / integration beside it
+(issue 13: <= 1.3 for the rolling rattleback and the sphere).  The README's
+performance table is this script's output.
 """
 
 import statistics
@@ -20,41 +23,46 @@ Q1_CONT_REF = 152.3145            # Radau5c / LSODAc tightest runs agree to 1e-4
 
 
 def timed(make, t_end, repeats, **kw):
+    """(last Result, median whole call s, median integration s)."""
     mf.simulate(make(), t_end, **kw)  # warm-up (compilation)
     runs = [mf.simulate(make(), t_end, **kw) for _ in range(repeats)]
-    return runs[-1], statistics.median(r.wall_s for r in runs)
+    return (runs[-1], statistics.median(r.wall_s for r in runs),
+            statistics.median(r.timing["integration"] for r in runs))
 
 
 def main(repeats=3):
     rows = []
-    res, w = timed(lambda: mf.scenes.build("rattleback", law="rolling"), 5.0, repeats,
-                   rtol=1e-5, atol=1e-5)
+    res, w, wi = timed(lambda: mf.scenes.build("rattleback", law="rolling"), 5.0, repeats,
+                       rtol=1e-5, atol=1e-5)
     rows.append(("rolling rattleback 5 s, DOP853c tol 1e-5", "<0.01 deg, <=25 ms, <=15,000 calls",
-                 f"{abs(res.q1_deg[-1] - Q1_ROLLING_REF):.4f} deg", res.nfev, w))
+                 f"{abs(res.q1_deg[-1] - Q1_ROLLING_REF):.4f} deg", res.nfev, w, wi))
     for tol in (1e-6, 1e-7):
-        res, w = timed(lambda: mf.scenes.build("rattleback", law="continuous", eps_v=1e-5), 5.0,
-                       repeats, rtol=tol, atol=tol)
+        res, w, wi = timed(lambda: mf.scenes.build("rattleback", law="continuous", eps_v=1e-5),
+                           5.0, repeats, rtol=tol, atol=tol)
         rows.append((f"continuous eps_v=1e-5 rattleback, {res.method} tol {tol:g}",
                      "<0.05 deg, <=0.5 s", f"{abs(res.q1_deg[-1] - Q1_CONT_REF):.4f} deg",
-                     res.nfev, w))
+                     res.nfev, w, wi))
     worst = 0.0
     for k in range(1, 8):
-        res, w = timed(lambda: mf.scenes.build("sphere", eps_v=10.0 ** -k), 1.0, repeats,
-                       rtol=1e-10, atol=1e-10)
+        res, w, wi = timed(lambda: mf.scenes.build("sphere", eps_v=10.0 ** -k), 1.0, repeats,
+                           rtol=1e-10, atol=1e-10)
         worst = max(worst, w)
         rows.append((f"sphere eps_v=1e-{k}, DOP853c tol 1e-10", "<=5 ms",
-                     f"{res.outputs['slip_duration_error_pct']:.3g} %", res.nfev, w))
+                     f"{res.outputs['slip_duration_error_pct']:.3g} %", res.nfev, w, wi))
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "multifric.cli", "reproduce"], check=True,
                    capture_output=True)
-    rows.append(("multifric reproduce (all rows, whole command)", "<=30 s", "", "", 
-                 time.perf_counter() - t0))
-    print("| configuration | target | error | nfev | wall (median) |")
-    print("|---|---|---:|---:|---:|")
-    for name, target, err, nfev, w in rows:
-        wt = f"{1e3 * w:.1f} ms" if w < 1 else f"{w:.2f} s"
+    rows.append(("multifric reproduce (all rows, whole command)", "<=30 s", "", "",
+                 time.perf_counter() - t0, None))
+    print("| configuration | target | error | nfev | whole call (median) | integration | "
+          "whole / integration |")
+    print("|---|---|---:|---:|---:|---:|---:|")
+    fmt = lambda w: f"{1e3 * w:.1f} ms" if w < 1 else f"{w:.2f} s"  # noqa: E731
+    for name, target, err, nfev, w, wi in rows:
         nf = f"{nfev:,}" if nfev != "" else ""
-        print(f"| {name} | {target} | {err} | {nf} | {wt} |")
+        integ = "" if wi is None else fmt(wi)
+        ratio = "" if wi is None else f"{w / wi:.2f}"
+        print(f"| {name} | {target} | {err} | {nf} | {fmt(w)} | {integ} | {ratio} |")
 
 
 if __name__ == "__main__":

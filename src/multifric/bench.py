@@ -3,8 +3,10 @@
 For every configuration a ladder of tolerances (rtol = atol) is run against
 a tight reference (rtol = atol = 1e-12 for the rattleback; the closed form
 of sec. V for the sphere), recording the error, RHS evaluations, steps,
-events and the engine's wall time (median of ``repeats`` runs, after one
-warm-up run that also pays any one-time compile).  Results go to a markdown
+events and the wall time of the whole :func:`~multifric.simulate` call
+(``Result.wall_s``: setup, integration and output samples; median of
+``repeats`` runs, after one warm-up run that also pays any one-time compile),
+with the integration's share beside it.  Results go to a markdown
 table, a JSON file and a log-log PNG of error against wall time (one curve
 per law/solver/formulation); the Pareto front is printed.
 """
@@ -80,6 +82,7 @@ def run_bench(scenes=("rattleback", "sphere"), quick=False, repeats=3, progress=
                 if method == "DOP853" and tol < 1e-8 and quick:
                     continue
                 walls = []
+                integ = []
                 res = None
                 for rep in range(repeats + 1):  # first run: warm-up
                     sc = build(scene, law=law, **ov)
@@ -87,6 +90,7 @@ def run_bench(scenes=("rattleback", "sphere"), quick=False, repeats=3, progress=
                                    formulation=form, check=False)
                     if rep:
                         walls.append(res.wall_s)
+                        integ.append(res.timing.get("integration", res.wall_s))
                 val = _quantity(scene, res)
                 err = abs(val - ref)
                 unit = "deg"
@@ -97,6 +101,7 @@ def run_bench(scenes=("rattleback", "sphere"), quick=False, repeats=3, progress=
                      "reference_kind": how, "error": err, "error_unit": unit,
                      "nfev": res.nfev, "steps": res.steps, "events": res.n_events,
                      "event_evals": res.n_event_evals, "wall_s": statistics.median(walls),
+                     "integration_s": statistics.median(integ),
                      "repeats": repeats, "status": res.status}
                 recs.append(r)
                 if progress:
@@ -111,12 +116,13 @@ def _label(r):
 
 def markdown(recs) -> str:
     lines = ["| scene | law / solver / formulation | tol | error | nfev | steps | events | "
-             "event evals | wall ms (median) |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "event evals | wall ms (median, whole call) | of which integration ms |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in recs:
         lines.append(f"| {r['scene']} | {_label(r)} | {r['tol']:.0e} | {r['error']:.3g} "
                      f"{r['error_unit']} | {r['nfev']:,} | {r['steps']:,} | {r['events']} | "
-                     f"{r['event_evals']:,} | {1e3 * r['wall_s']:.2f} |")
+                     f"{r['event_evals']:,} | {1e3 * r['wall_s']:.2f} | "
+                     f"{1e3 * r.get('integration_s', r['wall_s']):.2f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -144,7 +150,7 @@ def plot(recs, path):
         for lab in dict.fromkeys(_label(r) for r in rs):
             pts = sorted((r["wall_s"], max(r["error"], 1e-16)) for r in rs if _label(r) == lab)
             ax.loglog([1e3 * p[0] for p in pts], [p[1] for p in pts], "o-", label=lab)
-        ax.set_xlabel("wall time per run, ms (median)")
+        ax.set_xlabel("wall time per simulate() call, ms (median)")
         ax.set_ylabel(f"error, {rs[0]['error_unit']}")
         ax.set_title(f"{scene}: error vs wall time")
         ax.grid(True, which="both", alpha=0.3)

@@ -9,12 +9,31 @@ on stderr and exit status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
 
 from .errors import MultifricError, ParameterError
 
 __all__ = ["main", "COMMANDS"]
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with the project's error rules: every usage error is one line on
+    stderr and exit status 2 (never the usage block), and negative numbers in
+    any notation (``-1e-3``, ``-.5``, ``-2``) are values, not option names, so
+    ``--eps-v -1e-3`` reaches the parameter checks and their one-line rule."""
+
+    # a number, optionally signed exponent; or -inf / -nan (then rejected by the checks)
+    _NEG = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.I)
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = self._NEG
+
+    def error(self, message):
+        msg = " ".join(str(message).split())
+        self.exit(2, f"{self.prog}: error: {msg} (see {self.prog} --help)\n")
 
 
 def _float(s):
@@ -273,7 +292,7 @@ COMMANDS = {
 
 
 def build_parser():
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="multifric",
         description="Rigid bodies on rough planes under Coulomb friction (Mitiguy & Banerjee 1999).")
     sub = ap.add_subparsers(dest="cmd", required=True)
