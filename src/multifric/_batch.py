@@ -23,34 +23,13 @@ from .errors import SimulationError
 from .fastsolve import CompiledDOP853, _MacroDense, _PiecewiseDense, dense_eval
 from .stiff import CompiledRadau, radau_dense
 
-__all__ = ["dense_states", "segment_index", "sample_outputs"]
+__all__ = ["dense_states", "segment_index", "sample_outputs", "outputs_kernel", "cone_peak_on"]
 
 _DEG = 180.0 / math.pi
 
 
 # ---------------------------------------------------------------------------
 KIND_DOP, KIND_RADAU = 0, 1
-
-
-@njit(cache=True)
-def dense_many(kind, tq, idx, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out):
-    """Dense output of internal steps ``idx[j]`` at ``tq[j]`` into ``out[j]``.
-
-    ``kind`` KIND_DOP: DOP853's interpolant (``K`` its stages, ``have`` which
-    steps have the extra ones); KIND_RADAU: the Radau IIA collocation
-    polynomials (``K`` is Q).  Returns the rhs evaluations made (the lazy extra
-    stages), negative on failure."""
-    nev = 0
-    for j in range(tq.shape[0]):
-        if kind == KIND_RADAU:
-            radau_dense(tq[j], idx[j], T, Y, K, out[j])
-            continue
-        r = dense_eval(tq[j], idx[j], T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x,
-                       out[j])
-        if r < 0:
-            return r - nev
-        nev += r
-    return nev
 
 
 def _kind_buffers(solver, buf):
@@ -79,7 +58,8 @@ def _macro_states(dense, ts):
     out = np.empty((ts.size, buf[1].shape[1]))
     kb = _kind_buffers(solver, buf)
     if kb is not None:
-        nev = dense_many(kb[0], ts, idx, *kb[1:], *solver._kargs, solver.kin, solver.x, out)
+        nev = int(outputs_kernel(OP_DENSE, kb[0], ts, idx, 0, 0, *kb[1:], *solver._kargs,
+                                 solver.kin, solver.x, out, *_NO_OUT, _NO_CONE, _NO_CNT))
         if nev:
             solver.system.nfev += abs(nev)
             if nev < 0:
@@ -150,116 +130,109 @@ def dense_states(segments, ts):
 
 
 # ---------------------------------------------------------------------------
-@njit(cache=True)
-def sample_outputs(Y, bp, lp, sp, g, beta, form, q123, delta, xc, tau, vs, energy):
-    """Outputs of eq. (28) at every state row of ``Y`` (one body, one contact each).
-
-    Parameters
-    ----------
-    Y : ndarray (m, ny)
-        States (layout of :mod:`multifric.system`).
-    bp, lp, sp, g, beta, form
-        The kernel's descriptors (:func:`multifric._kernel.evaluate`), ``lp``
-        for the phases of all m samples.
-    q123 : ndarray (m, nb, 3), out
-        Body-fixed 1-2-3 angles of eq. (8), degrees (q1 wrapped to (-180, 180]).
-    delta : ndarray (m, nb), out
-        ``arccos(C11)`` of eq. (9), degrees.
-    xc : ndarray (m, nc, 2), out
-        Horizontal position of the contact point, m.
-    tau : ndarray (m, nc, 3), out
-        Contact forces (tau1, tau2, tau3), N (eq. 22); NaN at a sample where
-        eq. (28) is singular or not finite.
-    vs : ndarray (m, nc), out
-        Slip speed, m/s.
-    energy : ndarray (m,), out
-        Kinetic + gravitational energy, J.
-    """
-    m = Y.shape[0]
-    nb = bp.shape[0]
-    kin = np.empty((nb, _K.KIN_SIZE))
-    x = np.empty((nb, 9))
-    for j in range(m):
-        y = Y[j]
-        ok = _K.evaluate(y, bp, lp, sp, g, beta, form, kin, x) == 0
-        if ok:
-            for i in range(nb):
-                for c in range(9):
-                    if not math.isfinite(x[i, c]):
-                        ok = False
-        E = 0.0
-        for i in range(nb):
-            o = _K.BODY_STATES * i
-            kn = kin[i]
-            # eq. (8) inverse (rotation.euler123_from_C) and eq. (9)
-            s2 = min(1.0, max(-1.0, kn[2]))
-            q123[j, i, 0] = math.atan2(-kn[5], kn[8]) * _DEG
-            q123[j, i, 1] = math.asin(s2) * _DEG
-            q123[j, i, 2] = math.atan2(-kn[1], kn[0]) * _DEG
-            delta[j, i] = math.acos(max(-1.0, min(1.0, kn[0]))) * _DEG
-            px, py, pz = kn[_K.K_P], kn[_K.K_P + 1], kn[_K.K_P + 2]
-            xc[j, i, 0] = y[o + 10] + (kn[3] * px + kn[4] * py + kn[5] * pz)
-            xc[j, i, 1] = y[o + 11] + (kn[6] * px + kn[7] * py + kn[8] * pz)
-            for c in range(3):
-                tau[j, i, c] = x[i, 6 + c] if ok else np.nan
-            vs[j, i] = math.hypot(kn[_K.K_VC + 1], kn[_K.K_VC + 2])
-            # system.energy: 0.5 w.I.w + 0.5 M v.v + M g h
-            w0, w1, w2 = 0.5 * y[o + 4], 0.5 * y[o + 5], 0.5 * y[o + 6]
-            rot = 0.0
-            for c in range(3):
-                rot += (w0 * bp[i, 6 + c] + w1 * bp[i, 9 + c] + w2 * bp[i, 12 + c]) * y[o + 4 + c]
-            hm = 0.5 * bp[i, 5]
-            tr = hm * y[o + 7] * y[o + 7] + hm * y[o + 8] * y[o + 8] + hm * y[o + 9] * y[o + 9]
-            E += rot + tr
-            E += bp[i, 5] * g * kn[_K.K_H]
-        energy[j] = E
-
-
-# ---------------------------------------------------------------------------
+# One compiled entry point for all output work, so that numba links and
+# optimises the kernel (dense_eval, evaluate) into one library, not one per
+# function (each compiled caller re-optimises its callees' code: that is most of
+# the first-run compile time).
+OP_DENSE, OP_SAMPLE, OP_CONE = 0, 1, 2
 _SQRT_EPS = math.sqrt(2.2e-16)
 _GOLDEN = 0.5 * (3.0 - math.sqrt(5.0))
 
 
-@njit(cache=True)
-def _neg_ratio(t, kind, i0, i1, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, ys,
-               k, mu, cnt):
-    """-|F_t| / (mu tau1) of contact k at time t on the dense output of steps [i0, i1);
-    -0.0 where eq. (28) is singular or not finite (as integrator._max_cone_ratio)."""
-    if i1 - i0 == 1:
-        i = i0
-    else:
-        i = np.searchsorted(T[i0:i1 + 1], t) + i0 - 1
-        i = min(max(i, i0), i1 - 1)
+@njit(cache=True, inline="always")
+def _dense_into(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out):
+    """Internal step i's interpolant at t into out; rhs evaluations made (< 0: failed)."""
     if kind == KIND_RADAU:
-        radau_dense(t, i, T, Y, K, ys)
-    else:
-        nev = dense_eval(t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, ys)
-        cnt[0] += abs(nev)
-        if nev < 0:
-            return -0.0
-    if _K.evaluate(ys, bp, lp, sp, g, beta, form, kin, x) != 0:
-        return -0.0
-    for r in range(x.shape[0]):
-        for c in range(9):
-            if not math.isfinite(x[r, c]):
-                return -0.0
-    return -(math.hypot(x[k, 7], x[k, 8]) / (mu * x[k, 6]))
+        radau_dense(t, i, T, Y, K, out)
+        return 0
+    return dense_eval(t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out)
 
 
 @njit(cache=True, inline="always")
-def _sign(v):
-    return (v > 0.0) - (v < 0.0) + (v == 0.0) * 1.0
+def _sample_one(j, y, bp, lp, sp, g, beta, form, kin, x, q123, delta, xc, tau, vs, energy):
+    """Outputs of eq. (28) at state y into row j of the output arrays (one contact per
+    body): see :func:`outputs_kernel`."""
+    nb = bp.shape[0]
+    ok = _K.evaluate(y, bp, lp, sp, g, beta, form, kin, x) == 0
+    if ok:
+        for i in range(nb):
+            for c in range(9):
+                if not math.isfinite(x[i, c]):
+                    ok = False
+    E = 0.0
+    for i in range(nb):
+        o = _K.BODY_STATES * i
+        kn = kin[i]
+        # eq. (8) inverse (rotation.euler123_from_C) and eq. (9)
+        s2 = min(1.0, max(-1.0, kn[2]))
+        q123[j, i, 0] = math.atan2(-kn[5], kn[8]) * _DEG
+        q123[j, i, 1] = math.asin(s2) * _DEG
+        q123[j, i, 2] = math.atan2(-kn[1], kn[0]) * _DEG
+        delta[j, i] = math.acos(max(-1.0, min(1.0, kn[0]))) * _DEG
+        px, py, pz = kn[_K.K_P], kn[_K.K_P + 1], kn[_K.K_P + 2]
+        xc[j, i, 0] = y[o + 10] + (kn[3] * px + kn[4] * py + kn[5] * pz)
+        xc[j, i, 1] = y[o + 11] + (kn[6] * px + kn[7] * py + kn[8] * pz)
+        for c in range(3):
+            tau[j, i, c] = x[i, 6 + c] if ok else np.nan
+        vs[j, i] = math.hypot(kn[_K.K_VC + 1], kn[_K.K_VC + 2])
+        # system.energy: 0.5 w.I.w + 0.5 M v.v + M g h
+        w0, w1, w2 = 0.5 * y[o + 4], 0.5 * y[o + 5], 0.5 * y[o + 6]
+        rot = 0.0
+        for c in range(3):
+            rot += (w0 * bp[i, 6 + c] + w1 * bp[i, 9 + c] + w2 * bp[i, 12 + c]) * y[o + 4 + c]
+        hm = 0.5 * bp[i, 5]
+        tr = hm * y[o + 7] * y[o + 7] + hm * y[o + 8] * y[o + 8] + hm * y[o + 9] * y[o + 9]
+        E += rot + tr
+        E += bp[i, 5] * g * kn[_K.K_H]
+    energy[j] = E
 
 
 @njit(cache=True)
-def cone_peak(lo, hi, xatol, kind, i0, i1, T, Y, K, have, bp, lp, sp, g, beta, qg, form,
-              kin, x, k, mu, cnt):
-    """The largest |F_t| / (mu tau1) of contact k on [lo, hi], s, on one dense piece.
+def outputs_kernel(op, kind, tq, idx, i0, i1, T, Y, K, have, bp, lp, sp, g, beta, qg, form,
+                   kin, x, out, q123, delta, xc, tau, vs, energy, cone, cnt):
+    """The output samples of a run, in one compiled function.
 
-    scipy's ``minimize_scalar(method="bounded")`` (Brent's bounded search,
-    ``_minimize_scalar_bounded``, maxiter 500) transcribed operation by
-    operation, so it visits the same times and returns the same value as
-    that call on the Python objective."""
+    ``op`` selects the work:
+
+    OP_DENSE
+        ``out[j]`` = the dense output of internal step ``idx[j]`` at ``tq[j]``
+        (``kind`` KIND_DOP: DOP853's interpolant, ``K`` its stages, ``have``
+        which steps have the extra ones; KIND_RADAU: the Radau IIA collocation
+        polynomials, ``K`` is Q).  Returns the rhs evaluations made (the lazy
+        extra stages), negative on failure.
+    OP_SAMPLE
+        Outputs of eq. (28) at every state row of ``out`` (m, ny), for the
+        phases ``lp`` of all m samples: ``q123`` (m, nb, 3) the body-fixed
+        1-2-3 angles of eq. (8), degrees (q1 wrapped); ``delta`` (m, nb)
+        ``arccos(C11)`` of eq. (9), degrees; ``xc`` (m, nc, 2) the contact
+        point on the plane, m; ``tau`` (m, nc, 3) the contact forces of eq.
+        (22), N, NaN where eq. (28) is singular or not finite; ``vs`` (m, nc)
+        the slip speed, m/s; ``energy`` (m,) kinetic + gravitational, J.
+    OP_CONE
+        The largest ``|F_t| / (mu tau1)`` of contact ``k`` on ``[lo, hi]``
+        (``cone = [lo, hi, xatol, k, mu]``) on the dense output of steps
+        [i0, i1): scipy's ``minimize_scalar(method="bounded")`` (Brent's
+        bounded search, ``_minimize_scalar_bounded``, maxiter 500) transcribed
+        operation by operation, so it visits the same times and returns the
+        same value as that call on the Python objective (0 where eq. 28 is
+        singular).  ``cnt[0]`` += rhs evaluations of the dense output.
+    """
+    if op == OP_DENSE:
+        nev = 0
+        for j in range(tq.shape[0]):
+            r = _dense_into(kind, tq[j], idx[j], T, Y, K, have, bp, lp, sp, g, beta, qg, form,
+                            kin, x, out[j])
+            if r < 0:
+                return float(r - nev)
+            nev += r
+        return float(nev)
+    if op == OP_SAMPLE:
+        for j in range(out.shape[0]):
+            _sample_one(j, out[j], bp, lp, sp, g, beta, form, kin, x, q123, delta, xc, tau,
+                        vs, energy)
+        return 0.0
+    # OP_CONE
+    lo, hi, xatol, k, mu = cone[0], cone[1], cone[2], int(cone[3]), cone[4]
     ys = np.empty(Y.shape[1])
     a, b = lo, hi
     fulc = a + _GOLDEN * (b - a)
@@ -267,15 +240,64 @@ def cone_peak(lo, hi, xatol, kind, i0, i1, T, Y, K, have, bp, lp, sp, g, beta, q
     rat = 0.0
     e = 0.0
     xx = xf
-    fx = _neg_ratio(xx, kind, i0, i1, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x,
-                    ys, k, mu, cnt)
-    num = 1
-    ffulc = fx
-    fnfc = fx
-    xm = 0.5 * (a + b)
-    tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
-    tol2 = 2.0 * tol1
-    while abs(xf - xm) > (tol2 - 0.5 * (b - a)):
+    fx = 0.0
+    ffulc = 0.0
+    fnfc = 0.0
+    xm = 0.0
+    tol1 = 0.0
+    tol2 = 0.0
+    num = 0
+    while True:
+        # the objective -|F_t| / (mu tau1) at xx (one call site: inlined once)
+        if i1 - i0 == 1:
+            i = i0
+        else:
+            i = np.searchsorted(T[i0:i1 + 1], xx) + i0 - 1
+            i = min(max(i, i0), i1 - 1)
+        fval = -0.0
+        nev = _dense_into(kind, xx, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x,
+                          ys)
+        cnt[0] += abs(nev)
+        if nev >= 0 and _K.evaluate(ys, bp, lp, sp, g, beta, form, kin, x) == 0:
+            good = True
+            for r in range(x.shape[0]):
+                for c in range(9):
+                    if not math.isfinite(x[r, c]):
+                        good = False
+            if good:
+                fval = -(math.hypot(x[k, 7], x[k, 8]) / (mu * x[k, 6]))
+        num += 1
+        if num == 1:
+            fx = fval
+            ffulc = fx
+            fnfc = fx
+        else:
+            fu = fval
+            if fu <= fx:
+                if xx >= xf:
+                    a = xf
+                else:
+                    b = xf
+                fulc, ffulc = nfc, fnfc
+                nfc, fnfc = xf, fx
+                xf, fx = xx, fu
+            else:
+                if xx < xf:
+                    a = xx
+                else:
+                    b = xx
+                if (fu <= fnfc) or (nfc == xf):
+                    fulc, ffulc = nfc, fnfc
+                    nfc, fnfc = xx, fu
+                elif (fu <= ffulc) or (fulc == xf) or (fulc == nfc):
+                    fulc, ffulc = xx, fu
+        xm = 0.5 * (a + b)
+        tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
+        tol2 = 2.0 * tol1
+        if num > 1 and num >= 500:
+            break
+        if not (abs(xf - xm) > (tol2 - 0.5 * (b - a))):
+            break
         golden = True
         if abs(e) > tol1:
             golden = False
@@ -302,34 +324,30 @@ def cone_peak(lo, hi, xatol, kind, i0, i1, T, Y, K, have, bp, lp, sp, g, beta, q
             else:
                 e = b - xf
             rat = _GOLDEN * e
-        xx = xf + _sign(rat) * max(abs(rat), tol1)
-        fu = _neg_ratio(xx, kind, i0, i1, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x,
-                        ys, k, mu, cnt)
-        num += 1
-        if fu <= fx:
-            if xx >= xf:
-                a = xf
-            else:
-                b = xf
-            fulc, ffulc = nfc, fnfc
-            nfc, fnfc = xf, fx
-            xf, fx = xx, fu
-        else:
-            if xx < xf:
-                a = xx
-            else:
-                b = xx
-            if (fu <= fnfc) or (nfc == xf):
-                fulc, ffulc = nfc, fnfc
-                nfc, fnfc = xx, fu
-            elif (fu <= ffulc) or (fulc == xf) or (fulc == nfc):
-                fulc, ffulc = xx, fu
-        xm = 0.5 * (a + b)
-        tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
-        tol2 = 2.0 * tol1
-        if num >= 500:
-            break
+        xx = xf + ((rat > 0.0) - (rat < 0.0) + (rat == 0.0) * 1.0) * max(abs(rat), tol1)
     return -fx
+
+
+# dummies for the arguments an op does not use
+_NO_OUT = (np.empty((0, 0, 3)), np.empty((0, 0)), np.empty((0, 0, 2)), np.empty((0, 0, 3)),
+           np.empty((0, 0)), np.empty(0))
+_NO_CONE = np.zeros(5)
+_NO_CNT = np.zeros(1, dtype=np.int64)
+_NO_T = np.empty(0)
+_NO_IDX = np.empty(0, dtype=np.int64)
+_NO_Y = np.empty((0, 0))
+_NO_K = np.empty((0, 0, 0))
+
+
+def sample_outputs(Y, bp, lp, sp, g, beta, form, q123, delta, xc, tau, vs, energy):
+    """Outputs of eq. (28) at every state row of ``Y`` (m, ny) into the arrays given
+    (see :func:`outputs_kernel`, ``OP_SAMPLE``); one body, one contact each."""
+    nb = bp.shape[0]
+    kin = np.empty((nb, _K.KIN_SIZE))
+    x = np.empty((nb, 9))
+    outputs_kernel(OP_SAMPLE, KIND_DOP, _NO_T, _NO_IDX, 0, 0, _NO_T, _NO_Y, _NO_K, _NO_HAVE,
+                   bp, lp, sp, g, beta, 0.0, form, kin, x, Y, q123, delta, xc, tau, vs, energy,
+                   _NO_CONE, _NO_CNT)
 
 
 def cone_peak_on(seg, lo, hi, k, mu, xatol=1e-9):
@@ -350,7 +368,8 @@ def cone_peak_on(seg, lo, hi, k, mu, xatol=1e-9):
     if kb is None:
         return None
     cnt = np.zeros(1, dtype=np.int64)
-    val = cone_peak(float(lo), float(hi), float(xatol), kb[0], dense.i0, dense.i1, *kb[1:],
-                    *solver._kargs, solver.kin, solver.x, int(k), float(mu), cnt)
+    cone = np.array([lo, hi, xatol, k, mu], dtype=float)
+    val = outputs_kernel(OP_CONE, kb[0], _NO_T, _NO_IDX, dense.i0, dense.i1, *kb[1:],
+                         *solver._kargs, solver.kin, solver.x, _NO_Y, *_NO_OUT, cone, cnt)
     solver.system.nfev += int(cnt[0])
     return float(val)
