@@ -709,17 +709,20 @@ def _debug_checks(res, system):
     if any(b < a for a, b in zip(ts, ts[1:])):
         raise AssertionError(f"debug check: events out of time order: {ts}")
     for k, law in enumerate(system.laws):
-        for j in range(res.t.size):
-            ph = res.phase[j, k]
-            f = res.tau[j, k]
-            if not np.all(np.isfinite(f)) or f[0] <= 0.0:
-                continue  # no force to bound (tau1 <= 0 ends the run as "contact lost")
-            ft = math.hypot(f[1], f[2])
+        # vectorised over the samples, one phase name at a time (same test as a loop)
+        f = res.tau[:, k, :]
+        with np.errstate(invalid="ignore"):
+            has = np.all(np.isfinite(f), axis=1) & (f[:, 0] > 0.0)
+        ft = np.hypot(f[:, 1], f[:, 2])
+        for ph in np.unique(res.phase[:, k][has].astype(str)):
             mu = law.cone_mu(Phase(ph))
             if not math.isfinite(mu):
                 continue
-            lim = mu * max(f[0], 0.0) * (1 + 1e-6) + 1e-9 * (1 + abs(f[0]))
-            if ft > lim:
+            m = has & (res.phase[:, k] == ph)
+            lim = mu * np.maximum(f[:, 0], 0.0) * (1 + 1e-6) + 1e-9 * (1 + np.abs(f[:, 0]))
+            bad = np.flatnonzero(m & (ft > lim))
+            if bad.size:
+                j = int(bad[0])
                 raise AssertionError(
-                    f"debug check: contact {k} at t={res.t[j]:.9g} s in phase {ph}: |F_t|={ft:.6g} N "
-                    f"> mu tau1 = {mu * f[0]:.6g} N")
+                    f"debug check: contact {k} at t={res.t[j]:.9g} s in phase {ph}: "
+                    f"|F_t|={ft[j]:.6g} N > mu tau1 = {mu * f[j, 0]:.6g} N")
