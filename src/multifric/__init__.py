@@ -13,15 +13,31 @@ three-phase Kane-Levinson law for comparison.
 'completed'
 """
 
-from . import bodies, laws
-from .errors import MultifricError, ParameterError, SimulationError
-from .integrator import METHODS, simulate
-from .kinematics import rolling_velocity
+import os as _os
+
+# numba formats an error message (colorama set-up included) for every failed
+# overload it tries while typing, even with its default "no_color" scheme; that
+# is ~5 % of the first-run compile.  Off unless the user chose otherwise, and
+# only if numba is not imported yet (set before it reads its configuration).
+_os.environ.setdefault("NUMBA_DISABLE_ERROR_MESSAGE_HIGHLIGHTING", "1")
+
+from . import bodies, laws  # noqa: E402
+from .errors import MultifricError, ParameterError, SimulationError  # noqa: E402
+from .kinematics import rolling_velocity  # noqa: E402
 from .result import Event, Result
 from .scene import Scene
 from . import scenes  # noqa: E402  (needs the above)
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name):
+    # the engine (scipy.integrate, the compiled solvers) is imported on first use,
+    # so commands that do not simulate (list, view) do not pay for it
+    if name in ("simulate", "METHODS"):
+        from . import integrator
+        return getattr(integrator, name)
+    raise AttributeError(f"module 'multifric' has no attribute {name!r}")
 
 __all__ = [
     "bodies", "laws", "scenes", "Scene", "simulate", "Result", "Event", "METHODS",

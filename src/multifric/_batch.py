@@ -249,11 +249,16 @@ def outputs_kernel(op, kind, tq, idx, i0, i1, T, Y, K, have, bp, lp, sp, g, beta
     num = 0
     while True:
         # the objective -|F_t| / (mu tau1) at xx (one call site: inlined once)
-        if i1 - i0 == 1:
-            i = i0
-        else:
-            i = np.searchsorted(T[i0:i1 + 1], xx) + i0 - 1
-            i = min(max(i, i0), i1 - 1)
+        # the step of xx: as _MacroDense._one (searchsorted "left" on T[i0:i1+1],
+        # minus one, clipped), by bisection: the first r with T[r] >= xx
+        lo_i, hi_i = i0, i1 + 1
+        while lo_i < hi_i:
+            mid = (lo_i + hi_i) // 2
+            if T[mid] < xx:
+                lo_i = mid + 1
+            else:
+                hi_i = mid
+        i = min(max(lo_i - 1, i0), i1 - 1)
         fval = -0.0
         nev = _dense_into(kind, xx, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x,
                           ys)
