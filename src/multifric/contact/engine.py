@@ -1,0 +1,355 @@
+"""Event-driven integration with unilateral contacts (issue 9, points 4 and 7).
+
+Between events the contact mode (which pairs are closed, sticking or
+slipping) is fixed and the smooth ODE is integrated by scipy's DOP853 with
+event functions:
+
+=================  ===================================  ==============
+event              function (crosses 0 downwards)       pairs
+=================  ===================================  ==============
+``lift-off``       tau1                                 closed
+``slip``           mu_s tau1 - |tau_t|                  sticking
+``stick``          v_t . d_ref (d_ref: slip direction   slipping
+                   at the segment start)
+``touch-down``     gap - min(gap_0, 0) + 1e-12 m        open
+(redundant body)   largest common cone margin s*        (conic.py)
+=================  ===================================  ==============
+
+At an event the state is kept (or jumps at an impact, the ImpactLaw), and
+:func:`system.find_mode` chooses the new consistent mode; the number of
+events at one instant is bounded (``max_events_at_instant``).  Inside a
+slipping segment the friction direction is continued smoothly through a
+zero of the slip speed as ``sign(v_t . d_ref) v_t/|v_t|`` so the integrator
+sees a smooth field up to the located ``stick`` event.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..errors import ParameterError, SimulationError
+from .impact import InelasticCoulomb
+from .result import ContactEvent, ContactResult
+from .system import (OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, ContactKin, Tolerances,
+                     find_mode, initial_phase, solve_body)
+from .world import BODY_STATES, ContactScene
+
+__all__ = ["simulate"]
+
+
+def _quat_rate(q, wB):
+    w, x, y, z = q
+    a, b, c = wB
+    return 0.5 * np.array([-x * a - y * b - z * c, w * a + y * c - z * b,
+                           w * b + z * a - x * c, w * c + x * b - y * a])
+
+
+class _Model:
+    """The scene, the current mode and the per-body pair lists."""
+
+    def __init__(self, scene: ContactScene, tol: Tolerances):
+        self.scene = scene
+        self.tol = tol
+        nc = len(scene.pairs)
+        self.phase = np.zeros(nc, int)
+        self.dref = np.zeros((nc, 3))
+        self.body_pairs = [[p.index for p in scene.pairs if p.body == b] for b in range(scene.nb)]
+
+    def closed_list(self, b):
+        out = []
+        for k in self.body_pairs[b]:
+            ph = self.phase[k]
+            if ph != OPEN:
+                out.append((k, ph, self.dref[k] if ph == SLIP and self.scene.pairs[k].law.mu_k > 0
+                            and np.any(self.dref[k]) else None))
+        return out
+
+    def kin(self, b, y, all_pairs=False):
+        bk = BodyKin(self.scene, b, y)
+        ks = self.body_pairs[b] if all_pairs else [k for k in self.body_pairs[b]
+                                                   if self.phase[k] != OPEN]
+        return bk, {k: ContactKin(self.scene.pairs[k], bk) for k in ks}
+
+    def solve(self, b, y, want_margin=False, all_pairs=False):
+        bk, cks = self.kin(b, y, all_pairs)
+        closed = []
+        for k, ph, e in self.closed_list(b):
+            if ph == SLIP and e is not None:
+                vt = cks[k].vt
+                sp = float(np.linalg.norm(vt))
+                if sp > 1e-14:
+                    e = vt / sp * (1.0 if vt @ e >= 0.0 else -1.0)
+            closed.append((k, ph, e))
+        return bk, cks, solve_body(self.scene, b, bk, cks, closed, "acc", want_margin)
+
+    def rhs(self, t, y):
+        dy = np.zeros_like(y)
+        ediss = 0.0
+        for b in range(self.scene.nb):
+            o = BODY_STATES * b
+            bk, cks, sol = self.solve(b, y)
+            dy[o:o + 3] = bk.v
+            dy[o + 3:o + 7] = _quat_rate(y[o + 3:o + 7], bk.wB)
+            dy[o + 7:o + 10] = sol.udot[:3]
+            dy[o + 10:o + 13] = bk.R.T @ sol.udot[3:]
+            for k, F in sol.F.items():
+                ediss -= float(F @ cks[k].vc)
+        dy[-1] = ediss
+        return dy
+
+
+def energy(scene: ContactScene, y: np.ndarray) -> float:
+    """Kinetic + gravitational energy, J (zero height at the world origin)."""
+    E = 0.0
+    for b, body in enumerate(scene.bodies):
+        o = BODY_STATES * b
+        v, w = y[o + 7:o + 10], y[o + 10:o + 13]
+        E += 0.5 * body.mass * (v @ v) + 0.5 * w @ body.inertia @ w - body.mass * scene.gravity @ y[o:o + 3]
+    return float(E)
+
+
+def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float = 1e-12,
+             impact_law=None, tol: Tolerances = None, max_events: int = 10_000,
+             max_events_at_instant: int = 20, method: str = "DOP853", max_step: float = math.inf,
+             samples_per_segment: int = 0) -> ContactResult:
+    """Integrate a :class:`ContactScene` from 0 to ``t_end`` (s) with unilateral contacts.
+
+    Parameters
+    ----------
+    scene : ContactScene
+    t_end : float
+        s, > 0.
+    rtol, atol : float
+        DOP853 tolerances (atol in each state's SI unit).
+    impact_law : ImpactLaw, optional
+        Default :class:`InelasticCoulomb`.
+    tol : Tolerances, optional
+        Event thresholds (gap, speeds, forces, impact speed).
+    max_events, max_events_at_instant : int
+        Bounds on the event count (in all, and at one instant).
+
+    Returns
+    -------
+    ContactResult
+        With ``status`` "completed", "painleve", "no consistent mode",
+        "too many events" or "failed"; never raises for a physical stop.
+    """
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
+        raise ParameterError("t_end", t_end, "must be a finite number > 0")
+    for nm, v in (("rtol", rtol), ("atol", atol)):
+        if not (math.isfinite(v) and v > 0):
+            raise ParameterError(nm, v, "must be a finite number > 0")
+    if scene.nb == 0:
+        raise ParameterError("scene", scene.name, "has no bodies")
+    tol = tol or Tolerances()
+    law = impact_law or InelasticCoulomb()
+    model = _Model(scene, tol)
+    y = scene.initial_state().astype(float)
+    t = 0.0
+    res = ContactResult(scene)
+    wall0 = time.perf_counter()
+    nfev = steps = 0
+    status, message = "completed", ""
+    n_at_instant, t_last = 0, -math.inf
+    try:
+        for b in range(scene.nb):
+            y = _event_at(model, law, b, y, t, res, cause=None, initial=True)
+        while t < t_end:
+            events, meta = _make_events(model, y)
+            sol = solve_ivp(model.rhs, (t, t_end), y, method=method, rtol=rtol, atol=atol,
+                            events=events or None, dense_output=True, max_step=max_step)
+            nfev += sol.nfev
+            steps += max(len(sol.t) - 1, 0)
+            res._add_segment(sol.t, sol.y, model, sol.sol)
+            if sol.status == -1:
+                status, message = "failed", sol.message
+                break
+            if sol.status == 0:
+                t = t_end
+                y = sol.y[:, -1]
+                break
+            # earliest terminal event
+            best = None
+            for i, te in enumerate(sol.t_events):
+                if len(te) and (best is None or te[0] < best[1]):
+                    best = (i, te[0], sol.y_events[i][0])
+            i, t, y = best
+            y = y.copy()
+            if t - t_last <= 1e-12 * max(1.0, abs(t)):
+                n_at_instant += 1
+            else:
+                n_at_instant = 1
+            t_last = t
+            if n_at_instant > max_events_at_instant:
+                status = "too many events"
+                message = f"more than {max_events_at_instant} events at t = {t:.12g} s"
+                break
+            if len(res.events) > max_events:
+                status, message = "too many events", f"more than {max_events} events"
+                break
+            kind, k_or_b = meta[i]
+            b = scene.pairs[k_or_b].body if kind != "margin" else k_or_b
+            y = _event_at(model, law, b, y, t, res, cause=(kind, k_or_b))
+    except SimulationError as e:
+        status, message = e.status, str(e)
+    res._finish(status, message, nfev, steps, time.perf_counter() - wall0, t)
+    return res
+
+
+def _make_events(model: _Model, y):
+    scene, tol = model.scene, model.tol
+    cache = {}
+
+    def solved(b, t, yy):
+        key = (b, t, yy.tobytes())
+        if key not in cache:
+            if len(cache) > 64:
+                cache.clear()
+            cache[key] = model.solve(b, yy, want_margin=red[b])
+        return cache[key]
+
+    red = []
+    for b in range(scene.nb):
+        _, _, s0 = model.solve(b, y)
+        red.append(s0.redundant)
+    events, meta = [], []
+
+    def add(fn, kind, idx):
+        fn.terminal = True
+        fn.direction = -1.0
+        events.append(fn)
+        meta.append((kind, idx))
+
+    for b in range(scene.nb):
+        closed = model.closed_list(b)
+        if red[b]:
+            add(lambda t, yy, b=b: solved(b, t, yy)[2].margin, "margin", b)
+        for k, ph, e in closed:
+            lw = scene.pairs[k].law
+            if not red[b]:
+                add(lambda t, yy, b=b, k=k: solved(b, t, yy)[2].tau[k][0] / solved(b, t, yy)[2].scale,
+                    "lift", k)
+                if ph == STICK and math.isfinite(lw.mu_s):
+                    add(lambda t, yy, b=b, k=k, mu=lw.mu_s: _cone(solved(b, t, yy)[2], k, mu),
+                        "cone", k)
+            if ph == SLIP and e is not None:
+                d = e.copy()
+                add(lambda t, yy, b=b, k=k, d=d: float(solved(b, t, yy)[1][k].vt @ d),
+                    "slipstop", k)
+        for k in model.body_pairs[b]:
+            if model.phase[k] == OPEN:
+                pair = scene.pairs[k]
+                bk = BodyKin(scene, b, y)
+                g0 = ContactKin(pair, bk).gap
+                floor = min(g0, 0.0) - 1e-12
+                add(lambda t, yy, b=b, pair=pair, floor=floor:
+                    ContactKin(pair, BodyKin(scene, b, yy)).gap - floor, "touch", k)
+    return events, meta
+
+
+def _cone(sol, k, mu):
+    t = sol.tau[k]
+    return (mu * t[0] - math.hypot(t[1], t[2])) / sol.scale
+
+
+def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
+    """Resolve an event of body ``b`` at ``(t, y)``: impact, then the new mode; record events."""
+    scene, tol = model.scene, model.tol
+    bk, cks = model.kin(b, y, all_pairs=True)
+    o = BODY_STATES * b
+    body = scene.bodies[b]
+    old = {k: int(model.phase[k]) for k in model.body_pairs[b]}
+    cand = [k for k in model.body_pairs[b]
+            if model.phase[k] != OPEN or cks[k].gap <= tol.gap]
+    # ---- impact: a candidate approaching its plane
+    approach = {k: float(cks[k].n @ cks[k].vc) for k in cand}
+    vmin = min(approach.values()) if approach else 0.0
+    impacted = set()
+    if vmin < -tol.v:
+        E0 = energy(scene, y)
+        u_plus, ph_v, imp = law.resolve(scene, b, bk, cks, cand, tol)
+        y[o + 7:o + 10] = u_plus[:3]
+        y[o + 10:o + 13] = bk.R.T @ u_plus[3:]
+        dE = E0 - energy(scene, y)
+        if dE < -1e-9 * max(abs(E0), 1.0):
+            raise SimulationError("impact", f"impact law {law.name} created energy {-dE:.3g} J")
+        y[-1] += dE
+        for k, (ph, e) in ph_v.items():
+            if ph != OPEN and approach[k] < -tol.v:
+                impacted.add(k)
+                kind = "impact" if -approach[k] > tol.v_impact else "touch-down"
+                res.events.append(ContactEvent(t, kind, scene.pairs[k].name, body.name,
+                                               scene.pairs[k].plane.name,
+                                               {"approach_speed": -approach[k],
+                                                "impulse": imp[k].tolist(),
+                                                "through": PHASE_NAMES[ph], "energy_lost": dE}))
+        bk, cks = model.kin(b, y, all_pairs=True)
+        cand = [k for k in model.body_pairs[b]
+                if model.phase[k] != OPEN or (cks[k].gap <= tol.gap
+                                             and float(cks[k].n @ cks[k].vc) <= tol.v)]
+    # ---- mode search at the acceleration level
+    phases = {}
+    for k in cand:
+        ph = model.phase[k]
+        if ph == OPEN or ph == STICK:
+            phases[k] = initial_phase(scene.pairs[k], cks[k], tol)
+        else:
+            phases[k] = (int(ph), None if not np.any(model.dref[k]) else model.dref[k].copy())
+            if ph == SLIP and phases[k][1] is not None:
+                vt = cks[k].vt
+                sp = float(np.linalg.norm(vt))
+                if sp > tol.v:
+                    phases[k] = (SLIP, vt / sp)
+                else:
+                    phases[k] = initial_phase(scene.pairs[k], cks[k], tol)
+    prefer_open = [cause[1]] if cause and cause[0] == "lift" else []
+    if cause and cause[0] in ("lift", "margin"):
+        prefer_open += [k for k in cand if model.phase[k] != OPEN and k not in prefer_open]
+    if cause and cause[0] == "slipstop":
+        k = cause[1]
+        vt = cks[k].vt
+        sp = float(np.linalg.norm(vt))
+        if sp > 100 * tol.v:   # the direction turned: re-reference, no phase change
+            model.dref[k] = vt / sp
+            return y
+    new, sol = find_mode(scene, b, bk, cks, cand, phases, tol, "acc", prefer_open)
+    for k in model.body_pairs[b]:
+        ph, e = new.get(k, (OPEN, None))
+        model.phase[k] = ph
+        model.dref[k] = 0.0 if e is None else e
+        if ph == SLIP and e is None and scene.pairs[k].law.mu_k > 0:
+            vt = cks[k].vt
+            sp = float(np.linalg.norm(vt))
+            if sp > 0:
+                model.dref[k] = vt / sp
+    # ---- named events
+    for k in model.body_pairs[b]:
+        a, n = old[k], int(model.phase[k])
+        if a == n and not initial:
+            continue
+        pair = scene.pairs[k]
+        info = {}
+        if n != OPEN:
+            info["tau"] = sol.tau[k].tolist() if k in sol.tau else None
+        kinds = []
+        if initial:
+            if n != OPEN:
+                kinds.append(PHASE_NAMES[n])
+        elif a == OPEN and n != OPEN:
+            if k not in impacted:
+                kinds.append("touch-down")
+            if n in (STICK,) or (n == SLIP and pair.law.mu_k > 0):
+                kinds.append(PHASE_NAMES[n])
+        elif n == OPEN:
+            kinds.append("lift-off")
+        elif a == STICK and n == SLIP:
+            kinds.append("slip")
+        elif a in (SLIP, REG) and n == STICK:
+            kinds.append("stick")
+        for kind in kinds:
+            res.events.append(ContactEvent(t, kind, pair.name, body.name, pair.plane.name, info))
+    return y

@@ -1,0 +1,245 @@
+"""Surfaces of the world and convex parts of bodies (issue 9, points 1-3).
+
+A :class:`Plane` is a fixed half-space boundary: a point ``o`` and a unit
+outward normal ``n`` (the side the bodies live on).  A part is a smooth
+convex solid fixed in a body; for contact with a plane only its *support
+map* is needed: the body-frame point ``p_b(n_b)`` of the part that is
+furthest along ``-n_b`` (the lowest point seen from the plane) and its
+derivative ``D = dp_b/dn_b`` (3 x 3), which gives the rate at which the
+contact point moves over the part's surface as the body turns.
+
+A capsule (segment + radius) is represented by the two spheres at the ends
+of its segment: the lowest point of a capsule is always the lowest point of
+one end sphere (or of both, when the segment lies parallel to the plane; a
+uniform line load is then statically equivalent to two end loads), so each
+end sphere is one candidate contact (*feature*).
+
+Conventions: body frame = principal or any body-fixed frame whose origin is
+the body's mass centre; ``C`` maps body measure numbers to world ones
+(``x_n = C @ x_b``), as in the rest of multifric (paper eq. 7).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ParameterError, check_finite
+
+__all__ = ["Plane", "SpherePart", "EllipsoidPart", "CapsulePart", "Feature"]
+
+_SIZE_MIN, _SIZE_MAX = 1e-6, 1e3  # m: "a part outside any sensible size"
+
+
+def _check_size(name: str, value) -> float:
+    v = float(check_finite(name, value))
+    if not (_SIZE_MIN <= v <= _SIZE_MAX):
+        raise ParameterError(name, v, f"must be a length in [{_SIZE_MIN:g}, {_SIZE_MAX:g}] m")
+    return v
+
+
+def _vec3(name: str, value) -> np.ndarray:
+    a = check_finite(name, value)
+    if a.shape != (3,):
+        raise ParameterError(name, value, "must be a 3-vector")
+    return a.astype(float)
+
+
+def tangent_basis(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors ``t1, t2`` with ``(n, t1, t2)`` right-handed orthonormal.
+
+    ``t1`` is the unit projection of n2 on the plane (of n3 when ``n`` is
+    nearly n2): for the ground plane n = n1, t1 = n2 and t2 = n3 (the
+    paper's tangents); for :meth:`Plane.incline`, t1 points downhill.
+    """
+    e = np.array([0.0, 1.0, 0.0]) if abs(n[1]) < 0.9 else np.array([0.0, 0.0, 1.0])
+    t1 = e - n * (n @ e)
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(n, t1)
+    return t1, t2
+
+
+@dataclass(frozen=True)
+class Plane:
+    """A fixed plane: point ``point`` (m, world), unit normal ``normal``, a name.
+
+    Bodies live on the side the normal points to; the gap of a point ``P`` is
+    ``n . (P - o)``.
+
+    Raises
+    ------
+    ParameterError
+        If the normal is zero, NaN or not finite (it is normalised otherwise).
+    """
+
+    name: str
+    point: np.ndarray
+    normal: np.ndarray
+    t1: np.ndarray = field(init=False, repr=False, compare=False)
+    t2: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        p = _vec3(f"plane {self.name!r} point", self.point)
+        n = _vec3(f"plane {self.name!r} normal", self.normal)
+        nn = float(np.linalg.norm(n))
+        if not nn > 1e-12:
+            raise ParameterError(f"plane {self.name!r} normal", n, "must be a non-zero vector")
+        n = n / nn
+        object.__setattr__(self, "point", p)
+        object.__setattr__(self, "normal", n)
+        t1, t2 = tangent_basis(n)
+        object.__setattr__(self, "t1", t1)
+        object.__setattr__(self, "t2", t2)
+
+    @classmethod
+    def incline(cls, name: str, alpha: float, point=(0.0, 0.0, 0.0)) -> "Plane":
+        """The ground plane (normal n1) turned by ``alpha`` (rad) about n3.
+
+        Its normal is ``(cos alpha, sin alpha, 0)``; under gravity ``-g n1`` the
+        downhill direction is ``(-sin alpha, cos alpha, 0)``, which is ``t1``.
+        """
+        a = float(alpha)
+        return cls(name, np.asarray(point, float), np.array([math.cos(a), math.sin(a), 0.0]))
+
+    def gap(self, P) -> float:
+        """Signed distance of the world point ``P`` (m) from the plane."""
+        return float(self.normal @ (np.asarray(P, float) - self.point))
+
+
+@dataclass(frozen=True)
+class Feature:
+    """One candidate contact of a part: a sphere or an ellipsoid in the body.
+
+    ``kind`` is ``"sphere"`` (``radius``) or ``"ellipsoid"`` (``axes`` in the
+    part frame ``R`` relative to the body frame).  ``centre`` is body-frame,
+    relative to the body's mass centre once the body is built.
+    """
+
+    name: str
+    kind: str
+    centre: np.ndarray
+    radius: float = 0.0
+    axes: np.ndarray = None
+    R: np.ndarray = None
+
+    def shifted(self, d: np.ndarray, prefix: str = "") -> "Feature":
+        return Feature(prefix + self.name, self.kind, self.centre - d, self.radius, self.axes, self.R)
+
+    def support(self, n_b: np.ndarray):
+        """Body-frame lowest point seen from a plane of body-frame normal ``n_b``.
+
+        Returns
+        -------
+        p_b : ndarray (3,)
+            Point of the feature furthest along ``-n_b``, m.
+        D : ndarray (3, 3)
+            ``dp_b / dn_b`` (for a sphere ``-radius * I``), m.
+        """
+        if self.kind == "sphere":
+            return self.centre - self.radius * n_b, -self.radius * np.eye(3)
+        # ellipsoid x^T A^-2 x = 1 in the part frame; A2 = R diag(a^2) R^T
+        A2 = (self.R * self.axes**2) @ self.R.T
+        m = A2 @ n_b
+        s = math.sqrt(float(n_b @ m))
+        p = self.centre - m / s
+        D = -A2 / s + np.outer(m, m) / s**3
+        return p, D
+
+
+def _rot(name, R):
+    if R is None:
+        return np.eye(3)
+    R = check_finite(name, R)
+    if R.shape != (3, 3) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
+        raise ParameterError(name, R, "must be a proper rotation matrix (3 x 3, R^T R = I)")
+    return R
+
+
+class SpherePart:
+    """A solid sphere of ``radius`` (m) centred at ``centre`` (body/design frame, m).
+
+    ``mass`` (kg) is used only when the body's mass and inertia are combined
+    from its parts (uniform solid: I = 2/5 m r^2).
+    """
+
+    def __init__(self, radius, centre=(0.0, 0.0, 0.0), mass=None, name="sphere"):
+        self.name = str(name)
+        self.radius = _check_size(f"part {name!r} radius", radius)
+        self.centre = _vec3(f"part {name!r} centre", centre)
+        self.mass = None if mass is None else _mass(name, mass)
+
+    def features(self):
+        return [Feature(self.name, "sphere", self.centre, self.radius)]
+
+    def central_inertia(self) -> np.ndarray:
+        return 0.4 * self.mass * self.radius**2 * np.eye(3)
+
+
+class EllipsoidPart:
+    """A solid ellipsoid of semi-axes ``axes`` (m) along the columns of ``R``."""
+
+    def __init__(self, axes, centre=(0.0, 0.0, 0.0), R=None, mass=None, name="ellipsoid"):
+        self.name = str(name)
+        ax = _vec3(f"part {name!r} axes", axes)
+        self.axes = np.array([_check_size(f"part {name!r} axes", a) for a in ax])
+        self.centre = _vec3(f"part {name!r} centre", centre)
+        self.R = _rot(f"part {name!r} R", R)
+        self.mass = None if mass is None else _mass(name, mass)
+
+    def features(self):
+        return [Feature(self.name, "ellipsoid", self.centre, 0.0, self.axes, self.R)]
+
+    def central_inertia(self) -> np.ndarray:
+        a, b, c = self.axes
+        d = self.mass / 5.0 * np.array([b * b + c * c, a * a + c * c, a * a + b * b])
+        return (self.R * d) @ self.R.T
+
+
+class CapsulePart:
+    """A capsule: the segment ``a``-``b`` (body/design frame, m) swept by a ball of ``radius``.
+
+    Its two candidate contacts are the end spheres ``NAME:a`` and ``NAME:b``.
+    """
+
+    def __init__(self, a, b, radius, mass=None, name="capsule"):
+        self.name = str(name)
+        self.a = _vec3(f"part {name!r} a", a)
+        self.b = _vec3(f"part {name!r} b", b)
+        self.radius = _check_size(f"part {name!r} radius", radius)
+        L = float(np.linalg.norm(self.b - self.a))
+        if L > _SIZE_MAX:
+            raise ParameterError(f"part {name!r} length", L, f"must be <= {_SIZE_MAX:g} m")
+        self.mass = None if mass is None else _mass(name, mass)
+
+    @property
+    def centre(self):
+        return 0.5 * (self.a + self.b)
+
+    def features(self):
+        return [Feature(f"{self.name}:a", "sphere", self.a, self.radius),
+                Feature(f"{self.name}:b", "sphere", self.b, self.radius)]
+
+    def central_inertia(self) -> np.ndarray:
+        """Uniform solid capsule (cylinder + two hemispheres), axis along b - a."""
+        r = self.radius
+        L = float(np.linalg.norm(self.b - self.a))
+        vc, vs = math.pi * r * r * L, 4.0 / 3.0 * math.pi * r**3
+        rho = self.mass / (vc + vs)
+        mc, ms = rho * vc, rho * vs
+        I_ax = mc * r * r / 2 + ms * 2 * r * r / 5
+        # hemisphere pair about a transverse axis through the capsule centre:
+        # 2/5 ms r^2 + ms (L^2/4 + 3 L r / 8)  (parallel-axis on each hemisphere)
+        I_tr = mc * (L * L / 12 + r * r / 4) + ms * (2 * r * r / 5 + L * L / 4 + 3 * L * r / 8)
+        if L == 0.0:
+            return I_ax * np.eye(3)
+        e = (self.b - self.a) / L
+        return I_tr * np.eye(3) + (I_ax - I_tr) * np.outer(e, e)
+
+
+def _mass(name, m) -> float:
+    v = float(check_finite(f"part {name!r} mass", m))
+    if not v > 0:
+        raise ParameterError(f"part {name!r} mass", v, "must be > 0")
+    return v

@@ -1,0 +1,164 @@
+"""The outcome of a contact-scene run: per-contact histories, named events, cost, energy."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .world import BODY_STATES
+
+__all__ = ["ContactEvent", "ContactResult"]
+
+
+@dataclass
+class ContactEvent:
+    """A named event: ``kind`` in lift-off, touch-down, impact, stick, slip.
+
+    ``contact`` is the pair's name ``body/part@plane``; ``info`` holds the
+    event's numbers (tau at the event, impulse and energy lost at an impact).
+    """
+
+    t: float
+    kind: str
+    contact: str
+    body: str
+    surface: str
+    info: dict = field(default_factory=dict)
+
+    def to_dict(self):
+        return {"t": self.t, "kind": self.kind, "contact": self.contact, "body": self.body,
+                "surface": self.surface, **{k: v for k, v in self.info.items()}}
+
+
+class ContactResult:
+    """Histories sampled at every accepted step (and both sides of every event).
+
+    Attributes
+    ----------
+    t : ndarray (N,)                     s
+    y : ndarray (N, 13 nb + 1)           states (layout in :mod:`contact.world`)
+    gap : ndarray (N, nc)                m, per candidate pair
+    tau : ndarray (N, nc, 3)             N, (tau1, tau_t1, tau_t2) on (n, t1, t2); 0 when open
+    phase : ndarray (N, nc) of str       "open" | "stick" | "slip"
+    closed : ndarray (N, nc) bool
+    slip_speed : ndarray (N, nc)         m/s, |v_t| of the contact point (nan when open)
+    E, E_diss : ndarray (N,)             J: mechanical energy and energy dissipated
+    events : list of ContactEvent
+    nfev, steps, n_events, wall_s, status, message, t_final
+    """
+
+    def __init__(self, scene):
+        self.scene = scene
+        self.contacts = [p.name for p in scene.pairs]
+        self.events: list[ContactEvent] = []
+        self._segs = []
+
+    def _add_segment(self, t, y, model, dense):
+        self._segs.append((np.array(t), np.array(y).T.copy(), model.phase.copy(),
+                           model.dref.copy(), dense))
+
+    def _finish(self, status, message, nfev, steps, wall, t_final):
+        from .engine import _Model, energy
+        from .system import PHASE_NAMES, OPEN
+        from .world import ContactScene  # noqa: F401
+        self.status, self.message = status, message
+        self.nfev, self.steps, self.wall_s = int(nfev), int(steps), float(wall)
+        self.n_events = len(self.events)
+        sc = self.scene
+        nc = len(sc.pairs)
+        ts, ys, gaps, taus, phs, sls, Es = [], [], [], [], [], [], []
+        m = _Model(sc, None)
+        self._dense = []
+        for t, Y, phase, dref, dense in self._segs:
+            m.phase, m.dref = phase, dref
+            self._dense.append((t[0], t[-1], dense, phase, dref))
+            for ti, yi in zip(t, Y):
+                gap = np.zeros(nc)
+                tau = np.zeros((nc, 3))
+                sl = np.full(nc, np.nan)
+                for b in range(sc.nb):
+                    bk, cks, sol = m.solve(b, yi, want_margin=True, all_pairs=True)
+                    for k in m.body_pairs[b]:
+                        gap[k] = cks[k].gap
+                        if phase[k] != OPEN:
+                            tau[k] = sol.tau[k]
+                            sl[k] = float(np.linalg.norm(cks[k].vt))
+                ts.append(ti)
+                ys.append(yi)
+                gaps.append(gap)
+                taus.append(tau)
+                sls.append(sl)
+                phs.append([PHASE_NAMES[int(p)] for p in phase])
+                Es.append(energy(sc, yi))
+        self.t = np.array(ts)
+        self.y = np.array(ys)
+        self.gap = np.array(gaps).reshape(-1, nc)
+        self.tau = np.array(taus).reshape(-1, nc, 3)
+        self.phase = np.array(phs, dtype=object).reshape(-1, nc)
+        self.closed = self.phase != "open"
+        self.slip_speed = np.array(sls).reshape(-1, nc)
+        self.E = np.array(Es)
+        self.E_diss = self.y[:, -1] if self.y.size else np.zeros(0)
+        self.t_final = float(t_final) if not self.t.size else float(self.t[-1])
+        self._segs = None
+
+    # ---- convenience -----------------------------------------------------
+    def sol(self, t: float) -> np.ndarray:
+        """State at time t (s) from the segments' dense output (the later segment at an event)."""
+        for t0, t1, dense, _, _ in reversed(self._dense):
+            if t0 <= t <= t1 and dense is not None:
+                return dense(t)
+        raise ValueError(f"t = {t} outside [0, {self.t_final}]")
+
+    def body_state(self, body: int | str = 0):
+        """(x (N,3), q (N,4), v (N,3), omega_B (N,3)) of one body."""
+        if isinstance(body, str):
+            body = [b.name for b in self.scene.bodies].index(body)
+        o = BODY_STATES * body
+        Y = self.y
+        return Y[:, o:o + 3], Y[:, o + 3:o + 7], Y[:, o + 7:o + 10], Y[:, o + 10:o + 13]
+
+    def k(self, contact: str) -> int:
+        """Index of a contact by its name ``body/part@plane``."""
+        return self.contacts.index(contact)
+
+    def events_of(self, kind: str, contact: str = None):
+        return [e for e in self.events if e.kind == kind and (contact is None or e.contact == contact)]
+
+    @property
+    def energy_drift(self) -> float:
+        """max |E + E_diss - (E + E_diss)(0)| / max(|E(0)|, kinetic+potential scale), -."""
+        tot = self.E + self.E_diss
+        ref = max(abs(self.E[0]), float(np.max(np.abs(self.E))), 1e-300)
+        return float(np.max(np.abs(tot - tot[0])) / ref)
+
+    def summary(self) -> dict:
+        return {"scene": self.scene.name, "status": self.status, "message": self.message,
+                "t_final": self.t_final, "nfev": self.nfev, "steps": self.steps,
+                "n_events": self.n_events, "wall_s": self.wall_s,
+                "energy_drift": self.energy_drift, "E_diss": float(self.E_diss[-1]),
+                "events": [e.to_dict() for e in self.events]}
+
+    def report(self) -> str:
+        lines = [f"{self.scene.name}: {self.status} at t = {self.t_final:.6g} s"
+                 + (f" ({self.message})" if self.message else ""),
+                 f"  cost: nfev {self.nfev:,}  steps {self.steps:,}  events {self.n_events}  "
+                 f"wall {self.wall_s:.3f} s",
+                 f"  energy: E + E_diss drift {self.energy_drift:.2e} (relative), "
+                 f"E_diss {self.E_diss[-1]:.6g} J"]
+        for e in self.events[:40]:
+            lines.append(f"  t = {e.t:.9f} s  {e.kind:<10} {e.contact}")
+        if len(self.events) > 40:
+            lines.append(f"  ... {len(self.events) - 40} more events")
+        return "\n".join(lines)
+
+    def to_json(self, path):
+        with open(path, "w") as f:
+            json.dump(self.summary(), f, indent=1, default=float)
+
+    def __repr__(self):
+        return (f"ContactResult({self.scene.name!r}, status={self.status!r}, t_final="
+                f"{self.t_final:.6g}, events={self.n_events}, nfev={self.nfev})")

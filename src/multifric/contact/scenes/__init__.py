@@ -1,0 +1,60 @@
+"""Built-in contact scenes (issue 9), one file each, parameters by symbol.
+
+``build(name, **overrides)`` returns a :class:`~multifric.contact.ContactScene`
+whose ``outputs(res)`` compares the run with the scene's closed form.
+Angles are in degrees, like the paper scenes' q1..q3.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ...errors import ParameterError
+from . import hopping_sphere, incline_sphere, ladder, stool
+
+__all__ = ["SCENES", "build", "describe", "Param"]
+
+
+@dataclass(frozen=True)
+class Param:
+    default: float
+    unit: str
+    doc: str
+
+
+SCENES = {m.NAME: m for m in (incline_sphere, stool, ladder, hopping_sphere)}
+
+
+def build(name: str, **overrides):
+    """A built-in contact scene with its defaults overridden by symbol (one-line errors)."""
+    if name not in SCENES:
+        raise ParameterError("scene", name, f"must be one of {', '.join(SCENES)}")
+    mod = SCENES[name]
+    params = mod.params()
+    unknown = sorted(set(overrides) - set(params))
+    if unknown:
+        raise ParameterError(unknown[0], overrides[unknown[0]],
+                             f"is not a parameter of scene {name!r}; valid names: "
+                             f"{', '.join(params)}")
+    p = {k: v.default for k, v in params.items()}
+    for k, v in overrides.items():
+        try:
+            p[k] = float(v)
+        except (TypeError, ValueError):
+            raise ParameterError(k, v, "must be a number") from None
+        if not math.isfinite(p[k]):
+            raise ParameterError(k, p[k], "must be finite (no NaN or infinity)")
+    sc = mod.build(p)
+    sc.params = p
+    sc.outputs = mod.outputs
+    sc.t_end = mod.T_END
+    return sc
+
+
+def describe(name: str) -> str:
+    mod = SCENES[name]
+    lines = [f"{name}  (issue 9, contact engine: {mod.DOC}; t_end {mod.T_END:g} s)"]
+    for k, v in mod.params().items():
+        lines.append(f"    {k:<6} = {v.default:<10g} {v.unit:<8} {v.doc}")
+    return "\n".join(lines)

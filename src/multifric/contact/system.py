@@ -1,0 +1,409 @@
+"""Eq. 28 generalised to every closed contact of a body, and the mode search.
+
+For body ``b`` with generalised speeds ``u = (v, omega)`` (mass-centre
+velocity and angular velocity, both world measure numbers) the dynamics are
+
+    W u_dot = Q + X lam,     Y u_dot = R                         (eq. 28)
+
+with ``W = diag(M E, I_w)``, ``Q = (M g, -omega x I_w omega)`` and ``lam`` the
+unknown force measure numbers of the closed contacts.  A contact ``k`` with
+lever ``r_k`` (mass centre -> contact point) has the contact-point Jacobian
+``J_k = [E, -skew(r_k)]`` and acceleration ``a_k = J_k u_dot + b_k`` with
+``b_k = omega x (omega x r_k) + omega x p_rel``, ``p_rel`` the velocity of the
+contact point over the part's surface (zero-curvature-free: exact for any
+smooth convex part via its support map).
+
+* sticking: 3 unknowns ``(tau1, tau_t1, tau_t2)`` on ``(n, t1, t2)``; rows
+  ``B^T a_k = 0`` (no slip acceleration, no normal acceleration);
+* slipping (exact Coulomb): 1 unknown ``tau1``; force ``tau1 (n - mu_k e)``,
+  ``e`` the unit slip direction; row ``n . a_k = 0``;
+* regularised: as slipping with ``e`` replaced by ``v_t/(|v_t| + eps_v)``;
+* open: no unknown, no row.
+
+Bodies touch only fixed planes, so every body is its own *island*: the RHS
+solves one small system per body and the cost is linear in the number of
+bodies.  The Schur complement ``A = Y W^-1 X`` is solved by SVD: its minimum-
+norm solution gives the unique accelerations even when the contacts are
+redundant (``A`` singular; the forces then differ by ``N z``, ``N`` its null
+space, and ``X N z = 0`` whenever the rows are redundant); the reported
+force distribution is the minimum-norm one unless it leaves a cone, in which
+case the distribution of largest cone margin (:func:`conic.max_margin`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import SimulationError
+from ..rotation import quat_to_C
+from .conic import max_margin
+from .world import BODY_STATES, ContactScene, Pair
+
+__all__ = ["OPEN", "STICK", "SLIP", "REG", "PHASE_NAMES", "body_kin", "contact_kin",
+           "solve_body", "find_mode", "Tolerances"]
+
+OPEN, STICK, SLIP, REG = 0, 1, 2, 3
+PHASE_NAMES = {OPEN: "open", STICK: "stick", SLIP: "slip", REG: "slip"}
+
+
+@dataclass
+class Tolerances:
+    """Thresholds of the event logic (absolute, SI units; forces relative to M|g|).
+
+    gap : m        a contact with gap <= gap is a candidate at an event
+    v : m/s        slip / approach speeds below this count as zero
+    force : -      tau1, cone margins >= -force * scale count as >= 0
+    acc : -        normal accelerations >= -acc * |g| count as >= 0
+    v_impact : m/s approach speed above which a touch-down is an ``impact``
+    """
+
+    gap: float = 1e-9
+    v: float = 1e-8
+    force: float = 1e-9
+    acc: float = 1e-9
+    v_impact: float = 1e-6
+
+
+def skew(r):
+    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+
+
+class BodyKin:
+    """Kinematics of one body at one state (world measure numbers)."""
+
+    __slots__ = ("x", "R", "v", "wB", "w", "Iw", "Iwinv", "M", "u")
+
+    def __init__(self, scene: ContactScene, b: int, y: np.ndarray):
+        o = BODY_STATES * b
+        body = scene.bodies[b]
+        self.x = y[o:o + 3]
+        self.R = R = quat_to_C(y[o + 3:o + 7])
+        self.v = y[o + 7:o + 10]
+        self.wB = y[o + 10:o + 13]
+        self.w = R @ self.wB
+        self.Iw = R @ body.inertia @ R.T
+        self.Iwinv = R @ body.inertia_inv @ R.T
+        self.M = body.mass
+        self.u = np.concatenate([self.v, self.w])
+
+
+body_kin = BodyKin
+
+
+class ContactKin:
+    __slots__ = ("gap", "r", "P", "vc", "bias", "n", "B", "vt")
+
+    def __init__(self, pair: Pair, bk: BodyKin):
+        pl = pair.plane
+        n = pl.normal
+        nb = bk.R.T @ n
+        pb, D = pair.feature.support(nb)
+        r = bk.R @ pb
+        self.n = n
+        self.B = np.column_stack([n, pl.t1, pl.t2])
+        self.r = r
+        self.P = bk.x + r
+        self.gap = float(n @ (self.P - pl.point))
+        w = bk.w
+        self.vc = bk.v + np.cross(w, r)
+        prel = bk.R @ (D @ -np.cross(bk.wB, nb))
+        self.bias = np.cross(w, np.cross(w, r)) + np.cross(w, prel)
+        self.vt = self.vc - n * (n @ self.vc)
+
+
+contact_kin = ContactKin
+
+
+@dataclass
+class BodySolution:
+    """One body's solve in one mode: accelerations (or post-impact speeds) and forces."""
+
+    udot: np.ndarray            # (6,) accelerations (acc level) or u+ (vel level)
+    closed: list                # [(k, phase, e)]
+    lam: np.ndarray             # (m,) minimum-norm unknowns
+    offsets: list               # offset of each closed contact in lam
+    A: np.ndarray
+    N: np.ndarray               # null-space basis (m, k) or None
+    scale: float
+    tau: dict                   # k -> (3,) (tau1, tau_t1, tau_t2) of the reported distribution
+    F: dict                     # k -> (3,) world force of the minimum-norm distribution
+    margin: float = math.inf    # largest common cone margin (redundant bodies), / scale
+
+    @property
+    def redundant(self) -> bool:
+        return self.N is not None
+
+
+def _fdir(pair, ck, phase, e):
+    if phase == REG:
+        law = pair.law
+        sp = float(np.linalg.norm(ck.vt))
+        return ck.n - law.mu_k * ck.vt / (sp + law.eps_v)
+    mu = pair.law.mu_k
+    if mu == 0.0 or e is None:
+        return ck.n
+    return ck.n - mu * e
+
+
+def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list,
+               level: str = "acc", want_margin: bool = False) -> BodySolution:
+    """Solve eq. 28 for body ``b`` with the closed contacts ``closed`` = [(k, phase, e)].
+
+    ``level="acc"``: accelerations and forces (N).  ``level="vel"``: an
+    impact - post-impact speeds ``u+`` and impulses (N s) that bring every
+    closed contact's normal speed to zero (and sticking contacts' slip).
+    """
+    M = bk.M
+    g = scene.gravity
+    if level == "acc":
+        wQ = np.concatenate([g, bk.Iwinv @ -np.cross(bk.w, bk.Iw @ bk.w)])
+        scale = M * max(float(np.linalg.norm(g)), 1e-12)
+    else:
+        wQ = np.zeros(6)
+        scale = M * max(float(np.linalg.norm(bk.v)) + 1e-3, 1e-12)
+    if not closed:
+        return BodySolution(wQ + (bk.u if level == "vel" else 0.0), [], np.zeros(0), [],
+                            np.zeros((0, 0)), None, scale, {}, {})
+    cols, rows, rhs, offsets = [], [], [], []
+    off = 0
+    for k, phase, e in closed:
+        ck = cks[k]
+        J = np.hstack([np.eye(3), -skew(ck.r)])
+        base = ck.bias if level == "acc" else J @ bk.u
+        if phase == STICK:
+            cols.append(J.T @ ck.B)
+            rows.append(ck.B.T @ J)
+            rhs.append(-ck.B.T @ base)
+            offsets.append(off)
+            off += 3
+        else:
+            f = _fdir(scene.pairs[k], ck, phase, e)
+            cols.append((J.T @ f)[:, None])
+            rows.append((ck.n @ J)[None, :])
+            rhs.append(np.array([-ck.n @ base]))
+            offsets.append(off)
+            off += 1
+    X = np.hstack(cols)
+    Y = np.vstack(rows)
+    R = np.concatenate(rhs)
+    WX = np.vstack([X[:3] / M, bk.Iwinv @ X[3:]])
+    A = Y @ WX
+    rhsA = R - Y @ wQ
+    # Painleve: a slipping contact whose normal force would accelerate it into the plane
+    for (k, phase, e), o in zip(closed, offsets):
+        if phase in (SLIP, REG) and A[o, o] <= 0.0:
+            raise SimulationError("painleve", f"Painleve case at contact {scene.pairs[k].name}: "
+                                  f"A_nn = {A[o, o]:.3g} <= 0 (no consistent normal force)")
+    Uu, s, Vt = np.linalg.svd(A)
+    tol = s[0] * 1e-10 if s.size else 0.0
+    rank = int(np.sum(s > tol))
+    c = Uu.T @ rhsA
+    lam = Vt[:rank].T @ (c[:rank] / s[:rank])
+    res = A @ lam - rhsA
+    # one step of iterative refinement: the round-off residual would otherwise
+    # leave ~1e-14 m/s^2 of spurious acceleration in a body at rest
+    lam -= Vt[:rank].T @ ((Uu.T @ res)[:rank] / s[:rank])
+    res = A @ lam - rhsA
+    if np.linalg.norm(res) > 1e-8 * (np.linalg.norm(rhsA) + scale / M):
+        raise SimulationError("inconsistent", f"body {scene.bodies[b].name!r}: the closed "
+                              f"contacts' constraints are inconsistent (residual "
+                              f"{np.linalg.norm(res):.3g})")
+    udot = wQ + WX @ lam
+    if level == "vel":
+        udot = bk.u + udot
+    N = Vt[rank:].T if rank < A.shape[1] else None
+    tau, F = {}, {}
+    for (k, phase, e), o in zip(closed, offsets):
+        ck = cks[k]
+        if phase == STICK:
+            t = lam[o:o + 3].copy()
+        else:
+            f = _fdir(scene.pairs[k], ck, phase, e)
+            Fw = lam[o] * f
+            t = np.array([lam[o], Fw @ scene.pairs[k].plane.t1, Fw @ scene.pairs[k].plane.t2])
+        tau[k] = t
+        F[k] = ck.B @ t
+    sol = BodySolution(udot, closed, lam, offsets, A, N, scale, tau, F)
+    if N is not None and want_margin:
+        blocks = [(o, 3 if ph == STICK else 1, scene.pairs[k].law.mu_s)
+                  for (k, ph, e), o in zip(closed, offsets)]
+        mn = min(_margins(scene, sol, sol.tau).values()) / scale
+        if mn >= 0.0:
+            sol.margin = mn  # the minimum-norm distribution holds (a lower bound suffices)
+            sm, lam2 = max_margin(lam, N, blocks, scale)
+            sol.margin = sm
+        else:
+            sm, lam2 = max_margin(lam, N, blocks, scale)
+            sol.margin = sm
+            for (k, phase, e), o in zip(closed, offsets):
+                if phase == STICK:
+                    sol.tau[k] = lam2[o:o + 3].copy()
+                else:
+                    f = _fdir(scene.pairs[k], cks[k], phase, e)
+                    Fw = lam2[o] * f
+                    sol.tau[k] = np.array([lam2[o], Fw @ scene.pairs[k].plane.t1,
+                                           Fw @ scene.pairs[k].plane.t2])
+    return sol
+
+
+def _margins(scene, sol: BodySolution, tau: dict) -> dict:
+    """Per closed contact: mu_s tau1 - |tau_t| (sticking) or tau1, N (or N s)."""
+    out = {}
+    for k, phase, e in sol.closed:
+        t = tau[k]
+        mu = scene.pairs[k].law.mu_s
+        if phase == STICK and math.isfinite(mu):
+            out[k] = mu * t[0] - math.hypot(t[1], t[2])
+        else:
+            out[k] = t[0]
+    return out
+
+
+def contact_acc(sol: BodySolution, ck: ContactKin, level: str) -> np.ndarray:
+    """Acceleration (acc level) or post-impact velocity (vel level) of a contact point."""
+    J = np.hstack([np.eye(3), -skew(ck.r)])
+    if level == "acc":
+        return J @ sol.udot + ck.bias
+    return J @ sol.udot
+
+
+def initial_phase(pair: Pair, ck: ContactKin, tol: Tolerances):
+    """Phase a newly closed contact starts in: stick if not slipping (and able to), else slip."""
+    law = pair.law
+    if law.kind == "regularised":
+        return REG, None
+    if law.frictionless:
+        return SLIP, None
+    sp = float(np.linalg.norm(ck.vt))
+    if sp <= tol.v:
+        return STICK, None
+    return SLIP, ck.vt / sp
+
+
+def find_mode(scene: ContactScene, b: int, bk: BodyKin, cks: dict, cand: list, phases: dict,
+              tol: Tolerances, level: str = "acc", prefer_open=()):
+    """A consistent contact mode for body ``b`` at one instant (issue 9, point 7).
+
+    A bounded active-set search over the candidate contacts ``cand`` (each a
+    closed contact or an open one touching with no separating speed), in the
+    spirit of Pfeiffer & Glocker's event-driven scheme: starting from
+    ``phases`` (k -> (phase, e)), each pass solves eq. 28, then repairs the
+    worst violation of, in this order, (i) a closed contact with ``tau1 < 0``
+    over every admissible force distribution -> open; (ii) a sticking
+    contact whose required force leaves the ``mu_s`` cone (over every
+    distribution, by :func:`conic.max_margin` when the contacts are
+    redundant) -> slip, starting in the direction opposite to that force and
+    refined until the slip acceleration is along it; (iii) an open contact
+    accelerating into its plane -> closed.  Closed contacts carrying no force
+    (``|tau1| <= force tolerance``) listed in ``prefer_open`` are opened when
+    that stays consistent.  Never more than ``6 len(cand) + 10`` passes; no
+    consistent mode (or a cycle) raises ``SimulationError("no consistent
+    mode")``.  At the velocity level (``level="vel"``: an impact) the same
+    search gives the impulses.
+
+    Returns
+    -------
+    phases : dict k -> (phase, e)    for every candidate (OPEN included)
+    sol : BodySolution
+    """
+    phases = dict(phases)
+    for k in prefer_open:
+        if k in phases:
+            phases[k] = (OPEN, None)
+    seen = {}
+    ftol = tol.force
+    atol = tol.acc * max(float(np.linalg.norm(scene.gravity)), 1.0) if level == "acc" else tol.v
+    max_pass = 6 * len(cand) + 10
+    for it in range(max_pass):
+        closed = [(k, ph, e) for k, (ph, e) in sorted(phases.items()) if ph != OPEN]
+        sol = solve_body(scene, b, bk, cks, closed, level, want_margin=True)
+        sc = sol.scale
+        viol = None
+        marg = _margins(scene, sol, sol.tau)
+        if marg:
+            kmin = min(marg, key=marg.get)
+            redundant_ok = sol.redundant and sol.margin >= -ftol
+            if marg[kmin] < -ftol * sc and not redundant_ok:
+                t = sol.tau[kmin]
+                if t[0] < -ftol * sc:
+                    # open the contact with the most negative tau1
+                    kn = min(marg, key=lambda k: sol.tau[k][0])
+                    viol = (kn, (OPEN, None))
+                else:
+                    Ft = scene.pairs[kmin].plane.t1 * t[1] + scene.pairs[kmin].plane.t2 * t[2]
+                    viol = (kmin, (SLIP, -Ft / np.linalg.norm(Ft)))
+        if viol is None:
+            # open candidates moving/accelerating into their plane -> close
+            worst, wk = -atol, None
+            for k in cand:
+                if phases[k][0] == OPEN:
+                    an = float(cks[k].n @ contact_acc(sol, cks[k], level))
+                    if an < worst:
+                        worst, wk = an, k
+            if wk is not None:
+                viol = (wk, initial_phase(scene.pairs[wk], cks[wk], tol)
+                        if level == "acc" else (STICK if scene.pairs[wk].law.mu_s > 0
+                                                and scene.pairs[wk].law.kind == "coulomb"
+                                                else SLIP, None))
+        if viol is None:
+            # slip directions: onset (acc) or post-impact (vel) must agree with the motion;
+            # all such contacts are refined together by a damped fixed point (the
+            # directions are coupled through the body), up to 200 inner passes
+            for _inner in range(200):
+                upd = {}
+                for k, ph, e in sol.closed:
+                    if ph != SLIP or e is None:
+                        continue
+                    ck = cks[k]
+                    if level == "acc" and float(np.linalg.norm(ck.vt)) > tol.v:
+                        continue
+                    a = contact_acc(sol, ck, level)
+                    at = a - ck.n * (ck.n @ a)
+                    na = float(np.linalg.norm(at))
+                    if na <= (atol if level == "acc" else tol.v):
+                        continue
+                    e_new = at / na
+                    if float(e_new @ e) < -0.99 and level == "vel":
+                        viol = (k, (STICK, None))
+                        break
+                    if float(np.linalg.norm(e_new - e)) > 1e-13:
+                        m_ = e + e_new
+                        upd[k] = m_ / np.linalg.norm(m_) if np.linalg.norm(m_) > 1e-6 else e_new
+                if viol is not None or not upd:
+                    break
+                for k, e in upd.items():
+                    phases[k] = (SLIP, e)
+                closed = [(k, ph, e) for k, (ph, e) in sorted(phases.items()) if ph != OPEN]
+                sol = solve_body(scene, b, bk, cks, closed, level, want_margin=False)
+            else:
+                raise SimulationError("no consistent mode",
+                                      f"body {scene.bodies[b].name!r}: slip directions at "
+                                      f"slip onset did not converge")
+            if viol is None and upd == {}:
+                sol = solve_body(scene, b, bk, cks, closed, level, want_margin=True)
+                marg = _margins(scene, sol, sol.tau)
+                if marg and min(marg.values()) < -ftol * sc and not (
+                        sol.redundant and sol.margin >= -ftol):
+                    continue
+        if viol is None:
+            # prefer opening force-free contacts named by the event
+            for k in prefer_open:
+                if phases.get(k, (OPEN,))[0] != OPEN and abs(sol.tau[k][0]) <= ftol * sc:
+                    viol = (k, (OPEN, None))
+                    break
+        if viol is None:
+            return phases, sol
+        k, new = viol
+        if new[0] != phases[k][0]:   # a phase change (not a direction refinement)
+            key = (k, new[0], tuple(sorted((kk, p[0]) for kk, p in phases.items())))
+            seen[key] = seen.get(key, 0) + 1
+            if seen[key] > 2:
+                break
+        phases[k] = new
+    raise SimulationError("no consistent mode",
+                          f"body {scene.bodies[b].name!r}: no consistent contact mode found in "
+                          f"{max_pass} passes at the velocity/acceleration level {level!r} "
+                          f"(Painleve-like or jammed configuration)")

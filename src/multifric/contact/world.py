@@ -1,0 +1,221 @@
+"""A scene of many bodies and fixed planes: the candidate contact pairs.
+
+State layout (one place): body ``b`` occupies ``y[13 b : 13 b + 13]`` =
+``[x (3, world, m), q (4, unit quaternion w,x,y,z, body -> world),
+v (3, world, m/s), omega (3, body-frame measure numbers, rad/s)]``; the last
+entry ``y[13 nb]`` is the energy dissipated so far, ``E_diss`` (J).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError, check_finite
+from ..rotation import quat_to_C
+from .body import CompositeBody
+from .friction import Coulomb, Regularised
+from .geometry import Feature, Plane
+
+__all__ = ["ContactScene", "Pair", "BODY_STATES"]
+
+BODY_STATES = 13
+X, Q, V, W = 0, 3, 7, 10   # offsets inside a body's block
+
+
+@dataclass
+class Pair:
+    """A candidate contact: feature ``feature`` of body ``body`` against plane ``plane``."""
+
+    index: int
+    body: int
+    feature: Feature
+    plane: Plane
+    law: object
+    name: str
+
+
+def _quat_from_C(C):
+    C = np.asarray(C, float)
+    tr = np.trace(C)
+    if tr > 0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        q = [0.25 * s, (C[2, 1] - C[1, 2]) / s, (C[0, 2] - C[2, 0]) / s, (C[1, 0] - C[0, 1]) / s]
+    else:
+        i = int(np.argmax(np.diag(C)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * math.sqrt(1.0 + C[i, i] - C[j, j] - C[k, k])
+        q = [0.0] * 4
+        q[0] = (C[k, j] - C[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (C[j, i] + C[i, j]) / s
+        q[1 + k] = (C[k, i] + C[i, k]) / s
+    q = np.array(q)
+    return q / np.linalg.norm(q)
+
+
+class ContactScene:
+    """Fixed planes, gravity and composite bodies with initial poses.
+
+    Parameters
+    ----------
+    gravity : array_like (3,), optional
+        m/s^2, world; default ``(-g, 0, 0)`` (-g n1, as in the paper).
+    g : float
+        Used only for the default gravity.
+    name : str
+    """
+
+    def __init__(self, gravity=None, g: float = 9.81, name: str = "contact-scene"):
+        self.name = name
+        self.gravity = (np.array([-float(g), 0.0, 0.0]) if gravity is None
+                        else check_finite("gravity", gravity).astype(float))
+        if self.gravity.shape != (3,):
+            raise ParameterError("gravity", gravity, "must be a 3-vector (m/s^2)")
+        self.planes: list[Plane] = []
+        self.bodies: list[CompositeBody] = []
+        self._init: list[np.ndarray] = []
+        self.pairs: list[Pair] = []
+        self.default_law = Coulomb(0.5, 0.5)
+        self.params: dict = {}
+        self.outputs = None
+
+    # ---- building ---------------------------------------------------------
+    def add_plane(self, name: str, point=(0.0, 0.0, 0.0), normal=(1.0, 0.0, 0.0)) -> Plane:
+        """Add a fixed plane (a point and a normal, normalised); returns it."""
+        if any(p.name == name for p in self.planes):
+            raise ParameterError("plane", name, "a plane of this name already exists")
+        pl = name if isinstance(name, Plane) else Plane(str(name), point, normal)
+        self.planes.append(pl)
+        self._rebuild_pairs()
+        return pl
+
+    def add(self, body: CompositeBody, position=None, orientation=None, velocity=(0.0, 0.0, 0.0),
+            omega=(0.0, 0.0, 0.0), resting_on: str = None, project: bool = False, law=None):
+        """Add a body with its initial pose and speeds.
+
+        Parameters
+        ----------
+        body : CompositeBody
+        position : array_like (3,)
+            Mass-centre position, world, m.  With ``resting_on`` its component
+            along that plane's normal is replaced so that the body's lowest
+            feature just touches the plane.
+        orientation : array_like (4,) quaternion (w, x, y, z) or (3, 3) matrix C
+            Body -> world; default identity.
+        velocity : array_like (3,)
+            Mass-centre velocity, world, m/s.
+        omega : array_like (3,)
+            Angular velocity, body-frame measure numbers (paper's u1..u3), rad/s.
+        resting_on : str, optional
+            Name of a plane to rest the body on.
+        project : bool
+            Lift a body that penetrates a plane out along that plane's normal
+            instead of raising :class:`ParameterError`.
+        law : Coulomb | Regularised, optional
+            Law of every pair of this body (default: the scene's default law).
+        """
+        if not isinstance(body, CompositeBody):
+            raise ParameterError("body", body, "must be a multifric.contact.CompositeBody")
+        if any(b.name == body.name for b in self.bodies):
+            raise ParameterError("body", body.name, "a body of this name already exists")
+        if orientation is None:
+            q = np.array([1.0, 0.0, 0.0, 0.0])
+        else:
+            o = check_finite(f"body {body.name!r} orientation", orientation)
+            if o.shape == (3, 3):
+                if not np.allclose(o.T @ o, np.eye(3), atol=1e-9) or np.linalg.det(o) < 0:
+                    raise ParameterError(f"body {body.name!r} orientation", o,
+                                         "must be a proper rotation matrix")
+                q = _quat_from_C(o)
+            elif o.shape == (4,) and np.linalg.norm(o) > 1e-12:
+                q = o / np.linalg.norm(o)
+            else:
+                raise ParameterError(f"body {body.name!r} orientation", o,
+                                     "must be a non-zero quaternion (4,) or a 3 x 3 matrix")
+        x = np.zeros(3) if position is None else check_finite(f"body {body.name!r} position",
+                                                               position).astype(float)
+        if x.shape != (3,):
+            raise ParameterError(f"body {body.name!r} position", position, "must be a 3-vector (m)")
+        v = check_finite(f"body {body.name!r} velocity", velocity).astype(float)
+        w = check_finite(f"body {body.name!r} omega", omega).astype(float)
+        if v.shape != (3,) or w.shape != (3,):
+            raise ParameterError(f"body {body.name!r} velocity/omega", (velocity, omega),
+                                 "must be 3-vectors")
+        C = quat_to_C(q)
+        if resting_on is not None:
+            pl = self.plane(resting_on)
+            gmin = min(pl.gap(x + C @ f.support(C.T @ pl.normal)[0]) for f in body.features)
+            x = x - gmin * pl.normal
+        for pl in self.planes:  # a body inside a surface
+            for _ in range(3):
+                gaps = [(pl.gap(x + C @ f.support(C.T @ pl.normal)[0]), f.name)
+                        for f in body.features]
+                gmin, fname = min(gaps)
+                if gmin >= -1e-12:
+                    break
+                if not project:
+                    raise ParameterError(
+                        f"body {body.name!r} position", x,
+                        f"puts its part {fname!r} inside surface {pl.name!r} by depth "
+                        f"{-gmin:.6g} m (project=True lifts it onto the surface)")
+                x = x - gmin * pl.normal
+        self.bodies.append(body)
+        self._init.append(np.concatenate([x, q, v, w]))
+        self._rebuild_pairs(law, len(self.bodies) - 1)
+        return body
+
+    def plane(self, name: str) -> Plane:
+        for p in self.planes:
+            if p.name == name:
+                return p
+        raise ParameterError("plane", name,
+                             f"no such plane; planes: {', '.join(p.name for p in self.planes)}")
+
+    def _rebuild_pairs(self, law=None, body_index=None):
+        old = {(p.body, p.feature.name, p.plane.name): p.law for p in self.pairs}
+        pairs = []
+        for b, body in enumerate(self.bodies):
+            for f in body.features:
+                for pl in self.planes:
+                    key = (b, f.name, pl.name)
+                    lw = old.get(key)
+                    if lw is None:
+                        lw = law if (law is not None and b == body_index) else self.default_law
+                    pairs.append(Pair(len(pairs), b, f, pl, lw, f"{body.name}/{f.name}@{pl.name}"))
+        self.pairs = pairs
+
+    def set_law(self, law, body: str = None, feature: str = None, plane: str = None):
+        """Give ``law`` to every pair matching (body, feature, plane) names (None: any).
+
+        Raises ParameterError when no pair matches.
+        """
+        if not isinstance(law, (Coulomb, Regularised)):
+            raise ParameterError("law", law, "must be a contact.Coulomb or contact.Regularised")
+        hit = 0
+        for p in self.pairs:
+            if ((body is None or self.bodies[p.body].name == body)
+                    and (feature is None or p.feature.name == feature)
+                    and (plane is None or p.plane.name == plane)):
+                p.law = law
+                hit += 1
+        if not hit:
+            raise ParameterError("law pair", f"{body}/{feature}@{plane}",
+                                 "no such contact pair; pairs: "
+                                 + ", ".join(p.name for p in self.pairs))
+        return hit
+
+    def pair(self, name: str) -> Pair:
+        for p in self.pairs:
+            if p.name == name:
+                return p
+        raise ParameterError("pair", name, "no such contact pair")
+
+    def initial_state(self) -> np.ndarray:
+        return np.concatenate(self._init + [np.zeros(1)])
+
+    @property
+    def nb(self) -> int:
+        return len(self.bodies)
