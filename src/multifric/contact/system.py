@@ -283,6 +283,83 @@ def initial_phase(pair: Pair, ck: ContactKin, tol: Tolerances):
     return SLIP, ck.vt / sp
 
 
+def _onset_contacts(scene, cks, phases, tol, level):
+    out = []
+    for k, (ph, e) in sorted(phases.items()):
+        if ph != SLIP or e is None:
+            continue
+        if level == "acc" and float(np.linalg.norm(cks[k].vt)) > tol.v:
+            continue
+        out.append(k)
+    return out
+
+
+def _refine_directions(scene, b, bk, cks, phases, tol, level, atol):
+    """Slip directions consistent with the motion they cause, or None if already so.
+
+    For every slipping contact with no slip speed yet (slip onset, or any slipping
+    contact of an impact) the unit direction ``e_k`` must equal the direction of
+    the tangential acceleration (post-impact velocity) it produces.  Solved for
+    all such contacts at once by ``scipy.optimize.root`` on their angles in the
+    tangent planes.  Returns ("stick", k) when a contact's motion reverses
+    (the contact should stick), ("dirs", {k: (SLIP, e)}) when directions changed.
+    """
+    ks = _onset_contacts(scene, cks, phases, tol, level)
+    if not ks:
+        return None
+    T = {k: (scene.pairs[k].plane.t1, scene.pairs[k].plane.t2) for k in ks}
+
+    def dirs(th):
+        return {k: T[k][0] * math.cos(t) + T[k][1] * math.sin(t) for k, t in zip(ks, th)}
+
+    def motion(th):
+        ph = dict(phases)
+        for k, e in dirs(th).items():
+            ph[k] = (SLIP, e)
+        closed = [(k, p, e) for k, (p, e) in sorted(ph.items()) if p != OPEN]
+        sol = solve_body(scene, b, bk, cks, closed, level)
+        out = {}
+        for k in ks:
+            a = contact_acc(sol, cks[k], level)
+            out[k] = a - cks[k].n * (cks[k].n @ a)
+        return out
+
+    def resid(th):
+        m = motion(th)
+        d = dirs(th)
+        r = []
+        for k in ks:
+            at = m[k]
+            # sine of the angle from e_k to a_t (scaled by |a_t|: smooth at a_t -> 0)
+            r.append(float(np.cross(d[k], at) @ cks[k].n))
+        return np.array(r)
+
+    th0 = np.array([math.atan2(phases[k][1] @ T[k][1], phases[k][1] @ T[k][0]) for k in ks])
+    m0 = motion(th0)
+    d0 = dirs(th0)
+    lim = atol if level == "acc" else tol.v
+    ok = all(float(np.linalg.norm(m0[k])) <= lim
+             or float(np.linalg.norm(np.cross(d0[k], m0[k] / np.linalg.norm(m0[k])))) <= 1e-12
+             and float(d0[k] @ m0[k]) > 0 for k in ks)
+    if ok:
+        return None
+    from scipy.optimize import root
+    sol = root(resid, th0, method="hybr", options={"xtol": 1e-14})
+    th = sol.x
+    m = motion(th)
+    d = dirs(th)
+    for k in ks:
+        if float(np.linalg.norm(m[k])) > lim and float(d[k] @ m[k]) < 0.0:
+            if level == "vel":
+                return "stick", k
+            th[ks.index(k)] += math.pi     # the root on the wrong branch: turn round
+    if not sol.success and np.max(np.abs(resid(th))) > 1e-9 * (1.0 + lim):
+        raise SimulationError("no consistent mode",
+                              f"body {scene.bodies[b].name!r}: slip directions at slip onset "
+                              f"not found ({sol.message})")
+    return "dirs", {k: (SLIP, e) for k, e in dirs(th).items()}
+
+
 def find_mode(scene: ContactScene, b: int, bk: BodyKin, cks: dict, cand: list, phases: dict,
               tol: Tolerances, level: str = "acc", prefer_open=()):
     """A consistent contact mode for body ``b`` at one instant (issue 9, point 7).
@@ -350,44 +427,21 @@ def find_mode(scene: ContactScene, b: int, bk: BodyKin, cks: dict, cand: list, p
                                                 else SLIP, None))
         if viol is None:
             # slip directions: onset (acc) or post-impact (vel) must agree with the motion;
-            # all such contacts are refined together by a damped fixed point (the
-            # directions are coupled through the body), up to 200 inner passes
-            for _inner in range(200):
-                upd = {}
-                for k, ph, e in sol.closed:
-                    if ph != SLIP or e is None:
+            # the directions are coupled through the body, so all of them are solved
+            # together (Newton-type root finding on their angles in the tangent planes)
+            res_dir = _refine_directions(scene, b, bk, cks, phases, tol, level, atol)
+            if res_dir is not None:
+                kind, payload = res_dir
+                if kind == "stick":
+                    viol = (payload, (STICK, None))
+                else:
+                    phases.update(payload)
+                    closed = [(k, ph, e) for k, (ph, e) in sorted(phases.items()) if ph != OPEN]
+                    sol = solve_body(scene, b, bk, cks, closed, level, want_margin=True)
+                    marg = _margins(scene, sol, sol.tau)
+                    if marg and min(marg.values()) < -ftol * sc and not (
+                            sol.redundant and sol.margin >= -ftol):
                         continue
-                    ck = cks[k]
-                    if level == "acc" and float(np.linalg.norm(ck.vt)) > tol.v:
-                        continue
-                    a = contact_acc(sol, ck, level)
-                    at = a - ck.n * (ck.n @ a)
-                    na = float(np.linalg.norm(at))
-                    if na <= (atol if level == "acc" else tol.v):
-                        continue
-                    e_new = at / na
-                    if float(e_new @ e) < -0.99 and level == "vel":
-                        viol = (k, (STICK, None))
-                        break
-                    if float(np.linalg.norm(e_new - e)) > 1e-13:
-                        m_ = e + e_new
-                        upd[k] = m_ / np.linalg.norm(m_) if np.linalg.norm(m_) > 1e-6 else e_new
-                if viol is not None or not upd:
-                    break
-                for k, e in upd.items():
-                    phases[k] = (SLIP, e)
-                closed = [(k, ph, e) for k, (ph, e) in sorted(phases.items()) if ph != OPEN]
-                sol = solve_body(scene, b, bk, cks, closed, level, want_margin=False)
-            else:
-                raise SimulationError("no consistent mode",
-                                      f"body {scene.bodies[b].name!r}: slip directions at "
-                                      f"slip onset did not converge")
-            if viol is None and upd == {}:
-                sol = solve_body(scene, b, bk, cks, closed, level, want_margin=True)
-                marg = _margins(scene, sol, sol.tau)
-                if marg and min(marg.values()) < -ftol * sc and not (
-                        sol.redundant and sol.margin >= -ftol):
-                    continue
         if viol is None:
             # prefer opening force-free contacts named by the event
             for k in prefer_open:
