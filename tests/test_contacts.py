@@ -158,3 +158,97 @@ def test_composite_mass_and_inertia_from_parts():
                      np.mean(Q[:, 0] ** 2 + Q[:, 1] ** 2)])
     # Monte-Carlo with 2.6e5 points inside: ~0.5 % statistical error
     np.testing.assert_allclose(np.diag(cap.central_inertia()), I_mc, rtol=0.01)
+
+
+# ---- ladder -------------------------------------------------------------------------
+def _ladder_theta(y):
+    from multifric.rotation import quat_to_C
+    return math.acos(quat_to_C(y[3:7])[0, 0])
+
+
+@pytest.mark.parametrize("theta0, rho", [(20.0, 0.05), (40.0, 0.0)])
+def test_ladder_frictionless_leaves_wall_at_two_thirds_cos_theta0(theta0, rho):
+    # closed form: cos(theta) = (2/3) cos(theta0) at wall release, whatever rho and inertia
+    sc = cs.build("ladder", mu1=0.0, mu2=0.0, theta0=theta0, rho=max(rho, 1e-3))
+    res = mf.contact.simulate(sc, 1.5)
+    assert res.status == "completed"
+    out = sc.outputs(res)
+    lo = [e for e in res.events if e.kind == "lift-off"]
+    assert {e.contact for e in lo} == {"ladder/left:b@wall", "ladder/right:b@wall"}
+    assert len({e.t for e in lo}) == 1                # both tips at one instant
+    # event located to ~1e-15 s on an rtol-1e-10 trajectory
+    assert abs(out["cos_theta_release"] - out["cos_theta_release_exact"]) <= 1e-6
+    # the wall forces fall to zero at the release and the feet stay on the floor
+    k = res.k("ladder/left:b@wall")
+    i = np.searchsorted(res.t, lo[0].t)
+    assert res.tau[:i, k, 0].min() >= -1e-9
+    assert res.energy_drift <= 1e-8
+    # no friction: no energy lost until the tips hit the floor (an inelastic impact)
+    imp = res.events_of("impact")
+    t_imp = imp[0].t if imp else math.inf
+    before = res.t < t_imp
+    assert np.max(np.abs(res.E_diss[before])) <= 1e-9
+
+
+def test_ladder_wall_release_time_matches_quadrature():
+    # theta-dot^2 = k (cos theta0 - cos theta), k = M g L / (I + M L^2 / 4) (energy, the
+    # mass centre on a circle of radius L/2); t = int dtheta / theta-dot
+    from scipy.integrate import quad
+    sc = cs.build("ladder", mu1=0.0, mu2=0.0, theta0=20.0)
+    p = sc.params
+    body = sc.bodies[0]
+    I3 = body.inertia[2, 2]                     # about the axis normal to the ladder's plane
+    kk = p["M"] * p["g"] * p["L"] / (I3 + p["M"] * p["L"] ** 2 / 4)
+    th0 = math.radians(20.0)
+    th1 = math.acos(2.0 / 3.0 * math.cos(th0))
+    # substitute theta = th0 + s^2 to remove the 1/sqrt singularity at th0
+    f = lambda s: 2 * s / math.sqrt(kk * (math.cos(th0) - math.cos(th0 + s * s)))  # noqa: E731
+    t_cf = quad(f, 1e-300, math.sqrt(th1 - th0), epsabs=1e-13, epsrel=1e-13)[0]
+    res = mf.contact.simulate(sc, 1.0)
+    lo = res.events_of("lift-off")
+    assert abs(lo[0].t - t_cf) <= 1e-7 * t_cf
+
+
+def test_ladder_friction_angle_with_end_spheres():
+    # at rest iff theta0 <= theta_c with the exact condition for end spheres of radius rho
+    # (ladder.py); checked 0.01 deg either side.  The thin limit rho -> 0 gives
+    # tan(theta_c) = 2 mu1 / (1 - mu1 mu2).
+    from multifric.contact.scenes import ladder
+    base = dict(mu1=0.3, mu2=0.2)
+    p = cs.build("ladder", **base).params
+    th_c = ladder.critical_angle(p)
+    thin = math.degrees(math.atan(2 * 0.3 / (1 - 0.06)))
+    assert ladder.critical_angle(dict(p, rho=1e-12)) == pytest.approx(thin, abs=1e-9)
+    assert th_c - thin > 0.1                           # rho = 0.05 m of L = 4 m matters
+    sc = cs.build("ladder", theta0=th_c - 0.01, **base)
+    res = mf.contact.simulate(sc, 1.0)
+    assert res.status == "completed"
+    assert [e.kind for e in res.events] == ["stick"] * 4
+    assert np.nanmax(res.slip_speed) <= 1e-12          # round-off: at rest for 1 s
+    # the four sticking contacts are redundant; the reported forces are in their cones
+    ks = [res.k(c) for c in ("ladder/left:a@floor", "ladder/left:b@wall")]
+    for k, mu in zip(ks, (0.3, 0.2)):
+        t = res.tau[:, k]
+        assert np.all(np.hypot(t[:, 1], t[:, 2]) <= mu * t[:, 0] * (1 + 1e-9))
+    sc = cs.build("ladder", theta0=th_c + 0.01, **base)
+    res = mf.contact.simulate(sc, 2e-4)
+    assert res.status == "completed"
+    assert [e.kind for e in res.events] == ["slip"] * 4
+    # initial angular acceleration against statics-with-inertia: both ends slipping at the
+    # limit, from rest (theta-dot = 0): unknowns N1, N2, theta-ddot (omega3 = -theta-dot)
+    #   M hG'' = N1 + mu2 N2 - M g,  hG'' = -(L/2) sin(th) theta''
+    #   M yG'' = N2 - mu1 N1,        yG'' =  (L/2) cos(th) theta''
+    #   -I3 theta'' = (rho + L c/2) mu1 N1 - (L s/2) N1 + (L c/2) N2 + (rho + L s/2) mu2 N2
+    M, g, L, rho = p["M"], p["g"], p["L"], p["rho"]
+    m1, m2 = 0.3, 0.2
+    th = math.radians(th_c + 0.01)
+    c, s_ = math.cos(th), math.sin(th)
+    I3 = sc.bodies[0].inertia[2, 2]
+    A = np.array([[1.0, m2, M * L / 2 * s_],
+                  [-m1, 1.0, -M * L / 2 * c],
+                  [(rho + L * c / 2) * m1 - L * s_ / 2, L * c / 2 + (rho + L * s_ / 2) * m2, I3]])
+    N1, N2, thdd = np.linalg.solve(A, [M * g, 0.0, 0.0])
+    assert thdd > 0 and N1 > 0 and N2 > 0
+    w3 = res.body_state(0)[3][-1, 2]             # body b3 = n3
+    # theta-ddot ~ -omega3(T)/T up to O(T * theta-dddot / theta-ddot), ~1e-4 at T = 2e-4 s
+    assert -w3 / res.t[-1] == pytest.approx(thdd, rel=1e-3)

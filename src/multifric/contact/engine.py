@@ -19,8 +19,14 @@ At an event the state is kept (or jumps at an impact, the ImpactLaw), and
 :func:`system.find_mode` chooses the new consistent mode; the number of
 events at one instant is bounded (``max_events_at_instant``).  Inside a
 slipping segment the friction direction is continued smoothly through a
-zero of the slip speed as ``sign(v_t . d_ref) v_t/|v_t|`` so the integrator
-sees a smooth field up to the located ``stick`` event.
+zero of the slip speed as the unit vector along
+``sign(v_t . d_ref) v_t + v_dir d_ref`` so the integrator sees a smooth field
+up to the located ``stick`` event.  ``v_dir`` (``Tolerances.v_dir``,
+1e-6 m/s) also keeps the slip direction at the onset direction d_ref while
+the slip speed is far below it: without it, the direction's dynamics
+(rate ~ mu g / |v_t|) make the first steps after a slip onset ~1e-11 s.
+The direction is exact when the slip does not turn (every built-in scene);
+otherwise it differs from v_t/|v_t| by at most ~v_dir/|v_t| rad.
 """
 
 from __future__ import annotations
@@ -34,7 +40,7 @@ from scipy.integrate import solve_ivp
 from ..errors import ParameterError, SimulationError
 from .impact import InelasticCoulomb
 from .result import ContactEvent, ContactResult
-from .system import (OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, ContactKin, Tolerances,
+from .system import (cross, OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, ContactKin, Tolerances,
                      find_mode, initial_phase, solve_body)
 from .world import BODY_STATES, ContactScene
 
@@ -54,6 +60,7 @@ class _Model:
     def __init__(self, scene: ContactScene, tol: Tolerances):
         self.scene = scene
         self.tol = tol
+        self.v_dir = tol.v_dir if tol is not None else Tolerances().v_dir
         nc = len(scene.pairs)
         self.phase = np.zeros(nc, int)
         self.dref = np.zeros((nc, 3))
@@ -80,9 +87,8 @@ class _Model:
         for k, ph, e in self.closed_list(b):
             if ph == SLIP and e is not None:
                 vt = cks[k].vt
-                sp = float(np.linalg.norm(vt))
-                if sp > 1e-14:
-                    e = vt / sp * (1.0 if vt @ e >= 0.0 else -1.0)
+                m = (vt if vt @ e >= 0.0 else -vt) + self.v_dir * e
+                e = m / np.linalg.norm(m)
             closed.append((k, ph, e))
         return bk, cks, solve_body(self.scene, b, bk, cks, closed, "acc", want_margin)
 

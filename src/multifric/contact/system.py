@@ -58,6 +58,8 @@ class Tolerances:
     force : -      tau1, cone margins >= -force * scale count as >= 0
     acc : -        normal accelerations >= -acc * |g| count as >= 0
     v_impact : m/s approach speed above which a touch-down is an ``impact``
+    v_dir : m/s    slip speed below which the slip direction is held at its onset
+                   direction (engine.py)
     """
 
     gap: float = 1e-9
@@ -65,6 +67,14 @@ class Tolerances:
     force: float = 1e-9
     acc: float = 1e-9
     v_impact: float = 1e-6
+    v_dir: float = 1e-6
+
+
+def cross(a, b):
+    """a x b for 3-vectors (np.cross costs ~20x more on length-3 arrays)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 def skew(r):
@@ -108,9 +118,9 @@ class ContactKin:
         self.P = bk.x + r
         self.gap = float(n @ (self.P - pl.point))
         w = bk.w
-        self.vc = bk.v + np.cross(w, r)
-        prel = bk.R @ (D @ -np.cross(bk.wB, nb))
-        self.bias = np.cross(w, np.cross(w, r)) + np.cross(w, prel)
+        self.vc = bk.v + cross(w, r)
+        prel = bk.R @ (D @ -cross(bk.wB, nb))
+        self.bias = cross(w, cross(w, r)) + cross(w, prel)
         self.vt = self.vc - n * (n @ self.vc)
 
 
@@ -159,7 +169,7 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
     M = bk.M
     g = scene.gravity
     if level == "acc":
-        wQ = np.concatenate([g, bk.Iwinv @ -np.cross(bk.w, bk.Iw @ bk.w)])
+        wQ = np.concatenate([g, bk.Iwinv @ -cross(bk.w, bk.Iw @ bk.w)])
         scale = M * max(float(np.linalg.norm(g)), 1e-12)
     else:
         wQ = np.zeros(6)
@@ -331,7 +341,7 @@ def _refine_directions(scene, b, bk, cks, phases, tol, level, atol):
         for k in ks:
             at = m[k]
             # sine of the angle from e_k to a_t (scaled by |a_t|: smooth at a_t -> 0)
-            r.append(float(np.cross(d[k], at) @ cks[k].n))
+            r.append(float(cross(d[k], at) @ cks[k].n))
         return np.array(r)
 
     th0 = np.array([math.atan2(phases[k][1] @ T[k][1], phases[k][1] @ T[k][0]) for k in ks])
@@ -339,7 +349,7 @@ def _refine_directions(scene, b, bk, cks, phases, tol, level, atol):
     d0 = dirs(th0)
     lim = atol if level == "acc" else tol.v
     ok = all(float(np.linalg.norm(m0[k])) <= lim
-             or float(np.linalg.norm(np.cross(d0[k], m0[k] / np.linalg.norm(m0[k])))) <= 1e-12
+             or float(np.linalg.norm(cross(d0[k], m0[k] / np.linalg.norm(m0[k])))) <= 1e-12
              and float(d0[k] @ m0[k]) > 0 for k in ks)
     if ok:
         return None
