@@ -315,6 +315,24 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
     prefer_open = [cause[1]] if cause and cause[0] == "lift" else []
     if cause and cause[0] in ("lift", "margin"):
         prefer_open += [k for k in cand if model.phase[k] != OPEN and k not in prefer_open]
+    if cause and cause[0] in ("cone", "margin"):
+        # the sticking force reached its cone: start the contact(s) at the boundary
+        # slipping, opposite to the force (the margin is falling through zero; at the
+        # instant itself stick is only marginally consistent)
+        _, _, s0 = model.solve(b, y, want_margin=True)
+        marg = {k: _cone(s0, k, scene.pairs[k].law.mu_s)
+                for k, ph, e in s0.closed if ph == STICK and math.isfinite(scene.pairs[k].law.mu_s)}
+        if cause[0] == "cone":
+            tight = [cause[1]]
+        else:
+            m0 = min(marg.values()) if marg else 0.0
+            tight = [k for k, v in marg.items() if v <= m0 + 1e-6]
+        for k in tight:
+            t_ = s0.tau[k]
+            Ft = scene.pairs[k].plane.t1 * t_[1] + scene.pairs[k].plane.t2 * t_[2]
+            nf = float(np.linalg.norm(Ft))
+            if nf > 0 and t_[0] > tol.force * s0.scale:
+                phases[k] = (SLIP, -Ft / nf)
     if cause and cause[0] == "slipstop":
         k = cause[1]
         vt = cks[k].vt

@@ -1,1 +1,72 @@
-NAME='hopping_sphere'
+"""``hopping-sphere``: the eccentric sphere of tests/hard, going on after lift-off.
+
+A sphere of radius r whose mass centre sits e from its centre, released
+rolling (mass centre at the bottom) at spin omega0 about a horizontal axis.
+Rolling without slip (``rolling=1``: infinite friction, the hard-case
+hand calculation's assumption) the normal force falls to zero at the
+hand-computed instant (energy + Lagrange; tests/hard/test_hard_cases.py)
+while the rolling still needs a finite friction force: neither staying
+closed (tau1 < 0) nor lifting (the contact point would accelerate into the
+ground once the friction force is gone) is consistent, so the run stops
+there with status "no consistent mode".  With finite friction (default
+mu = 0.5) the contact slips first - the friction needed for rolling leaves
+the shrinking cone - then lifts off; the sphere flies (mass centre on a
+parabola, isotropic inertia: angular velocity constant), touches down with
+an approach speed (a perfectly inelastic impact with a Coulomb friction
+impulse) and rolls again.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+NAME = "hopping-sphere"
+DOC = "eccentric sphere: lift-off, flight, touch-down impact, rolling again"
+T_END = 1.0
+
+
+def params():
+    from . import Param
+    return {
+        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)"),
+        "M": Param(1.0, "kg", "mass"),
+        "r": Param(0.1, "m", "radius"),
+        "e": Param(0.05, "m", "mass centre offset from the sphere's centre"),
+        "I": Param(2e-3, "kg m^2", "central moment (isotropic)"),
+        "omega0": Param(45.0, "rad/s", "initial spin about n3 (rolling, mass centre at the bottom)"),
+        "rolling": Param(0.0, "-", "1: infinite friction (never slips; stops at N = 0); 0: Coulomb"),
+        "mu_s": Param(0.5, "-", "static friction coefficient (rolling=0)"),
+        "mu_k": Param(0.4, "-", "kinetic friction coefficient (rolling=0)"),
+    }
+
+
+def build(p):
+    from .. import CompositeBody, ContactScene, Coulomb, SpherePart
+    sc = ContactScene(g=p["g"], name=NAME)
+    sc.add_plane("ground", (0.0, 0.0, 0.0), (1.0, 0.0, 0.0))
+    r, e = p["r"], p["e"]
+    body = CompositeBody([SpherePart(r, (e, 0.0, 0.0), name="ball")], mass=p["M"],
+                         inertia=(p["I"],) * 3, name="sphere")
+    law = Coulomb(math.inf, math.inf) if p["rolling"] else Coulomb(p["mu_s"], p["mu_k"])
+    w = p["omega0"]
+    sc.add(body, position=(r - e, 0.0, 0.0), velocity=(0.0, w * (r - e), 0.0),
+           omega=(0.0, 0.0, w), law=law)
+    return sc
+
+
+def outputs(res) -> dict:
+    ev = res.events
+    out = {}
+    lo = [e for e in ev if e.kind == "lift-off"]
+    im = [e for e in ev if e.kind in ("impact", "touch-down")]
+    if lo:
+        out["t_lift_off"] = lo[0].t
+    if im:
+        out["t_touch_down"] = im[0].t
+        out["impact_energy_lost"] = im[0].info.get("energy_lost")
+        out["approach_speed"] = im[0].info.get("approach_speed")
+    out["n_hops"] = len(lo)
+    out["E_diss"] = float(res.E_diss[-1])
+    return out
