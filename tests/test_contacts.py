@@ -252,3 +252,29 @@ def test_ladder_friction_angle_with_end_spheres():
     w3 = res.body_state(0)[3][-1, 2]             # body b3 = n3
     # theta-ddot ~ -omega3(T)/T up to O(T * theta-dddot / theta-ddot), ~1e-4 at T = 2e-4 s
     assert -w3 / res.t[-1] == pytest.approx(thdd, rel=1e-3)
+
+
+# ---- cross-check with the paper's sphere (sec. V closed form) ------------------------
+def test_paper_sphere_slip_time_on_general_engine():
+    from multifric.benchmarks.sphere import SphereSlipToRoll
+    from multifric.contact import CompositeBody, ContactScene, Coulomb, SpherePart
+    from multifric.scenes import sphere_closed_form
+    p = mf.scenes.build("sphere").params          # the paper's Table 3 scene
+    cf = sphere_closed_form(p)
+    assert isinstance(cf, SphereSlipToRoll)
+    sc = ContactScene(g=p["g"])
+    sc.add_plane("ground")
+    body = CompositeBody([SpherePart(p["r"], name="ball")], mass=p["M"],
+                         inertia=(p["I11"], p["I22"], p["I33"]), name="sphere")
+    sc.add(body, position=(p["r"], 0.0, 0.0), velocity=(p["u4"], p["u5"], p["u6"]),
+           omega=(p["u1"], p["u2"], p["u3"]), law=Coulomb(p["mu_s"], p["mu_k"]))
+    res = mf.contact.simulate(sc, 1.0)
+    assert res.status == "completed"
+    assert [e.kind for e in res.events] == ["slip", "stick"]
+    t_stick = res.events[1].t
+    # exactly linear slip decay: located to round-off (the paper's two-phase law is ~0.03 %)
+    assert abs(t_stick - cf.slip_duration) <= 1e-9 * cf.slip_duration
+    x = res.body_state(0)[0]
+    dev = np.linalg.norm(x[:, 1:] - cf.contact_path(res.t), axis=1)
+    assert dev.max() <= 1e-9                     # m, the contact path of sec. V
+    assert res.energy_drift <= 1e-8

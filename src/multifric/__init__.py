@@ -20,10 +20,11 @@ from .kinematics import rolling_velocity
 from .result import Event, Result
 from .scene import Scene
 from . import scenes  # noqa: E402  (needs the above)
+from . import contact  # noqa: E402  (issue 9: the general contact engine, beside the paper's)
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "bodies", "laws", "scenes", "Scene", "simulate", "Result", "Event", "METHODS",
+    "bodies", "laws", "scenes", "contact", "Scene", "simulate", "Result", "Event", "METHODS",
     "rolling_velocity", "MultifricError", "ParameterError", "SimulationError",
 ]

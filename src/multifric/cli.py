@@ -95,6 +95,10 @@ def _list(args) -> int:
     for name in SCENES:
         print(describe(name))
         print()
+    from .contact.scenes import SCENES as CONTACT_SCENES, describe as contact_describe
+    for name in CONTACT_SCENES:   # issue 9: scenes of the general contact engine
+        print(contact_describe(name))
+        print()
     print("laws: " + ", ".join(f"{k} ({v.__name__})" for k, v in REGISTRY.items()))
     return 0
 
@@ -113,8 +117,12 @@ def _run_args(p):
 def _run(args) -> int:
     from .integrator import simulate
     from .scenes import SCENES, build
+    from .contact.scenes import SCENES as CONTACT_SCENES
+    if args.scene in CONTACT_SCENES:   # issue 9: the general contact engine
+        return _run_contact(args)
     if args.scene not in SCENES:
-        raise ParameterError("scene", args.scene, f"must be one of {', '.join(SCENES)}")
+        raise ParameterError("scene", args.scene,
+                             f"must be one of {', '.join(list(SCENES) + list(CONTACT_SCENES))}")
     opts = None
     if args.switch_step is not None:
         opts = {"switch_at": "steps", "switch_step": args.switch_step}
@@ -129,6 +137,40 @@ def _run(args) -> int:
         print(f"wrote {args.json}")
     if args.rrd:
         print(f"wrote {args.rrd}")
+    return 0 if res.status == "completed" else 1
+
+
+def _run_contact(args) -> int:
+    """``run`` for a scene of the contact engine (multifric.contact, issue 9)."""
+    import json as _json
+    from .contact import simulate as csimulate
+    from .contact.scenes import build as cbuild
+    for opt, bad in (("law", args.law), ("rrd", args.rrd), ("switch_step", args.switch_step),
+                     ("eps_v", args.eps_v), ("eps1", args.eps1), ("eps2", args.eps2)):
+        if bad is not None:
+            raise ParameterError(f"--{opt.replace('_', '-')}", bad,
+                                 f"is not supported by contact scene {args.scene!r} "
+                                 f"(exact Coulomb per contact; use --set)")
+    if args.method not in ("auto", "DOP853"):
+        raise ParameterError("--method", args.method,
+                             f"contact scene {args.scene!r} integrates with DOP853 only")
+    ov = parse_sets(args.set)
+    for opt in ("mu_s", "mu_k"):
+        if getattr(args, opt) is not None:
+            ov[opt] = getattr(args, opt)
+    sc = cbuild(args.scene, **ov)
+    t_end = args.t_end if args.t_end is not None else sc.t_end
+    res = csimulate(sc, t_end, rtol=args.rtol, atol=args.atol)
+    print(res.report())
+    out = sc.outputs(res)
+    for k, v in out.items():
+        print(f"  {k}: {v:.12g}" if isinstance(v, float) else f"  {k}: {v}")
+    if args.json:
+        summ = res.summary()
+        summ["outputs"] = {k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in out.items()}
+        with open(args.json, "w") as f:
+            _json.dump(summ, f, indent=1, default=float)
+        print(f"wrote {args.json}")
     return 0 if res.status == "completed" else 1
 
 

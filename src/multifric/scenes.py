@@ -169,7 +169,12 @@ def build(name: str, law: str = None, law_options: dict = None, **overrides) -> 
     [0.0007415, -0.0019559, 0.0869277]
     """
     if name not in SCENES:
-        raise ParameterError("scene", name, f"must be one of {', '.join(SCENES)}")
+        from .contact import scenes as _contact   # issue 9: the general contact engine
+        if name in _contact.SCENES and law is None and not law_options:
+            return _contact.build(name, **overrides)
+        raise ParameterError("scene", name,
+                             f"must be one of {', '.join(list(SCENES) + list(_contact.SCENES))}"
+                             + (" (contact scenes take no law)" if name in _contact.SCENES else ""))
     spec = SCENES[name]
     p = _resolve(spec, overrides)
     law_name = law or spec.default_law
