@@ -12,7 +12,10 @@ event              function (crosses 0 downwards)       pairs
 ``stick``          v_t . d_ref (d_ref: slip direction   slipping
                    at the segment start)
 ``touch-down``     gap - min(gap_0, 0) + 1e-12 m        open
-(redundant body)   largest common cone margin s*        (conic.py)
+(redundant body)   smallest margin of the minimum-norm  closed
+                   forces while they are admissible,
+                   then the largest common cone margin
+                   s* over all distributions (conic.py)
 =================  ===================================  ==============
 
 At an event the state is kept (or jumps at an impact, the ImpactLaw), and
@@ -41,7 +44,7 @@ from ..errors import ParameterError, SimulationError
 from .impact import InelasticCoulomb
 from .result import ContactEvent, ContactResult
 from .system import (cross, OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, ContactKin, Tolerances,
-                     find_mode, initial_phase, solve_body)
+                     _margins, find_mode, initial_phase, solve_body)
 from .world import BODY_STATES, ContactScene
 
 __all__ = ["simulate"]
@@ -198,7 +201,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 status, message = "too many events", f"more than {max_events} events"
                 break
             kind, k_or_b = meta[i]
-            b = scene.pairs[k_or_b].body if kind != "margin" else k_or_b
+            b = scene.pairs[k_or_b].body if kind not in ("margin", "mnmargin") else k_or_b
             y = _event_at(model, law, b, y, t, res, cause=(kind, k_or_b))
     except SimulationError as e:
         status, message = e.status, str(e)
@@ -218,10 +221,14 @@ def _make_events(model: _Model, y):
             cache[key] = model.solve(b, yy, want_margin=red[b])
         return cache[key]
 
-    red = []
+    red, cheap = [], []
     for b in range(scene.nb):
         _, _, s0 = model.solve(b, y)
         red.append(s0.redundant)
+        # a redundant body whose minimum-norm forces are admissible watches their margin
+        # (cheap); only once that fails does it watch the conic margin over all forces
+        cheap.append(s0.redundant and bool(s0.closed)
+                     and min(_margins(scene, s0, s0.tau).values()) > 1e-9 * s0.scale)
     events, meta = [], []
 
     def add(fn, kind, idx):
@@ -232,7 +239,9 @@ def _make_events(model: _Model, y):
 
     for b in range(scene.nb):
         closed = model.closed_list(b)
-        if red[b]:
+        if red[b] and cheap[b]:
+            add(lambda t, yy, b=b: _min_margin(scene, model.solve(b, yy)[2]), "mnmargin", b)
+        elif red[b]:
             add(lambda t, yy, b=b: solved(b, t, yy)[2].margin, "margin", b)
         for k, ph, e in closed:
             lw = scene.pairs[k].law
@@ -257,6 +266,11 @@ def _make_events(model: _Model, y):
     return events, meta
 
 
+def _min_margin(scene, sol):
+    m = _margins(scene, sol, sol.tau)
+    return min(m.values()) / sol.scale if m else math.inf
+
+
 def _cone(sol, k, mu):
     t = sol.tau[k]
     return (mu * t[0] - math.hypot(t[1], t[2])) / sol.scale
@@ -265,6 +279,12 @@ def _cone(sol, k, mu):
 def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
     """Resolve an event of body ``b`` at ``(t, y)``: impact, then the new mode; record events."""
     scene, tol = model.scene, model.tol
+    if cause and cause[0] == "mnmargin":
+        # the minimum-norm forces left a cone: does any distribution still hold?
+        _, _, s1 = model.solve(b, y, want_margin=True)
+        if s1.margin > tol.force:
+            return y          # yes: same mode, the next segment watches the conic margin
+        cause = ("margin", b)
     bk, cks = model.kin(b, y, all_pairs=True)
     o = BODY_STATES * b
     body = scene.bodies[b]

@@ -79,6 +79,7 @@ class Plane:
     normal: np.ndarray
     t1: np.ndarray = field(init=False, repr=False, compare=False)
     t2: np.ndarray = field(init=False, repr=False, compare=False)
+    B: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         p = _vec3(f"plane {self.name!r} point", self.point)
@@ -92,6 +93,7 @@ class Plane:
         t1, t2 = tangent_basis(n)
         object.__setattr__(self, "t1", t1)
         object.__setattr__(self, "t2", t2)
+        object.__setattr__(self, "B", np.column_stack([n, t1, t2]))
 
     @classmethod
     def incline(cls, name: str, alpha: float, point=(0.0, 0.0, 0.0)) -> "Plane":

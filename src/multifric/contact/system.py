@@ -81,6 +81,14 @@ def skew(r):
     return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
 
 
+def jac(r):
+    """Contact-point Jacobian [E, -skew(r)] (3 x 6): v_c = J (v, omega)."""
+    r0, r1, r2 = r
+    return np.array([[1.0, 0.0, 0.0, 0.0, r2, -r1],
+                     [0.0, 1.0, 0.0, -r2, 0.0, r0],
+                     [0.0, 0.0, 1.0, r1, -r0, 0.0]])
+
+
 class BodyKin:
     """Kinematics of one body at one state (world measure numbers)."""
 
@@ -113,7 +121,7 @@ class ContactKin:
         pb, D = pair.feature.support(nb)
         r = bk.R @ pb
         self.n = n
-        self.B = np.column_stack([n, pl.t1, pl.t2])
+        self.B = pl.B
         self.r = r
         self.P = bk.x + r
         self.gap = float(n @ (self.P - pl.point))
@@ -181,7 +189,7 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
     off = 0
     for k, phase, e in closed:
         ck = cks[k]
-        J = np.hstack([np.eye(3), -skew(ck.r)])
+        J = jac(ck.r)
         base = ck.bias if level == "acc" else J @ bk.u
         if phase == STICK:
             cols.append(J.T @ ck.B)
@@ -274,7 +282,7 @@ def _margins(scene, sol: BodySolution, tau: dict) -> dict:
 
 def contact_acc(sol: BodySolution, ck: ContactKin, level: str) -> np.ndarray:
     """Acceleration (acc level) or post-impact velocity (vel level) of a contact point."""
-    J = np.hstack([np.eye(3), -skew(ck.r)])
+    J = jac(ck.r)
     if level == "acc":
         return J @ sol.udot + ck.bias
     return J @ sol.udot
