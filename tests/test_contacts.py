@@ -278,3 +278,36 @@ def test_paper_sphere_slip_time_on_general_engine():
     dev = np.linalg.norm(x[:, 1:] - cf.contact_path(res.t), axis=1)
     assert dev.max() <= 1e-9                     # m, the contact path of sec. V
     assert res.energy_drift <= 1e-8
+
+
+# ---- an ellipsoid part: the paper's rattleback on both engines ------------------------
+def test_rattleback_ellipsoid_part_agrees_with_paper_engine():
+    # The general support-map kinematics of an ellipsoid part (curvature terms from
+    # dp/dn) against the paper's specialised kernel: rolling law = Coulomb(inf) here.
+    from multifric.contact import CompositeBody, ContactScene, Coulomb, EllipsoidPart
+    from multifric.rotation import quat_to_C
+    ps = mf.scenes.build("rattleback", law="rolling")
+    p = ps.params
+    pl = ps.placements[0]
+    T = 0.3
+    ref = mf.simulate(ps, T, rtol=1e-11, atol=1e-12)
+    assert ref.status == "completed"
+    I = np.array([[p["I11"], 0, 0], [0, p["I22"], p["I23"]], [0, p["I23"], p["I33"]]])
+    body = CompositeBody([EllipsoidPart((p["a"], p["b"], p["c"]), (p["h"], 0, 0), name="shell")],
+                         mass=p["M"], inertia=I, name="rattleback")
+    sc = ContactScene(g=p["g"])
+    sc.add_plane("ground")
+    sc.add(body, orientation=pl.quaternion, velocity=pl.velocity, omega=pl.omega,
+           resting_on="ground", law=Coulomb(math.inf, math.inf))
+    res = mf.contact.simulate(sc, T, rtol=1e-11, atol=1e-13)
+    assert res.status == "completed" and [e.kind for e in res.events] == ["stick"]
+    y_ref = ref.sol(T)
+    y = res.sol(T)
+    np.testing.assert_allclose(quat_to_C(y[3:7]), quat_to_C(y_ref[0:4]), atol=1e-8)
+    np.testing.assert_allclose(y[10:13], y_ref[4:7], rtol=1e-7, atol=1e-8)   # rad/s, body
+    np.testing.assert_allclose(y[7:10], y_ref[7:10], atol=1e-9)              # m/s
+    np.testing.assert_allclose(y[1:3] - sc.initial_state()[1:3],
+                               y_ref[10:12] - ref.sol(0.0)[10:12], atol=1e-9)   # m (x2, x3)
+    # the normal force of both
+    assert res.tau[-1, 0, 0] == pytest.approx(ref.tau[-1, 0, 0], rel=1e-7)
+    assert res.energy_drift <= 1e-8
