@@ -314,9 +314,11 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
                                                 "impulse": imp[k].tolist(),
                                                 "through": PHASE_NAMES[ph], "energy_lost": dE}))
         bk, cks = model.kin(b, y, all_pairs=True)
-        cand = [k for k in model.body_pairs[b]
-                if model.phase[k] != OPEN or (cks[k].gap <= tol.gap
-                                             and float(cks[k].n @ cks[k].vc) <= tol.v)]
+    # ---- candidates: touching and not separating (a contact leaving its plane with a
+    # normal speed, e.g. after an impact elsewhere on the body, is open)
+    cand = [k for k in model.body_pairs[b]
+            if (model.phase[k] != OPEN or cks[k].gap <= tol.gap)
+            and float(cks[k].n @ cks[k].vc) <= tol.v]
     # ---- mode search at the acceleration level
     phases = {}
     for k in cand:

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 
 from ...errors import ParameterError
-from . import hopping_sphere, incline_sphere, ladder, stool
+from . import hopping_sphere, incline_sphere, ladder, stool, tippe_top
 
 __all__ = ["SCENES", "build", "describe", "Param"]
 
@@ -23,7 +23,7 @@ class Param:
     doc: str
 
 
-SCENES = {m.NAME: m for m in (incline_sphere, stool, ladder, hopping_sphere)}
+SCENES = {m.NAME: m for m in (incline_sphere, stool, ladder, hopping_sphere, tippe_top)}
 
 
 def build(name: str, **overrides):

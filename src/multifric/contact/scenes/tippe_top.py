@@ -1,0 +1,80 @@
+"""``tippe-top``: a ball with a peg (Leine & Glocker 2003 parameters).
+
+m = 6e-3 kg, I1 = 7e-7 (symmetry axis b1), I2 = I3 = 8e-7 kg m^2; ball radius
+15 mm whose centre is 3 mm above the mass centre along b1; peg sphere
+5 mm at 16 mm above the mass centre; mu = 0.3; released with the axis
+tilted theta0 = 0.1 rad from the vertical, spinning 180 rad/s about it,
+the mass centre at rest (the contact point slips).
+
+* ``law=0``: exact Coulomb with true sticking - the slip dies within a few
+  hundredths of a second and the top then rolls, rising upright: it does
+  not turn over (inversion needs sliding; Leine & Glocker add spin friction,
+  a later issue).
+* ``law=1``: the regularised law -mu tau1 v/(|v| + eps_v): it keeps sliding
+  and turns over onto its peg (the peg touches when 15 + 13 cos(theta) = 5 mm,
+  theta = 140.3 deg), at a time that depends strongly on eps_v.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+NAME = "tippe-top"
+DOC = "tippe top: exact Coulomb rolls upright; regularised law turns over onto its peg"
+T_END = 10.0
+
+
+def params():
+    from . import Param
+    return {
+        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)"),
+        "mu": Param(0.3, "-", "friction coefficient (mu_s = mu_k)"),
+        "theta0": Param(0.1, "rad", "initial tilt of the symmetry axis from the vertical"),
+        "spin": Param(180.0, "rad/s", "initial spin about the symmetry axis"),
+        "law": Param(0.0, "-", "0: exact Coulomb with sticking; 1: regularised (eps_v)"),
+        "eps_v": Param(1e-2, "m/s", "regularised law's speed"),
+    }
+
+
+def build(p):
+    from .. import CompositeBody, ContactScene, Coulomb, Regularised, SpherePart
+    sc = ContactScene(g=p["g"], name=NAME)
+    sc.add_plane("ground")
+    b = CompositeBody([SpherePart(0.015, (0.003, 0.0, 0.0), name="ball"),
+                       SpherePart(0.005, (0.016, 0.0, 0.0), name="peg")], mass=6e-3,
+                      inertia=(7e-7, 8e-7, 8e-7), name="top")
+    th = p["theta0"]
+    c, s = math.cos(th), math.sin(th)
+    C = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    law = Regularised(p["mu"], p["eps_v"]) if p["law"] else Coulomb(p["mu"], p["mu"])
+    sc.add(b, orientation=C, omega=(p["spin"], 0.0, 0.0), resting_on="ground", law=law)
+    return sc
+
+
+def theta(res) -> np.ndarray:
+    """Tilt of the symmetry axis from the vertical, rad, at every sample."""
+    from ...rotation import quat_to_C
+    return np.array([math.acos(max(-1.0, min(1.0, quat_to_C(q)[0, 0])))
+                     for q in res.body_state(0)[1]])
+
+
+def outputs(res) -> dict:
+    th = theta(res)
+    out = {"theta_max_deg": math.degrees(float(th.max())),
+           "theta_final_deg": math.degrees(float(th[-1]))}
+    st = [e for e in res.events if e.kind == "stick"]
+    out["t_stick"] = st[0].t if st else None
+    i = np.nonzero(th > math.pi / 2)[0]
+    if i.size:
+        from scipy.optimize import brentq
+        from ...rotation import quat_to_C
+        f = lambda t: quat_to_C(res.sol(t)[3:7])[0, 0]  # noqa: E731  cos(theta)
+        out["t_theta_90"] = brentq(f, res.t[i[0] - 1], res.t[i[0]], xtol=1e-12)
+    else:
+        out["t_theta_90"] = None
+    peg = [e for e in res.events if e.contact.startswith("top/peg") and e.kind in
+           ("impact", "touch-down")]
+    out["t_peg_touch"] = peg[0].t if peg else None
+    return out
