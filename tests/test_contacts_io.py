@@ -128,3 +128,24 @@ def test_result_histories_shapes_and_events_named():
     assert s["nfev"] == res.nfev and s["steps"] > 0 and s["n_events"] == len(res.events)
     assert "E_diss" in s and "wall_s" in s
     assert "nfev" in res.report()
+
+
+def test_painleve_rod_is_a_clear_stop():
+    # A thin rod leaning at 45 deg on its lower end, sliding: the normal-acceleration
+    # coefficient is (1/m)(1 + 3 cos^2 - 3 mu sin cos) for one sliding direction, so a
+    # consistent normal force exists iff mu < (1 + 3 cos^2)/(3 sin cos) = 5/3 at 45 deg.
+    def run(mu, v):
+        sc = ContactScene()
+        sc.add_plane("ground")
+        rod = CompositeBody([CapsulePart((-0.5, 0, 0), (0.5, 0, 0), 0.002, mass=1.0,
+                                         name="rod")], name="rod")
+        c = math.cos(math.pi / 4)
+        C = np.array([[c, -c, 0.0], [c, c, 0.0], [0.0, 0.0, 1.0]])   # b1 at 45 deg
+        sc.add(rod, orientation=C, resting_on="ground", velocity=(0.0, v, 0.0),
+               law=Coulomb(mu, mu))
+        return mf.contact.simulate(sc, 0.01)
+    st = {(mu, v): run(mu, v).status for mu in (1.5, 1.9) for v in (-1.0, 1.0)}
+    assert st[(1.5, -1.0)] == st[(1.5, 1.0)] == "completed"
+    assert sorted([st[(1.9, -1.0)], st[(1.9, 1.0)]]) == ["completed", "painleve"]
+    res = run(1.9, -1.0) if st[(1.9, -1.0)] == "painleve" else run(1.9, 1.0)
+    assert "Painleve" in res.message and "\n" not in res.message
