@@ -39,7 +39,7 @@ def write_figures(out: str) -> list:
     ax[0].axhline(math.degrees(math.acos(2 / 3 * math.cos(math.radians(20)))), color="k", lw=0.5)
     ax[0].set(xlabel="t (s)", ylabel="theta (deg)", title="ladder: rail angle")
     ax[0].legend(fontsize=7)
-    ax[1].set(xlabel="t (s)", ylabel="tau1 (N)", title="normal forces, left rail", ylim=(-1, 80))
+    ax[1].set(xlabel="t (s)", ylabel="tau1 (N)", title="normal forces, left rail (dashed: friction)", ylim=(-1, 80))
     ax[1].legend(fontsize=6)
     fig.tight_layout()
     p = os.path.join(out, "contact_ladder.png")

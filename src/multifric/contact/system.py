@@ -117,17 +117,23 @@ class ContactKin:
     def __init__(self, pair: Pair, bk: BodyKin):
         pl = pair.plane
         n = pl.normal
-        nb = bk.R.T @ n
-        pb, D = pair.feature.support(nb)
-        r = bk.R @ pb
+        f = pair.feature
+        w = bk.w
+        if f.kind == "sphere":
+            # p = c - rad n: the contact point moves over the sphere at rad (w x n)
+            r = bk.R @ f.centre - f.radius * n
+            prel = f.radius * cross(w, n)
+        else:
+            nb = bk.R.T @ n
+            pb, D = f.support(nb)
+            r = bk.R @ pb
+            prel = bk.R @ (D @ -cross(bk.wB, nb))
         self.n = n
         self.B = pl.B
         self.r = r
         self.P = bk.x + r
         self.gap = float(n @ (self.P - pl.point))
-        w = bk.w
         self.vc = bk.v + cross(w, r)
-        prel = bk.R @ (D @ -cross(bk.wB, nb))
         self.bias = cross(w, cross(w, r)) + cross(w, prel)
         self.vt = self.vc - n * (n @ self.vc)
 
@@ -249,13 +255,9 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
         blocks = [(o, 3 if ph == STICK else 1, scene.pairs[k].law.mu_s)
                   for (k, ph, e), o in zip(closed, offsets)]
         mn = min(_margins(scene, sol, sol.tau).values()) / scale
-        if mn >= 0.0:
-            sol.margin = mn  # the minimum-norm distribution holds (a lower bound suffices)
-            sm, lam2 = max_margin(lam, N, blocks, scale)
-            sol.margin = sm
-        else:
-            sm, lam2 = max_margin(lam, N, blocks, scale)
-            sol.margin = sm
+        sol.margin, lam2 = max_margin(lam, N, blocks, scale)
+        if mn < 0.0:
+            # the minimum-norm forces leave a cone: report the largest-margin distribution
             for (k, phase, e), o in zip(closed, offsets):
                 if phase == STICK:
                     sol.tau[k] = lam2[o:o + 3].copy()
