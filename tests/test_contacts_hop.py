@@ -93,3 +93,40 @@ def test_hop_flight_and_impact_against_ballistics():
     after = (res.t > t_im) & (res.t < (res.events[5].t if len(res.events) > 5 else 2.0))
     assert np.all(res.phase[after, 0] == "stick")
     assert np.all(res.tau[after, 0, 0] >= 0)
+
+
+def test_impact_law_interface_custom_law_and_energy_accounting():
+    # A user law behind the ImpactLaw interface: normal impulse only (no friction
+    # impulse).  A ball dropped with a horizontal speed keeps it through the impact and
+    # loses exactly its normal kinetic energy M v_n^2 / 2, which goes into E_diss.
+    from multifric.contact import (CompositeBody, ContactScene, Coulomb, ImpactLaw,
+                                   SpherePart)
+    from multifric.contact.system import SLIP, find_mode
+
+    class NormalOnly(ImpactLaw):
+        name = "normal-only"
+
+        def resolve(self, scene, b, bk, cks, cand, tol):
+            phases = {k: (SLIP, None) for k in cand}       # force along n only
+            phases, sol = find_mode(scene, b, bk, cks, cand, phases, tol, level="vel")
+            return sol.udot, phases, {k: sol.tau[k] for k, _, _ in sol.closed}
+
+    sc = ContactScene()
+    sc.add_plane("ground")
+    ball = CompositeBody([SpherePart(0.1, name="ball")], mass=2.0, inertia=(8e-3,) * 3,
+                         name="ball")
+    h = 0.2
+    sc.add(ball, position=(0.1 + h, 0.0, 0.0), velocity=(0.0, 1.0, 0.0),
+           law=Coulomb(0.5, 0.4))
+    res = mf.contact.simulate(sc, 0.3, impact_law=NormalOnly())
+    assert res.status == "completed"
+    imp = res.events_of("impact")[0]
+    vn = math.sqrt(2 * 9.81 * h)
+    assert imp.t == pytest.approx(vn / 9.81, rel=1e-9)             # free fall
+    assert imp.info["approach_speed"] == pytest.approx(vn, rel=1e-9)
+    assert imp.info["energy_lost"] == pytest.approx(0.5 * 2.0 * vn * vn, rel=1e-9)
+    j = int(np.nonzero(res.t == imp.t)[0][-1])
+    np.testing.assert_allclose(res.y[j, 7:10], [0.0, 1.0, 0.0], atol=1e-9)  # v_t kept
+    assert res.energy_drift <= 1e-8
+    # then it slides (friction -mu_k g) until it rolls: the Coulomb law still acts
+    assert [e.kind for e in res.events][-1] == "stick"

@@ -11,8 +11,10 @@ impulse: with impulses ``Lambda_k`` at the candidate contacts,
     or     Lambda_t,k = -mu_k Lambda_n,k v_t,k+/|v_t,k+|         (slides through)
 
 solved by the same bounded mode search as the contact forces
-(:func:`system.find_mode` at the velocity level, impulses in N s).  Its
-energy loss ``E- - E+ >= 0`` is added to ``E_diss`` by the engine.
+(:func:`system.find_mode` at the velocity level, impulses in N s).  A pair
+with the regularised law slides through an impact with ``mu_k`` (a
+regularised law has no stick cone).  Its energy loss ``E- - E+ >= 0`` is
+added to ``E_diss`` by the engine (a law that creates energy stops the run).
 """
 
 from __future__ import annotations
