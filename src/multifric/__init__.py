@@ -37,9 +37,14 @@ def __getattr__(name):
     if name in ("simulate", "METHODS"):
         from . import integrator
         return getattr(integrator, name)
+    if name == "contact":
+        # issue 9's general contact engine (beside the paper's path); it imports
+        # scipy.integrate, so it too is loaded on first use
+        import importlib
+        return importlib.import_module(".contact", __name__)
     raise AttributeError(f"module 'multifric' has no attribute {name!r}")
 
 __all__ = [
-    "bodies", "laws", "scenes", "Scene", "simulate", "Result", "Event", "METHODS",
+    "bodies", "laws", "scenes", "contact", "Scene", "simulate", "Result", "Event", "METHODS",
     "rolling_velocity", "MultifricError", "ParameterError", "SimulationError",
 ]
