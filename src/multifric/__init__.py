@@ -26,4 +26,14 @@ __version__ = "0.1.0"
 __all__ = [
     "bodies", "laws", "scenes", "Scene", "simulate", "Result", "Event", "METHODS",
     "rolling_velocity", "MultifricError", "ParameterError", "SimulationError",
+    "sweep", "latin_hypercube",
 ]
+
+
+def __getattr__(name):
+    # lazy: only a sweep imports dask, pandas, pyarrow and tqdm (multifric.sweep)
+    if name in ("sweep", "latin_hypercube"):
+        import importlib
+        mod = importlib.import_module(".sweep", __name__)  # callable: mf.sweep(...)
+        return mod if name == "sweep" else mod.latin_hypercube
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

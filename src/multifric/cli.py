@@ -261,6 +261,113 @@ def _compare(args) -> int:
     return 1 if failed else 0
 
 
+# ---- sweep --------------------------------------------------------------
+def _sweep_args(p):
+    p.add_argument("scene", help="rattleback | sleeping-top | sphere")
+    p.add_argument("--grid", action="append", default=[], metavar="NAME=LO:HI:N",
+                   help="a swept parameter by the paper's symbol (or t_end, rtol, atol): "
+                        "N evenly spaced values LO..HI, or NAME=V1,V2,...; repeat for a product")
+    p.add_argument("--samples", metavar="FILE", default=None,
+                   help="a table of runs instead of --grid: .csv or .parquet, one column per "
+                        "parameter")
+    p.add_argument("--lhs", metavar="NAME=LO:HI", action="append", default=[],
+                   help="a seeded Latin hypercube instead of --grid (repeat per parameter; "
+                        "with --n and --seed)")
+    p.add_argument("--n", type=int, default=None, help="Latin hypercube: number of runs")
+    p.add_argument("--seed", type=int, default=0, help="Latin hypercube: seed (default 0)")
+    p.add_argument("--law", default=None,
+                   help="law spec as for compare: two-phase | continuous:1e-3 | classical:1e-4 "
+                        "| rolling ... (default: the scene's, two-phase)")
+    p.add_argument("--t-end", type=_float, default=None, help="final time, s (default: the paper's)")
+    p.add_argument("--rtol", type=_float, default=1e-9, help="solver relative tolerance (default 1e-9)")
+    p.add_argument("--atol", type=_float, default=1e-9, help="solver absolute tolerance (default 1e-9)")
+    p.add_argument("--method", default="auto", help="solver (as for run; default auto)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="a scene parameter held fixed for every run (repeatable)")
+    p.add_argument("--outputs", default=None, metavar="NAME[,NAME...]",
+                   help="output columns (default: all of the scene's and the standard ones)")
+    p.add_argument("--out", default="sweep.parquet", metavar="FILE.parquet",
+                   help="Parquet dataset directory, written as runs finish (default sweep.parquet)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="worker processes of the embedded local cluster (default: one per core)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="use a running Dask scheduler, tcp://HOST:PORT, instead of a local cluster")
+    p.add_argument("--timeout", type=_float, default=10.0,
+                   help="seconds to wait for --scheduler to answer (default 10)")
+    p.add_argument("--batch-size", type=int, default=None, metavar="K",
+                   help="runs per Dask task (default: about 8 tasks per worker, at most 64 runs)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--resume", action="store_true",
+                   help="--out holds a different sweep: keep its matching rows, run the rest")
+    g.add_argument("--overwrite", action="store_true",
+                   help="--out holds a different sweep: replace it")
+    p.add_argument("--plot", metavar="FILE.png", default=None,
+                   help="draw a heat map (two swept parameters) or a line (one) of --plot-output")
+    p.add_argument("--plot-output", default=None, metavar="NAME",
+                   help="column to plot (default: rattleback spin_sign_final, sphere "
+                        "slip_duration, sleeping-top delta_final_deg)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _sweep_cmd(args) -> int:
+    import os
+    from .sweep import latin_hypercube, parse_range, plot, sweep
+    kinds = sum(bool(x) for x in (args.grid, args.samples, args.lhs))
+    if kinds != 1:
+        raise ParameterError("--grid", " ".join(args.grid) or None,
+                             "give exactly one of --grid, --samples and --lhs")
+    grid = samples = None
+    if args.grid:
+        grid = {}
+        for it in args.grid:
+            if "=" not in it:
+                raise ParameterError("--grid", it, "must be NAME=LO:HI:N or NAME=V1,V2,...")
+            k, v = (s.strip() for s in it.split("=", 1))
+            if k in grid:
+                raise ParameterError("--grid", it, f"{k} is given twice")
+            grid[k] = parse_range(k, v)
+    elif args.samples:
+        import pandas as pd
+        if not os.path.isfile(args.samples):
+            raise ParameterError("--samples", args.samples, "does not exist or is not a file")
+        try:
+            samples = (pd.read_parquet(args.samples) if args.samples.endswith(".parquet")
+                       else pd.read_csv(args.samples))
+        except Exception as e:  # noqa: BLE001  (one line, not a traceback)
+            raise ParameterError("--samples", args.samples, f"cannot be read: {e}") from None
+    else:
+        if args.n is None:
+            raise ParameterError("--n", None, "--lhs needs the number of runs --n")
+        ranges = {}
+        for it in args.lhs:
+            if "=" not in it:
+                raise ParameterError("--lhs", it, "must be NAME=LO:HI")
+            k, v = (s.strip() for s in it.split("=", 1))
+            ranges[k] = v
+        samples = latin_hypercube(ranges, args.n, seed=args.seed)
+    fixed = parse_sets(args.set)
+    outputs = [s.strip() for s in args.outputs.split(",") if s.strip()] if args.outputs else None
+    df = sweep(args.scene, grid=grid, samples=samples, law=args.law, t_end=args.t_end,
+               outputs=outputs, out=args.out, scheduler=args.scheduler, workers=args.workers,
+               rtol=args.rtol, atol=args.atol, method=args.method, fixed=fixed,
+               batch_size=args.batch_size, resume=args.resume, overwrite=args.overwrite,
+               progress=False if args.quiet else None, timeout=args.timeout)
+    a = df.attrs
+    n_bad = int((df["status"] != "completed").sum()) if len(df) else 0
+    print(f"{len(df)} runs: {a['computed']} computed, {a['reused']} reused from {args.out}, "
+          f"{n_bad} not completed, {a['lost']} lost; {a['elapsed_s']:.1f} s"
+          + (f" on {a['n_workers']} worker(s), {a['batch_size']} run(s) per task"
+             if a["computed"] else ""))
+    if n_bad:
+        for st, n in df.loc[df["status"] != "completed", "status"].value_counts().items():
+            print(f"  {st}: {n}")
+    print(f"wrote {args.out}")
+    if args.plot:
+        plot(df, output=args.plot_output, path=args.plot)
+        print(f"wrote {args.plot}")
+    return 0 if a["complete"] else 1
+
+
 #: name -> (add_arguments(parser), handler(args) -> int, help)
 COMMANDS = {
     "list": (_list_args, _list, "the built-in scenes with their parameters, values and units"),
@@ -269,6 +376,7 @@ COMMANDS = {
     "view": (_view_args, _view, "open a .rrd recording in rerun's viewer (or say what to run)"),
     "bench": (_bench_args, _bench, "speed against error: solvers x tolerances vs a tight reference"),
     "compare": (_compare_args, _compare, "friction laws side by side on one scene: outputs, error vs a reference, cost"),
+    "sweep": (_sweep_args, _sweep_cmd, "a parameter sweep on Dask (local cores or a cluster) into a Parquet dataset"),
 }
 
 
