@@ -843,7 +843,7 @@ def _bar(progress, total, initial, failed):
 
 
 # ---- pictures ----------------------------------------------------------------------
-def plot(df, output=None, x=None, y=None, path=None, title=None):
+def plot(df, output=None, x=None, y=None, path=None, title=None, ax=None):
     """A heat map of ``output`` over two swept parameters, or a line over one.
 
     Parameters
@@ -858,15 +858,14 @@ def plot(df, output=None, x=None, y=None, path=None, title=None):
         parameters are averaged over).
     path : str or path, optional
         Write a PNG there (atomically); otherwise return the figure.
+    title : str, optional
+    ax : matplotlib.axes.Axes, optional
+        Draw into this axes (e.g. one panel of a larger figure).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib
-    if path is not None:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     params = list(df.attrs.get("parameters") or df.attrs.get("spec", {}).get("parameters") or [])
     scene = df.attrs.get("scene") or df.attrs.get("spec", {}).get("scene")
     output = output or DEFAULT_PLOT_OUTPUT.get(scene)
@@ -883,14 +882,25 @@ def plot(df, output=None, x=None, y=None, path=None, title=None):
     if x is None and y is None and len(varying) > 2:
         raise ParameterError("plot", varying, "more than two parameters vary; choose x and y")
     ok = df[df["status"] == "completed"]
-    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=120)
+    if ax is not None:
+        fig = ax.figure
+    elif path is not None:   # no pyplot, no backend switch: a figure only for the file
+        from matplotlib.figure import Figure
+        fig = Figure(figsize=(6.4, 4.8), dpi=120)
+        ax = fig.add_subplot()
+    else:
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=120)
     if len(axes) == 1:
         s = ok.groupby(axes[0])[output].mean()
         ax.plot(s.index, s.values, "o-")
         ax.set_xlabel(axes[0])
         ax.set_ylabel(output)
     else:
-        tab = ok.pivot_table(index=axes[1], columns=axes[0], values=output, aggfunc="mean")
+        # every cell of the grid, blank (NaN) where the run failed or has no value
+        full = df.assign(**{output: df[output].where(df["status"] == "completed")})
+        tab = full.pivot_table(index=axes[1], columns=axes[0], values=output, aggfunc="mean",
+                               dropna=False)
         xs, ys = tab.columns.to_numpy(float), tab.index.to_numpy(float)
         vals = tab.to_numpy(float)
         if output.startswith("spin_sign"):
@@ -907,12 +917,11 @@ def plot(df, output=None, x=None, y=None, path=None, title=None):
             ax.text(0.01, 0.01, f"{nfail} run(s) not completed (blank)", transform=ax.transAxes,
                     fontsize=8)
     ax.set_title(title or f"{scene}: {output} ({len(ok)} of {len(df)} runs completed)")
-    fig.tight_layout()
     if path is not None:
         from .io import atomic_path
+        fig.tight_layout()
         with atomic_path(path) as tmp:
             fig.savefig(tmp, format="png")
-        plt.close(fig)
     return fig
 
 
