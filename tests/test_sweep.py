@@ -309,3 +309,20 @@ def test_embedded_local_cluster_started_and_closed(tmp_path):
         time.sleep(0.1)
     else:
         pytest.fail(f"worker process {pid} still running after the sweep")
+
+
+# ---- the example runs (a 3 x 2 grid on the test cluster) ------------------------------
+def test_reversal_map_example(client, tmp_path):
+    ex = os.path.join(os.path.dirname(__file__), os.pardir, "examples", "reversal_map.py")
+    png = tmp_path / "map.png"
+    p = subprocess.run([sys.executable, ex, "--u1", "3", "--i23", "2", "--png", str(png),
+                        "--data", str(tmp_path / "map.parquet"),
+                        "--scheduler", client.scheduler.address],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert "6 runs (6 computed, 0 reused), 6 completed" in p.stdout
+    # the grid's I23 = -4e-5 and +4e-5 rows: the spin ends against the sign of I23
+    # (the map's claim), for all three initial spins -6, 0, 6 rad/s
+    assert "I23 >= +1.2e-5: 3 runs, final spin signs [-1]" in p.stdout
+    assert "I23 <= -1.2e-5: 3 runs, final spin signs [1]" in p.stdout
+    assert png.read_bytes()[:4] == b"\x89PNG"

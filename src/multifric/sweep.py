@@ -377,9 +377,11 @@ def _validate(spec):
     clash = sorted(set(spec.names) & (set(STANDARD_OUTPUTS) | set(COST_COLUMNS) | {"run_id", "run"}))
     if clash:
         raise ParameterError(clash[0], "(swept)", "clashes with an output column's name")
-    # the first run's scene is built here: a bad value common to all runs
-    # (e.g. a negative radius in the fixed overrides) is reported at once
-    _make_scene(spec, spec.runs[0])
+    # a built-in scene is built here with the fixed values only: a bad value common
+    # to all runs (e.g. a negative radius in ``fixed``) is reported at once, while a
+    # bad swept value is the row of its own run ("not run")
+    if isinstance(spec.scene, str):
+        _make_scene(spec, {})
 
 
 # ---- one run, one batch (executed on the workers) --------------------------------
@@ -783,8 +785,11 @@ def _execute(spec, todo, done, state, out, client, scheduler, workers, timeout, 
         batches = [todo[k:k + bs] for k in range(0, len(todo), bs)]
         futures = {}
         light = spec.light()
+        nonce = os.urandom(4).hex()
         for b in batches:
-            key = f"multifric-batch-{spec.sweep_hash}-{_hash([rid for _, rid, _ in b])}"
+            # unique per call: a batch cancelled by an interrupted call is not confused
+            # with the same batch resubmitted by the next (rows are de-duplicated by run_id)
+            key = f"multifric-batch-{_hash([rid for _, rid, _ in b])}-{nonce}"
             f = cl.submit(_run_batch, light, b, key=key, pure=False, retries=retries)
             futures[f] = b
         bar = _bar(progress, total, len(done), state["failed"])
