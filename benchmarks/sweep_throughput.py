@@ -12,7 +12,9 @@ For a sphere sweep (u5 x mu_k, ~20 ms a run) and a rattleback sweep (u1 x I23,
   ``multifric.sweep`` call (Parquet part files written as batches finish)
   -> runs/s, the speed-up of 2 workers over 1, and the overhead per run,
   ``elapsed * workers / runs - in-process seconds per run`` (scheduling,
-  serialisation, the Parquet writes, idle tail);
+  serialisation, the Parquet writes, idle tail), and the same against the
+  runs' own time measured inside the workers (``total_s``), which is less
+  sensitive to other load on the machine;
 * the same with one run per task (``batch_size=1``) -> what batching saves.
 
 It prints a markdown table and the machine's load (``uptime``) before and
@@ -81,7 +83,7 @@ def on_cluster(scene, grid, n_workers, batch_size=None):
                           batch_size=batch_size, progress=False)
             el = time.perf_counter() - t0
         assert df.attrs["complete"] and (df["status"] == "completed").all()
-        return len(df), el, df.attrs["batch_size"], max(load.values())
+        return len(df), el, df.attrs["batch_size"], max(load.values()), float(df["total_s"].sum())
 
 
 def main():
@@ -99,25 +101,29 @@ def main():
                 "in_process_runs_per_s": n / el0}
         print(f"{scene}: in-process {n / el0:.1f} runs/s", flush=True)
         for nw, bs in ((1, None), (2, None), (2, 1)):
-            n, el, used_bs, load_s = on_cluster(scene, grid, nw, bs)
+            n, el, used_bs, load_s, inner = on_cluster(scene, grid, nw, bs)
             r = dict(base, workers=nw, batch_size=used_bs, elapsed_s=el, runs_per_s=n / el,
-                     overhead_s_per_run=el * nw / n - el0 / n, kernel_load_s=load_s)
+                     overhead_s_per_run=el * nw / n - el0 / n,
+                     worker_s_per_run=inner / n,
+                     overhead_vs_worker_s_per_run=(el * nw - inner) / n, kernel_load_s=load_s)
             recs.append(r)
             print(f"  {nw} worker(s), {used_bs} run(s)/task: {n / el:.1f} runs/s "
-                  f"(overhead {1e3 * r['overhead_s_per_run']:.2f} ms/run; "
-                  f"kernel load {load_s:.1f} s/worker)", flush=True)
+                  f"(overhead {1e3 * r['overhead_s_per_run']:.2f} ms/run vs in-process, "
+                  f"{1e3 * r['overhead_vs_worker_s_per_run']:.2f} ms/run vs the runs' own time "
+                  f"in the workers; kernel load {load_s:.1f} s/worker)", flush=True)
     after = uptime()
     lines = [f"load before: `{before}`", f"load after: `{after}`", "",
              "| scene | runs | workers | runs/task | runs/s | in-process runs/s | "
-             "speed-up vs 1 worker | overhead ms/run | kernel load s/worker |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "speed-up vs 1 worker | overhead ms/run vs in-process | "
+             "overhead ms/run vs in-worker run time | kernel load s/worker |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in recs:
         one = next(x for x in recs if x["scene"] == r["scene"] and x["workers"] == 1)
         r["speedup_vs_1"] = r["runs_per_s"] / one["runs_per_s"]
         lines.append(f"| {r['scene']} | {r['runs']} | {r['workers']} | {r['batch_size']} | "
                      f"{r['runs_per_s']:.1f} | {r['in_process_runs_per_s']:.1f} | "
                      f"{r['speedup_vs_1']:.2f} | {1e3 * r['overhead_s_per_run']:.2f} | "
-                     f"{r['kernel_load_s']:.1f} |")
+                     f"{1e3 * r['overhead_vs_worker_s_per_run']:.2f} | {r['kernel_load_s']:.1f} |")
     text = "\n".join(lines) + "\n"
     print()
     print(text)

@@ -404,6 +404,9 @@ def _warm_up(spec, scene, method):
 
 
 def _finite(x):
+    """An output value as a float (NaN for None, NaN or infinity); other types as they are."""
+    if x is None:
+        return float("nan")
     try:
         v = float(x)
     except (TypeError, ValueError):
@@ -513,7 +516,6 @@ def read(path):
 
 def _write_part(path, rows):
     """One batch -> ``path/part-<hash of its run ids>.parquet``, atomically."""
-    import pandas as pd
     import pyarrow as pa
     import pyarrow.parquet as pq
     from .io import atomic_path
@@ -521,7 +523,13 @@ def _write_part(path, rows):
     target = os.path.join(path, f"part-{_hash(ids)}.parquet")
     if os.path.exists(target):
         return target
-    table = pa.Table.from_pandas(_frame(rows, pd), preserve_index=False)
+    # straight from the row dicts (~3 ms a part here, against ~19 ms through pandas):
+    # the driver writes every part, so this bounds the batches per second it can take
+    # (from_pylist takes its columns from the first row: give every row all keys;
+    # a scene output a run does not define, e.g. no slip end, is NaN)
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    nan = float("nan")
+    table = pa.Table.from_pylist([{k: r.get(k, nan) for k in keys} for r in rows])
     with atomic_path(target) as tmp:
         pq.write_table(table, tmp)
     return target
@@ -648,7 +656,8 @@ def sweep(scene, grid=None, samples=None, law=None, t_end=None, outputs=None, cl
         A built-in scene name (``"rattleback"``, ``"sleeping-top"``,
         ``"sphere"``), parameters by the paper's symbol (see
         :func:`multifric.scenes.build`), or a function ``f(**params) ->
-        Scene`` (picklable: module-level).
+        Scene`` (sent to the workers by cloudpickle: a function of an
+        importable module, or one defined in the calling script).
     grid : dict, optional
         name -> values (sequence) or range text ``"LO:HI:N"`` / ``"V1,V2"``;
         the sweep is the product of the lists (last name fastest).
@@ -740,6 +749,8 @@ def sweep(scene, grid=None, samples=None, law=None, t_end=None, outputs=None, cl
         raise ParameterError("max_batches", max_batches, "must be an integer >= 1")
     if workers is not None and (int(workers) != workers or workers < 1):
         raise ParameterError("workers", workers, "must be an integer >= 1")
+    from .errors import check_positive
+    timeout = check_positive("timeout", timeout)
     if sum(x is not None for x in (client, scheduler, workers)) > 1:
         raise ParameterError("client/scheduler/workers", (client, scheduler, workers),
                              "give at most one: an existing cluster (client or scheduler) or the "
