@@ -1,6 +1,6 @@
 """Sweep throughput: runs per second with 1 and 2 Dask workers, overhead per run.
 
-Run:  python benchmarks/sweep_throughput.py [--sphere N] [--rattleback N] [--out DIR]
+Run:  python benchmarks/sweep_throughput.py [--sphere N] [--rattleback N] [--repeats K] [--out DIR]
 
 For a sphere sweep (u5 x mu_k, ~20 ms a run) and a rattleback sweep (u1 x I23,
 ~75 ms a run) it measures
@@ -18,8 +18,9 @@ For a sphere sweep (u5 x mu_k, ~20 ms a run) and a rattleback sweep (u1 x I23,
 * the same with one run per task (``batch_size=1``) -> what batching saves.
 
 It prints a markdown table and the machine's load (``uptime``) before and
-after; timings on a shared machine are noisy, so compare only ratios measured
-in the same run.  ``--out DIR`` also writes sweep_throughput.md/.json there.
+after; every figure is the fastest of ``--repeats`` (default 3) timings.
+Timings on a shared machine are noisy: compare only ratios measured in the
+same run, on an idle machine (about 5 minutes there).  ``--out DIR`` also writes sweep_throughput.md/.json there.
 """
 
 import argparse
@@ -56,20 +57,21 @@ def warm(scene_name):
     return time.perf_counter() - t0
 
 
-def in_process(scene, grid):
-    import multifric as mf
+def in_process(scene, grid, repeats):
     from multifric.sweep import _Spec, grid_runs, run_one
     runs = grid_runs(grid)
     spec = _Spec(scene, None, None, 1e-9, 1e-9, "auto", None, {}, runs, list(grid))
     warm(scene)
-    t0 = time.perf_counter()
-    rows = [run_one(spec.light(), p) for p in runs]
-    el = time.perf_counter() - t0
-    assert all(r["status"] == "completed" for r in rows), [r["message"] for r in rows]
-    return len(runs), el
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        rows = [run_one(spec.light(), p) for p in runs]
+        best = min(best, time.perf_counter() - t0)
+        assert all(r["status"] == "completed" for r in rows), [r["message"] for r in rows]
+    return len(runs), best
 
 
-def on_cluster(scene, grid, n_workers, batch_size=None):
+def on_cluster(scene, grid, n_workers, batch_size, repeats):
     import distributed
     import multifric as mf
     with distributed.LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
@@ -77,31 +79,37 @@ def on_cluster(scene, grid, n_workers, batch_size=None):
                                   silence_logs=logging.ERROR) as cluster, \
             distributed.Client(cluster, set_as_default=False) as client:
         load = client.run(warm, scene)           # kernel load, once per worker
-        with tempfile.TemporaryDirectory() as d:
-            t0 = time.perf_counter()
-            df = mf.sweep(scene, grid=grid, client=client, out=os.path.join(d, "b.parquet"),
-                          batch_size=batch_size, progress=False)
-            el = time.perf_counter() - t0
-        assert df.attrs["complete"] and (df["status"] == "completed").all()
-        return len(df), el, df.attrs["batch_size"], max(load.values()), float(df["total_s"].sum())
+        best = None
+        for _ in range(repeats):                 # the fastest of `repeats` sweeps
+            with tempfile.TemporaryDirectory() as d:
+                t0 = time.perf_counter()
+                df = mf.sweep(scene, grid=grid, client=client, out=os.path.join(d, "b.parquet"),
+                              batch_size=batch_size, progress=False)
+                el = time.perf_counter() - t0
+            assert df.attrs["complete"] and (df["status"] == "completed").all()
+            if best is None or el < best[1]:
+                best = (len(df), el, df.attrs["batch_size"], max(load.values()),
+                        float(df["total_s"].sum()))
+        return best
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sphere", type=int, default=400, help="sphere runs (default 400)")
     ap.add_argument("--rattleback", type=int, default=120, help="rattleback runs (default 120)")
+    ap.add_argument("--repeats", type=int, default=3, help="best of this many (default 3)")
     ap.add_argument("--out", default=None, help="write sweep_throughput.md/.json here")
     a = ap.parse_args()
     before = uptime()
     print(f"load before: {before}", flush=True)
     recs = []
     for scene, grid in grids(a.sphere, a.rattleback).items():
-        n, el0 = in_process(scene, grid)
+        n, el0 = in_process(scene, grid, a.repeats)
         base = {"scene": scene, "runs": n, "in_process_s_per_run": el0 / n,
                 "in_process_runs_per_s": n / el0}
         print(f"{scene}: in-process {n / el0:.1f} runs/s", flush=True)
         for nw, bs in ((1, None), (2, None), (2, 1)):
-            n, el, used_bs, load_s, inner = on_cluster(scene, grid, nw, bs)
+            n, el, used_bs, load_s, inner = on_cluster(scene, grid, nw, bs, a.repeats)
             r = dict(base, workers=nw, batch_size=used_bs, elapsed_s=el, runs_per_s=n / el,
                      overhead_s_per_run=el * nw / n - el0 / n,
                      worker_s_per_run=inner / n,

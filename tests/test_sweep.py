@@ -326,3 +326,25 @@ def test_reversal_map_example(client, tmp_path):
     assert "I23 >= +1.2e-5: 3 runs, final spin signs [-1]" in p.stdout
     assert "I23 <= -1.2e-5: 3 runs, final spin signs [1]" in p.stdout
     assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+# ---- Ctrl-C at the command line ---------------------------------------------------------
+def test_ctrl_c_keeps_finished_rows(client, tmp_path):
+    out = tmp_path / "c.parquet"
+    grid = ["--grid", "u1=2:6:15", "--grid", "I23=1e-5,2e-5"]   # 30 rattleback runs of 1 s
+    cmd = [sys.executable, "-m", "multifric.cli", "sweep", "rattleback", *grid, "--t-end", "1",
+           "--out", str(out), "--scheduler", client.scheduler.address, "--batch-size", "1",
+           "--quiet"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not (out.is_dir() and part_files(out)) and time.time() - t0 < 120:
+        time.sleep(0.01)
+    p.send_signal(signal.SIGINT)                      # what Ctrl-C sends
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130 and "multifric: interrupted" in err, err
+    kept = sw.read(out)
+    assert 1 <= len(kept) < 30 and (kept["status"] == "completed").all()
+    df = mf.sweep("rattleback", grid={"u1": "2:6:15", "I23": [1e-5, 2e-5]}, t_end=1.0,
+                  client=client, out=out, progress=False)
+    assert df.attrs["reused"] == len(kept) and df.attrs["computed"] == 30 - len(kept)
+    assert len(df) == 30 and df["run_id"].is_unique

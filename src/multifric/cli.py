@@ -295,7 +295,8 @@ def _sweep_args(p):
     p.add_argument("--timeout", type=_float, default=10.0,
                    help="seconds to wait for --scheduler to answer (default 10)")
     p.add_argument("--batch-size", type=int, default=None, metavar="K",
-                   help="runs per Dask task (default: about 8 tasks per worker, at most 64 runs)")
+                   help="runs per Dask task and part file (default: about 8 tasks per worker, "
+                        "at most 64 runs, at most ~2000 tasks)")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--resume", action="store_true",
                    help="--out holds a different sweep: keep its matching rows, run the rest")

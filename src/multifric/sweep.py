@@ -14,8 +14,9 @@ How the runs are made
   ``scheduler="tcp://HOST:PORT"`` or ``client=`` use an existing cluster
   unchanged (nothing registered on it, nothing restarted).
 * **Batches.**  Runs are grouped into tasks of ``batch_size`` runs (default:
-  about eight tasks per worker, at most 64 runs each) so that the scheduler's
-  per-task cost (~ms) is paid once per batch, not once per run.
+  about eight tasks per worker, at most 64 runs each, at most ~2000 tasks) so
+  that the scheduler's per-task cost and the part file's write (a few ms
+  each) are paid once per batch, not once per run.
 * **Compiled kernel once per worker.**  The first batch a worker process
   executes makes one short warm-up run (t_end = 1 ms) per solver it needs,
   which loads the numba kernels from the on-disk cache; every later run in
@@ -608,7 +609,6 @@ class _Cluster:
         if self.client_given is not None:
             self.client = self.client_given
             return self.client
-        import dask
         from distributed import Client, LocalCluster
         if self.scheduler:
             try:
@@ -620,10 +620,12 @@ class _Cluster:
             return self.client
         import logging
         n = self.workers or os.cpu_count() or 1
-        with dask.config.set({"distributed.scheduler.allowed-failures": 5}):
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                                        silence_logs=logging.ERROR)
+        # loopback only; the scheduler's HTTP endpoint (the dashboard, if bokeh is
+        # installed) on 127.0.0.1 at a free port; a task may outlive 5 worker deaths
+        self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                    host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                    silence_logs=logging.ERROR,
+                                    scheduler_kwargs={"allowed_failures": 5})
         self.client = Client(self.cluster, set_as_default=False)
         return self.client
 
@@ -688,7 +690,8 @@ def sweep(scene, grid=None, samples=None, law=None, t_end=None, outputs=None, cl
     fixed : dict, optional
         Scene parameters held fixed for every run (by symbol).
     batch_size : int, optional
-        Runs per Dask task; default ``ceil(missing / (8 workers))`` capped at 64.
+        Runs per Dask task (and per part file); default ``ceil(missing / (8
+        workers))`` capped at 64, but at least ``ceil(missing / 2000)``.
     retries : int
         Dask re-runs of a task whose worker raised outside a run (infrastructure).
     resume, overwrite : bool
@@ -791,7 +794,10 @@ def _execute(spec, todo, done, state, out, client, scheduler, workers, timeout, 
         nw = _n_workers(cl)
         state["address"] = cl.scheduler.address
         commit()   # the spec is written only once there is a cluster to run on
-        bs = int(batch_size) if batch_size else max(1, min(64, math.ceil(len(todo) / (8 * nw))))
+        # default: ~8 tasks per worker (balance), at most 64 runs a task (a lost task
+        # costs little), and at most ~2000 part files (the driver writes each one)
+        bs = int(batch_size) if batch_size else max(1, min(64, math.ceil(len(todo) / (8 * nw))),
+                                                    math.ceil(len(todo) / 2000))
         state["n_workers"], state["batch_size"] = nw, bs
         batches = [todo[k:k + bs] for k in range(0, len(todo), bs)]
         futures = {}
