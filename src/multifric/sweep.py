@@ -810,8 +810,9 @@ def _execute(spec, todo, done, state, out, client, scheduler, workers, timeout, 
             f = cl.submit(_run_batch, light, b, key=key, pure=False, retries=retries)
             futures[f] = b
         bar = _bar(progress, total, len(done), state["failed"])
+        restore = _catch_sigint(state)
         try:
-            for fut in as_completed(list(futures), loop=cl.loop):
+            for fut in _completed(as_completed(list(futures), loop=cl.loop), state):
                 batch = futures.pop(fut)
                 try:
                     rows = fut.result()
@@ -846,10 +847,48 @@ def _execute(spec, todo, done, state, out, client, scheduler, workers, timeout, 
                     return False
             return True
         finally:
+            restore()
             if futures:
                 cl.cancel(list(futures))
             if bar is not None:
                 bar.close()
+
+
+def _catch_sigint(state):
+    """Remember a Ctrl-C even if its KeyboardInterrupt is swallowed.
+
+    Python ignores an exception raised inside a finalizer (``__del__``), and
+    Dask's futures release themselves in one: a Ctrl-C landing there would be
+    lost and the sweep would go on.  While the sweep waits, SIGINT also sets
+    ``state["sigint"]``, which :func:`_completed` turns into a
+    KeyboardInterrupt within 50 ms.  Returns the function restoring the
+    previous handler.
+    """
+    import signal
+    import threading
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        return lambda: None
+
+    def handler(signum, frame):
+        state["sigint"] = True
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, handler)
+    return lambda: signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def _completed(ac, state):
+    """Futures of ``ac`` (a distributed.as_completed) as they finish; checks for Ctrl-C."""
+    while ac.count():
+        if state.get("sigint"):
+            raise KeyboardInterrupt
+        ready = ac.next_batch(block=False)
+        if not ready:
+            time.sleep(0.05)
+        yield from ready
+    if state.get("sigint"):
+        raise KeyboardInterrupt
 
 
 def _bar(progress, total, initial, failed):
