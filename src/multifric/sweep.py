@@ -55,7 +55,7 @@ import types
 
 import numpy as np
 
-from .errors import MultifricError, ParameterError
+from .errors import ParameterError
 
 __all__ = ["sweep", "latin_hypercube", "parse_range", "grid_runs", "read", "plot",
            "STANDARD_OUTPUTS", "SCENE_OUTPUTS", "RUN_OPTIONS", "DEFAULT_PLOT_OUTPUT"]
