@@ -20,7 +20,7 @@ For a sphere sweep (u5 x mu_k, ~20 ms a run) and a rattleback sweep (u1 x I23,
 It prints a markdown table and the machine's load (``uptime``) before and
 after; every figure is the fastest of ``--repeats`` (default 3) timings.
 Timings on a shared machine are noisy: compare only ratios measured in the
-same run, on an idle machine (about 5 minutes there).  ``--out DIR`` also writes sweep_throughput.md/.json there.
+same run, on an idle machine (an estimated 5 minutes there).  ``--out DIR`` also writes sweep_throughput.md/.json there.
 """
 
 import argparse

@@ -896,9 +896,13 @@ def _bar(progress, total, initial, failed):
         progress = sys.stderr.isatty()
     if not progress:
         return None
+    import shutil
     from tqdm import tqdm
-    bar = tqdm(total=total, initial=initial, unit="run", file=sys.stderr, dynamic_ncols=True,
-               desc="sweep", smoothing=0.1)
+    # the size explicitly: tqdm hides its bar on a terminal that reports 0 x 0
+    # (e.g. a pty without a size, as under `script`)
+    size = shutil.get_terminal_size((100, 20))
+    bar = tqdm(total=total, initial=initial, unit="run", file=sys.stderr, desc="sweep",
+               smoothing=0.1, ncols=min(size.columns, 120), nrows=max(size.lines, 2))
     bar.set_postfix(failed=failed)
     return bar
 
