@@ -42,9 +42,15 @@ def __getattr__(name):
         # scipy.integrate, so it too is loaded on first use
         import importlib
         return importlib.import_module(".contact", __name__)
+    if name in ("sweep", "latin_hypercube"):
+        # only a sweep imports dask, pandas, pyarrow and tqdm (multifric.sweep)
+        import importlib
+        mod = importlib.import_module(".sweep", __name__)  # callable: mf.sweep(...)
+        return mod if name == "sweep" else mod.latin_hypercube
     raise AttributeError(f"module 'multifric' has no attribute {name!r}")
 
 __all__ = [
     "bodies", "laws", "scenes", "contact", "Scene", "simulate", "Result", "Event", "METHODS",
     "rolling_velocity", "MultifricError", "ParameterError", "SimulationError",
+    "sweep", "latin_hypercube",
 ]
