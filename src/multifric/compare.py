@@ -44,7 +44,7 @@ DEFAULT_LAWS = ("classical", "two-phase", "continuous", "rolling")
 CONTINUOUS_EPS_V = 1e-3
 
 #: positional values of a law spec, by law
-_POSITIONAL = {"two-phase": ("eps_v",), "continuous": ("eps_v",), "classical": ("eps1", "eps2")}
+_POSITIONAL = {"two-phase": ("eps_v",), "coulomb-two-phase": ("eps_v",), "continuous": ("eps_v",), "classical": ("eps1", "eps2")}
 
 #: scene -> (key, label, unit) of the quantity compared against the reference
 QUANTITY = {

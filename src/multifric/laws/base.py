@@ -53,10 +53,15 @@ class Phase:
         Unit vector (ground frame n1, n2, n3; n1 component 0) of impending
         motion, eq. (49): opposite the static friction force at breakaway.
         ``None`` where the law has no transition term.
+    mode : str, default ""
+        A law's private sub-state of the phase (same rows and name, other
+        events), e.g. :class:`~multifric.laws.coulomb_two_phase.CoulombTwoPhase`'s
+        slow slip ``"slow"``.  Not shown in results (they show ``name``).
     """
 
     name: str
     v0: Optional[tuple] = None
+    mode: str = ""
 
     @property
     def sticking(self) -> bool:
