@@ -227,7 +227,8 @@ def _compare_args(p):
                         "classical:switch_step=0.01 (default: classical,two-phase,continuous,"
                         "rolling)")
     p.add_argument("--reference", default=None,
-                   help="two-phase:1e-9 | closed-form (sphere) | any law spec | none "
+                   help="two-phase:1e-9 | coulomb (exact, no eps) | closed-form (sphere) | "
+                        "any law spec | none "
                         "(default: closed-form for the sphere, two-phase:1e-9 otherwise)")
     p.add_argument("--json", metavar="FILE", help="write the records as JSON")
     p.add_argument("--md", metavar="FILE", help="write the table as markdown")

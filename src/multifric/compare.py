@@ -4,8 +4,9 @@
 runs each law on the same scene (same parameters, tolerances and t_end) and
 returns one record (dict) per run; :func:`markdown` and :func:`to_json`
 format them.  The reference is either a tight two-phase run
-(``"two-phase:1e-9"``, eps_v = 1e-9 m/s) or, for the sphere of sec. V, the
-closed form (``"closed-form"``).
+(``"two-phase:1e-9"``, eps_v = 1e-9 m/s), exact Coulomb friction
+(``"coulomb"``, :mod:`multifric.benchmarks.coulomb`) or, for the sphere of
+sec. V, the closed form (``"closed-form"``).
 
 Law specifications
 ------------------
@@ -160,6 +161,8 @@ def _record(scene_name, label, law, res, total_s):
         "slip_duration": out.get("slip_duration") if scene_name == "sphere" else None,
         "path_max_deviation_m": out.get("path_max_deviation_m"),
         "outputs": out, "n_switches": _switches(res), "n_events": res.n_events,
+        "n_sticks": sum(1 for e in res.events
+                        if e.to_phase == "stick" and e.from_phase != "stick"),
         "nfev": res.nfev, "steps": res.steps, "wall_s": res.wall_s, "total_s": total_s,
         "method": res.method, "rtol": res.rtol, "atol": res.atol,
     }
@@ -173,7 +176,7 @@ def _failed_record(scene_name, label, name, params, err):
             "message": str(err), "t_final": None, "q1_deg": None, "delta_deg": None,
             "slip_duration": None, "path_max_deviation_m": None, "outputs": {},
             "n_switches": None, "n_events": None, "nfev": None, "steps": None, "wall_s": None,
-            "total_s": None, "method": None, "rtol": None, "atol": None, "value": None}
+            "n_sticks": None, "total_s": None, "method": None, "rtol": None, "atol": None, "value": None}
 
 
 def compare(scene_name, laws=DEFAULT_LAWS, eps_v=None, reference=None, t_end=None, rtol=1e-8,
@@ -191,6 +194,9 @@ def compare(scene_name, laws=DEFAULT_LAWS, eps_v=None, reference=None, t_end=Non
         none (two-phase, continuous): one run per value.
     reference : str, optional
         ``"closed-form"`` (sphere only: t* and the contact path of sec. V),
+        ``"coulomb"`` (exact Coulomb friction, no eps: the event-driven
+        integrator of :mod:`multifric.benchmarks.coulomb` at the fixed
+        tolerances :data:`COULOMB_REF`; the scene's mu_s, mu_k),
         a law spec such as ``"two-phase:1e-9"``, or ``"none"``.  Default:
         the closed form for the sphere, ``"two-phase:1e-9"`` otherwise.
     t_end : float, optional
@@ -258,6 +264,10 @@ def compare(scene_name, laws=DEFAULT_LAWS, eps_v=None, reference=None, t_end=Non
     ref_value = None
     if reference in ("none", "", None):
         pass
+    elif reference == "coulomb":
+        rec = _coulomb_record(scene_name, probe, t_end)
+        ref_value = rec["value"]
+        records.append(rec)
     elif reference == "closed-form":
         if scene_name != "sphere":
             raise ParameterError("reference", reference,
@@ -297,6 +307,39 @@ def compare(scene_name, laws=DEFAULT_LAWS, eps_v=None, reference=None, t_end=Non
     return records
 
 
+#: tolerances of ``reference="coulomb"`` (fixed, not the compared runs': converged to
+#: 1e-6 deg in q1(5 s) on the mu_s = 0.25 rattleback, see tests/test_stickslip.py)
+COULOMB_REF = {"rtol": 1e-10, "atol": 1e-12, "v_stop": 1e-9}
+
+
+def _coulomb_record(scene_name, probe, t_end):
+    """The exact-Coulomb reference (:mod:`multifric.benchmarks.coulomb`) as a record."""
+    import numpy as np
+
+    from .benchmarks.coulomb import CoulombReference
+    law = make_law("classical", mu_s=probe.params["mu_s"], mu_k=probe.params["mu_k"])
+    probe.placements[0].law = law
+    t0 = time.perf_counter()
+    ref = CoulombReference(probe, **COULOMB_REF).run(t_end)
+    wall = time.perf_counter() - t0
+    if ref.status != "completed":
+        raise MultifricError(f"Coulomb reference did not complete: {ref.status}")
+    from .rotation import quat_to_C
+    C = quat_to_C(ref.y[-1, :4])
+    delta = math.degrees(math.acos(max(-1.0, min(1.0, C[0, 0]))))
+    sticks = [e[0] for e in ref.events if e[2] == "stick"]
+    slip_dur = sticks[0] if sticks else None
+    rec = _failed_record(scene_name, "Coulomb (exact, event-driven)", "coulomb",
+                         {"mu_s": law.mu_s, "mu_k": law.mu_k, **COULOMB_REF}, "")
+    rec.update(status="completed", t_final=float(ref.t[-1]), q1_deg=float(ref.q1_deg[-1]),
+               delta_deg=delta, slip_duration=slip_dur, n_switches=len(ref.events),
+               n_events=len(ref.events), nfev=ref.nfev, steps=None, wall_s=wall, total_s=wall,
+               rtol=COULOMB_REF["rtol"], atol=COULOMB_REF["atol"], reference=True,
+               n_sticks=ref.n_sticks, v_slip_max=float(np.max(ref.v_slip)))
+    rec["value"] = rec[QUANTITY[scene_name][0]]
+    return rec
+
+
 # ---- formatting -------------------------------------------------------------
 def _f(x, fmt):
     return "" if x is None else format(x, fmt)
@@ -316,7 +359,8 @@ def markdown(records, title=None) -> str:
     head = ["law", "parameters", "status", "q1 deg", "delta deg"]
     if sphere:
         head += ["slip duration s", "path dev m"]
-    head += [f"{qlabel} error {unit}", "error %", "switches", "nfev", "steps", "wall s"]
+    head += [f"{qlabel} error {unit}", "error %", "switches", "sticks", "nfev", "steps",
+             "wall s"]
     lines = [title, "", "| " + " | ".join(head) + " |",
              "|" + "|".join(["---"] * 3 + ["---:"] * (len(head) - 3)) + "|"]
     for r in records:
@@ -334,7 +378,8 @@ def markdown(records, title=None) -> str:
             row += [_f(r["slip_duration"], ".9f"), _f(r["path_max_deviation_m"], ".2e")]
         err = "" if r.get("reference") else _f(r.get("error"), "+.3e")
         errp = "" if r.get("reference") else _f(r.get("error_pct"), ".2e")
-        row += [err, errp, _f(r["n_switches"], "d"), _f(r["nfev"], ","), _f(r["steps"], ","),
+        row += [err, errp, _f(r["n_switches"], "d"), _f(r.get("n_sticks"), "d"),
+                _f(r["nfev"], ","), _f(r["steps"], ","),
                 _f(r["wall_s"], ".3f")]
         lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines) + "\n"

@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from .. import _kernel as _K
 from ..errors import ParameterError, check_positive
 from ..rotation import euler123_from_C, quat_to_C
 
@@ -72,6 +73,8 @@ class CoulombResult:
         (the "required" friction).
     events : list of (t, from, to)
         Phase switches.
+    event_y : list of ndarray (12,)
+        State just after each switch (projected onto v = 0 for a stick).
     nfev : int
         Right-hand-side evaluations.
     status : str
@@ -86,6 +89,7 @@ class CoulombResult:
     tau: np.ndarray
     tau_stick: np.ndarray
     events: list = field(default_factory=list)
+    event_y: list = field(default_factory=list)
     nfev: int = 0
     status: str = "completed"
 
@@ -139,17 +143,29 @@ class CoulombReference:
         self.max_switches = int(max_switches_per_instant)
         self.substeps = int(substeps)
         self.nfev = 0
+        if self.sys._py_bodies:
+            raise ParameterError("scene", scene.name, "the Coulomb reference needs a body with "
+                                 "a compiled contact formula (ellipsoid or sphere)")
+        self._raw = np.empty(_K.KIN_SIZE)
+        self._J = np.zeros((3, 6))
+        self._J[:, 3:] = np.eye(3)
 
     # ---- mechanics ---------------------------------------------------------
     def _kin(self, y):
-        return self.sys.kinematics(y)[0]
+        """J (3, 6), bias = Jdot u + beta v_c (3,), v_c (3,) from the kinematics helpers."""
+        raw = self._raw
+        _K.contact_kin(np.ascontiguousarray(y, dtype=float), 0, self.sys._bp[0], self.sys.beta,
+                       self.sys._sp[0], raw)
+        J = self._J
+        J[:, :3] = raw[_K.K_JW:_K.K_JW + 9].reshape(3, 3)
+        return _Kin(J.copy(), raw[_K.K_VC:_K.K_VC + 3].copy(), raw[_K.K_BIAS:_K.K_BIAS + 3].copy())
 
     def _Q(self, y):
-        w = y[4:7]
-        Q = np.zeros(6)
-        Q[:3] = -np.cross(w, self.I @ w)
-        Q[3] = -self.M * self.g
-        return Q
+        """Q of eq. (32): (-omega x I omega, -M g, 0, 0)."""
+        w0, w1, w2 = y[4], y[5], y[6]
+        h = self.I @ y[4:7]
+        return np.array([-(w1 * h[2] - w2 * h[1]), -(w2 * h[0] - w0 * h[2]),
+                         -(w0 * h[1] - w1 * h[0]), -self.M * self.g, 0.0, 0.0])
 
     def _stick(self, y, kin=None):
         """(udot, F) with the contact held: W udot = Q + J^T F, J udot = -Jdot u."""
@@ -205,6 +221,11 @@ class CoulombReference:
     def _speed(self, y):
         v = self._kin(y).v_c
         return math.hypot(v[1], v[2])
+
+    def stick_ratio(self, y):
+        """|F_t*| / (mu_s tau1*) of the sticking force at ``y`` (dimensionless)."""
+        _, F = self._stick(y)
+        return math.hypot(F[1], F[2]) / (self.mu_s * F[0])
 
     def _margin(self, y):
         _, F = self._stick(y)
@@ -276,7 +297,7 @@ class CoulombReference:
         s = self.start_direction(y) if phase == START else None
         t = 0.0
         ts, ys, phs, svals = [], [], [], []
-        events = []
+        events, event_y = [], []
         status = "completed"
         recent = []
         while t < t_end:
@@ -319,6 +340,7 @@ class CoulombReference:
                     break
                 phase, s = SLIP, None
             events.append((t, old, phase))
+            event_y.append(y.copy())
             recent = [x for x in recent if x > t - 1e-9] + [t]
             if len(recent) > self.max_switches:
                 status = "chatter"
@@ -338,7 +360,7 @@ class CoulombReference:
             taus.append(self._stick(Y[j], kin)[1])
         q1 = np.degrees(np.unwrap(np.array(q1)))
         return CoulombResult(ts, Y, q1, phs, np.array(vs), np.array(tau), np.array(taus),
-                             events, self.nfev, status)
+                             events, event_y, self.nfev, status)
 
     def _segment(self, phase, s, t0, y0, t_end, evs):
         """Integrate one phase until an event; (t1, pieces, hit) or a failure string.
@@ -419,6 +441,13 @@ class CoulombReference:
                 return self._speed(y) - self.v_go
             ev.direction = +1
         return [(ev, ev.direction), (lost, -1)]
+
+
+class _Kin:
+    __slots__ = ("J", "v_c", "bias")
+
+    def __init__(self, J, v_c, bias):
+        self.J, self.v_c, self.bias = J, v_c, bias
 
 
 class _Stop(Exception):

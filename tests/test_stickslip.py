@@ -1,0 +1,183 @@
+"""Repeated stick-slip converging to Coulomb friction (issue 15).
+
+Reference: the exact-Coulomb event-driven integrator of
+:mod:`multifric.benchmarks.coulomb` (no eps; its own phases, events and time
+stepping; only the contact kinematics are shared with the engine).  Its
+convergence is shown here (tolerance and v_stop), it is checked against the
+sphere's closed form, and the laws are compared with it on the rattleback of
+Table 1 with low friction (mu_s = 0.25, mu_k = 0.2, and mu_s = mu_k = 0.2).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import multifric as mf
+from multifric.benchmarks.coulomb import CoulombReference
+from multifric.compare import compare
+from multifric.laws import ClassicalKaneLevinson, CoulombTwoPhase, TwoPhase
+from multifric.scenes import build, sphere_closed_form
+
+
+def _scene(mu_s, mu_k, law=None, **kw):
+    sc = build("rattleback", law="rolling", mu_s=mu_s, mu_k=mu_k, **kw)
+    sc.placements[0].law = law if law is not None else ClassicalKaneLevinson(mu_s, mu_k)
+    return sc
+
+
+@functools.lru_cache(maxsize=None)
+def _ref(mu_s, mu_k, t_end, rtol=1e-10, v_stop=1e-9):
+    return CoulombReference(_scene(mu_s, mu_k), rtol=rtol, atol=rtol * 1e-2,
+                            v_stop=v_stop).run(t_end)
+
+
+def _run(law, mu_s, mu_k, t_end, rtol=1e-9):
+    res = mf.simulate(_scene(mu_s, mu_k, law), t_end, rtol=rtol, atol=rtol)
+    assert res.status == "completed"
+    return res
+
+
+def _sticks(res):
+    return sum(1 for e in res.events if e.to_phase == "stick" and e.from_phase != "stick")
+
+
+# ---- the reference itself ---------------------------------------------------------------
+def test_coulomb_reference_matches_sphere_closed_form():
+    # sec. V: a uniform sphere released slipping rolls from t* on (closed form)
+    sc = build("sphere", law="classical")
+    cf = sphere_closed_form(sc)
+    ref = CoulombReference(sc, rtol=1e-11, atol=1e-13, v_stop=1e-10).run(1.0)
+    sticks = [e[0] for e in ref.events if e[2] == "stick"]
+    assert ref.status == "completed" and len(sticks) == 1
+    # v_stop = 1e-10 m/s at a deceleration mu_k g (1 + M r^2/I) = 10.3 m/s^2: the
+    # stop is declared 1e-11 s early; integration error ~1e-11 s
+    assert abs(sticks[0] - cf.slip_duration) <= 1e-9
+    j = ref.t <= sticks[0]
+    assert np.allclose(ref.v_slip[~j], 0.0, atol=1e-9)   # rolls on afterwards
+
+
+def test_coulomb_reference_converges_in_tolerance_and_v_stop():
+    # the low-friction rattleback: six stick-slip cycles in 0.5 s, one in 0.3 s
+    a = _ref(0.25, 0.2, 0.5)
+    b = _ref(0.25, 0.2, 0.3, rtol=1e-11)
+    c = _ref(0.25, 0.2, 0.5, v_stop=1e-8)
+    assert a.status == b.status == c.status == "completed"
+    assert a.n_sticks == c.n_sticks == 6 and b.n_sticks == 1
+    # the error is O(rtol) and O(v_stop / |a|): observed differences < 2e-7 deg
+    j = int(np.argmin(np.abs(a.t - 0.3)))
+    assert abs(a.q1_deg[j] - b.q1_deg[-1]) <= 1e-5
+    assert abs(a.q1_deg[-1] - c.q1_deg[-1]) <= 1e-5
+    ta = [e[0] for e in a.events[:len(b.events)]]
+    tb = [e[0] for e in b.events]
+    assert np.max(np.abs(np.array(ta) - np.array(tb))) <= 1e-6
+
+
+def test_first_divergence_coulomb_sticks_inside_cone():
+    # issue 15: at t ~ 0.2477 s the Coulomb contact sticks with the required force at
+    # 0.76 mu_s tau1; the paper's law creeps there (slip speed bottoming out at
+    # ~18.5 eps_v) and does not stick; the new law and the classical law stick.
+    ref = _ref(0.25, 0.2, 0.5)
+    i = [n for n, e in enumerate(ref.events) if e[2] == "stick"][0]
+    t_st = ref.events[i][0]
+    assert 0.2475 < t_st < 0.2479
+    ratio = CoulombReference(_scene(0.25, 0.2)).stick_ratio(ref.event_y[i])
+    assert 0.74 < ratio < 0.78
+    for law in (CoulombTwoPhase(0.25, 0.2, 1e-5), ClassicalKaneLevinson(0.25, 0.2, 1e-5, 2e-5)):
+        res = _run(law, 0.25, 0.2, 0.3)
+        st = [e.t for e in res.events if e.to_phase == "stick" and e.from_phase != "stick"]
+        assert st and abs(st[0] - t_st) <= 1e-4   # O(eps / |a|) early, a ~ 1 m/s^2
+    paper = mf.simulate(_scene(0.25, 0.2, TwoPhase(0.25, 0.2, 1e-5)), 0.3, rtol=1e-9, atol=1e-9,
+                        t_eval=np.linspace(0.0, 0.3, 3001))
+    assert not any(e.to_phase == "stick" and abs(e.t - t_st) < 1e-3 for e in paper.events)
+    vs = paper.v_slip[(paper.t > 0.245) & (paper.t < 0.25), 0]
+    assert vs.min() > 5e-5       # creeping, not stopping (issue: 1.85e-4 m/s)
+
+
+@pytest.mark.parametrize("mu_s,mu_k,t_end", [(0.25, 0.2, 0.5), (0.2, 0.2, 0.3)])
+def test_new_law_agrees_with_coulomb_short(mu_s, mu_k, t_end):
+    # default-tier guard against creep: 6 cycles in 0.5 s at mu_s > mu_k; mu_s = mu_k
+    ref = _ref(mu_s, mu_k, t_end)
+    assert ref.n_sticks >= 1
+    for law in (CoulombTwoPhase(mu_s, mu_k, 1e-5), CoulombTwoPhase(mu_s, mu_k, 1e-6),
+                ClassicalKaneLevinson(mu_s, mu_k, 1e-6, 2e-6)):
+        res = _run(law, mu_s, mu_k, t_end)
+        assert _sticks(res) == ref.n_sticks
+        # observed <= 2e-6 deg; 1e-4 deg leaves room for the O(eps) switch offsets
+        assert abs(res.q1_deg[-1] - ref.q1_deg[-1]) <= 1e-4, law
+
+
+def test_compare_prints_coulomb_reference_and_errors():
+    recs = compare("rattleback", laws=["coulomb-two-phase:1e-6", "two-phase:1e-5"],
+                   reference="coulomb", t_end=0.5, rtol=1e-9, atol=1e-9, mu_s=0.25, mu_k=0.2)
+    assert recs[0]["reference"] and recs[0]["law"] == "coulomb"
+    assert abs(recs[0]["value"] - _ref(0.25, 0.2, 0.5).q1_deg[-1]) <= 1e-9  # same run
+    assert abs(recs[1]["error"]) <= 1e-4          # the new law
+    assert abs(recs[2]["error"]) >= 0.1           # the paper's law creeps (observed -0.24 deg)
+    assert recs[1]["n_sticks"] == recs[0]["n_sticks"] == 6
+
+
+# ---- the acceptance runs (5 s) ----------------------------------------------------------
+_SLOW_CASES = [(law, eps, rtol) for law in ("coulomb-two-phase", "classical")
+               for eps in (1e-5, 1e-6, 1e-7) for rtol in (1e-9, 1e-10)]
+# measured q1(5 s) errors against the Coulomb reference (127.703461 deg at mu_s = mu_k =
+# 0.2): the classical law at eps1 = 1e-5 is off by -0.0238 deg (its transition keeps the
+# fixed direction v0 of eq. 49 up to eps2 = 2e-5 m/s, which at mu_s = mu_k is not the
+# direction Coulomb's slip takes); at eps1 = 1e-6 / 1e-7 it is within -0.0022 / +0.0007.
+_XFAIL = {("classical", 1e-5, 0.2)}
+
+
+def _law(name, mu_s, mu_k, eps):
+    if name == "classical":
+        return ClassicalKaneLevinson(mu_s, mu_k, eps, 2 * eps)
+    return CoulombTwoPhase(mu_s, mu_k, eps)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mu_s,mu_k", [(0.25, 0.2), (0.2, 0.2)])
+@pytest.mark.parametrize("name,eps,rtol", _SLOW_CASES)
+def test_laws_converge_to_coulomb_5s(mu_s, mu_k, name, eps, rtol, request):
+    if (name, eps, mu_s) in _XFAIL:
+        request.applymarker(pytest.mark.xfail(strict=True, reason="classical eps1=1e-5 at "
+                                              "mu_s = mu_k: -0.024 deg (see _XFAIL)"))
+    ref = _ref(mu_s, mu_k, 5.0)
+    assert ref.status == "completed"
+    res = _run(_law(name, mu_s, mu_k, eps), mu_s, mu_k, 5.0, rtol=rtol)
+    assert _sticks(res) == ref.n_sticks          # same number of stick-slip cycles
+    assert abs(res.q1_deg[-1] - ref.q1_deg[-1]) <= 0.005   # issue 15's target, deg
+
+
+@pytest.mark.slow
+def test_new_law_cheaper_than_paper_law_5s():
+    new = _run(CoulombTwoPhase(0.25, 0.2, 1e-6), 0.25, 0.2, 5.0)
+    paper = _run(TwoPhase(0.25, 0.2, 1e-6), 0.25, 0.2, 5.0)
+    assert new.nfev < paper.nfev / 5          # observed 69,809 vs 1,330,151
+    ref = _ref(0.25, 0.2, 5.0)
+    assert abs(paper.q1_deg[-1] - ref.q1_deg[-1]) > 5.0   # the creep error (observed 12.9 deg)
+
+
+# ---- property ---------------------------------------------------------------------------
+@settings(max_examples=3, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(mu_s=st.floats(0.15, 0.3), ratio=st.sampled_from([1.0, 0.95, 0.8, 0.7]),
+       u1=st.floats(3.0, 6.0), eps=st.sampled_from([1e-5, 1e-6]))
+def test_property_laws_agree_with_coulomb(mu_s, ratio, u1, eps):
+    mu_k = mu_s * ratio
+    t_end = 0.3
+    sc = _scene(mu_s, mu_k, u1=u1)
+    ref = CoulombReference(sc, rtol=1e-10, atol=1e-12, v_stop=1e-9).run(t_end)
+    assert ref.status == "completed"
+    for law in (CoulombTwoPhase(mu_s, mu_k, eps), ClassicalKaneLevinson(mu_s, mu_k, eps, 2 * eps)):
+        res = mf.simulate(_scene(mu_s, mu_k, law, u1=u1), t_end, rtol=1e-10, atol=1e-10)
+        assert res.status == "completed"
+        assert _sticks(res) == ref.n_sticks
+        # each switch is O(eps / |a|) s early (|a| >~ 0.5 m/s^2) at spin rates <~ 6 rad/s;
+        # observed <~ 1 deg per (m/s) of eps per switch (7e-5 deg for 105 switches at
+        # eps = 1e-5, 5 s): 10x that, plus 1e-5 deg of integration error
+        tol = 1e-5 + 10.0 * eps * max(1, len(ref.events))
+        assert abs(res.q1_deg[-1] - ref.q1_deg[-1]) <= tol, (law, res.q1_deg[-1], ref.q1_deg[-1])
