@@ -16,6 +16,10 @@ compiled code:
   sign change shows is returned on its own by the next ``step()``, so the
   engine's own scan and bisection (on the 7th-order dense output) see it
   exactly as with scipy.
+* A step whose event samples turn toward zero without changing sign
+  (:func:`turn_toward_zero`) is handed back the same way, so the engine can
+  refine the extremum on the dense output (a shallow crossing and back
+  between two samples is not stepped over).
 * Dense output is lazy: the three extra stages of DOP853's interpolant are
   computed (and counted in ``nfev``) only for the internal steps where the
   solution is actually sampled.
@@ -122,6 +126,44 @@ def _update_signs(vals, evsign):
 
 
 @njit(cache=True, inline="always")
+def turn_toward_zero(v2, t2, v1, t1, v0, t0):
+    """True if three samples (oldest first) of an event function turn toward 0.
+
+    All three of one sign, the middle one smallest in magnitude, and the
+    parabola through ``|v|`` at the three times has its vertex at or below
+    half the middle sample: the samples cannot rule out a shallow crossing
+    and back between them (issue 15: cone exits of 0.02-0.06 % lasting under
+    1 ms were stepped over).  NaN samples (no history yet) give False.
+    """
+    if not (v2 * v1 > 0.0 and v1 * v0 > 0.0):
+        return False
+    a2, a1, a0 = abs(v2), abs(v1), abs(v0)
+    if not (a1 < a2 and a1 <= a0):
+        return False
+    if not (t2 < t1 < t0):
+        return False
+    d1 = (a1 - a2) / (t1 - t2)
+    c = ((a0 - a1) / (t0 - t1) - d1) / (t0 - t2)
+    if c <= 0.0:
+        return False
+    ts = 0.5 * (t1 + t2) - d1 / (2.0 * c)
+    vert = a2 + d1 * (ts - t2) + c * (ts - t2) * (ts - t1)
+    return vert <= 0.5 * a1
+
+
+@njit(cache=True)
+def _any_turn(pv2, pt2, pv1, pt1, vals, tc):
+    """turn_toward_zero for every event; shifts the history (pv2 <- pv1 <- vals)."""
+    hit = False
+    for e in range(vals.shape[0]):
+        if turn_toward_zero(pv2[e], pt2[e], pv1[e], pt1[e], vals[e], tc):
+            hit = True
+        pv2[e], pt2[e] = pv1[e], pt1[e]
+        pv1[e], pt1[e] = vals[e], tc
+    return hit
+
+
+@njit(cache=True, inline="always")
 def _stage_state(s, y0, h, Ki, ys):
     """ys = y0 + h sum_j A[s, j] K_j: the state at which DOP853 stage s is evaluated."""
     for r in range(y0.shape[0]):
@@ -197,6 +239,10 @@ def dop_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form
     vals = np.empty(ne)
     A9 = np.empty((9, 9))
     xs = np.empty(9)
+    pv1 = np.full(ne, np.nan)   # event-sample history for turn_toward_zero
+    pv2 = np.full(ne, np.nan)
+    pt1 = np.zeros(ne)
+    pt2 = np.zeros(ne)
     T[0] = t
     Y[0] = y
     nsteps = 0
@@ -303,6 +349,9 @@ def dop_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form
                     break
                 if _update_signs(vals, evsign):
                     changed = True
+                    break
+                if _any_turn(pv2, pt2, pv1, pt1, vals, t + (jj / nsub) * h):
+                    changed = True   # a possible shallow crossing: the engine refines it
                     break
         t = t_new
         for i in range(n):

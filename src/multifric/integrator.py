@@ -34,7 +34,7 @@ from .errors import (ParameterError, SimulationError, check_finite, check_nonneg
 from .laws.base import Phase
 from .result import Event, Result, Segment
 from .rotation import euler123_from_C, quat_to_C
-from .fastsolve import CompiledDOP853, _guarded
+from .fastsolve import CompiledDOP853, _guarded, turn_toward_zero
 from .stiff import CompiledRadau
 from .system import BODY_STATES, UnifiedSystem
 
@@ -129,6 +129,12 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     Returns
     -------
     Result
+        Also ``near_misses``: list of ``(t, contact, event name, value)``, each
+        a place where an armed event function's samples turned toward zero and
+        the refined minimum stayed on the pre-crossing side by ``value`` (in the
+        function's unit: N for cone margins, m/s for speeds); and
+        ``min_event_margin``, the one of those with the smallest value (None if
+        none): how close the run came to an event it did not fire.
     """
     t_end = check_positive("t_end", t_end)
     rtol = check_positive("rtol", rtol)
@@ -167,6 +173,9 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     res = _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rtol, atol,
                         E0_extra, check)
     res.post_s = time.perf_counter() - post0
+    # events that came close without firing (refined turns toward zero, Engine._scan)
+    res.near_misses = list(engine.near_misses)
+    res.min_event_margin = min(engine.near_misses, key=lambda r: r[3], default=None)
     if scene.outputs is not None and len(res.t) > 1:
         res.outputs = scene.outputs(res)
     if record is not None:
@@ -235,6 +244,7 @@ class _Engine:
         self.message = ""
         self.wall_s = 0.0
         self.E_jump = []   # (t, contact, energy removed by a stick projection)
+        self.near_misses = []   # (t, contact, event, closest pre-side value) of refined turns
 
     # event functions -------------------------------------------------------
     def _specs(self, phases):
@@ -259,9 +269,10 @@ class _Engine:
         return val >= 0.0 if direction > 0 else val <= 0.0
 
     def _locate(self, dense, phases, k, sp, a, b):
-        """Bisect [a, b] (pre at a, post at b) to width event_tol; returns (a, b)."""
-        # a few secant (Illinois) steps, then bisection: robust and bracketed
-        fa = None
+        """Bisect [a, b] (pre at a, post at b) to width event_tol; returns (a, b).
+
+        Plain bisection on the dense output: robust and always bracketed (about
+        30 halvings from a 1e-3 s bracket to the default 1e-12 s)."""
         while b - a > self.event_tol * max(1.0, abs(b)):
             m = 0.5 * (a + b)
             vals, _ = self._values(m, dense(m), phases, [(k, sp)])
@@ -269,9 +280,28 @@ class _Engine:
                 b = m
             else:
                 a = m
-            fa = vals[0]
-        del fa
         return a, b
+
+    def _refine_turn(self, dense, phases, k, sp, a, b):
+        """Minimise the pre-side distance of event ``sp`` on [a, b] (a shallow turn
+        toward zero seen in the samples, :func:`multifric.fastsolve.turn_toward_zero`).
+
+        Returns the located bracket (a, b) if the function crosses to its post side
+        inside, else None (and the closest approach is kept in ``near_misses``).
+        """
+        from scipy.optimize import minimize_scalar
+
+        def g(t):  # > 0 on the pre side
+            v, _ = self._values(t, dense(t), phases, [(k, sp)])
+            return -v[0] if sp.direction > 0 else v[0]
+
+        opt = minimize_scalar(g, bounds=(a, b), method="bounded",
+                              options={"xatol": max(self.event_tol, 1e-12 * abs(b))})
+        tm, gm = float(opt.x), float(opt.fun)
+        if gm <= 0.0:
+            return self._locate(dense, phases, k, sp, a, tm)
+        self.near_misses.append((tm, k, sp.name, gm))
+        return None
 
     # the loop --------------------------------------------------------------
     def run(self, y, phases, t_end):
@@ -412,24 +442,35 @@ class _Engine:
             self.segments.pop()
 
     def _scan(self, dense, t_old, t_new, y_new, phases, specs, armed, vals):
-        """Sample the step for sign changes; locate the first.  Updates vals/armed."""
+        """Sample the step for sign changes; locate the first.  Updates vals/armed.
+
+        Besides sign changes, three consecutive samples of an armed event function
+        that turn toward zero (:func:`multifric.fastsolve.turn_toward_zero`) are
+        refined on the dense output (:meth:`_refine_turn`), so a shallow crossing
+        and back between two samples is located, not stepped over.
+        """
         m = self.substeps
         prev_t = t_old
         prev = list(vals)
+        hist = [(t_old, prev)]
         for j in range(1, m + 1):
             tj = t_new if j == m else t_old + (t_new - t_old) * j / m
             yj = y_new if j == m else dense(tj)
             cur, _ = self._values(tj, yj, phases, specs)
-            hits = []
+            located = []
             for e, (k, sp) in enumerate(specs):
-                if armed[e] and self._post(cur[e], sp.direction):
-                    hits.append(e)
-            if hits:
-                located = []
-                for e in hits:
-                    k, sp = specs[e]
+                if not armed[e]:
+                    continue
+                if self._post(cur[e], sp.direction):
                     a, b = self._locate(dense, phases, k, sp, prev_t, tj)
                     located.append((b, e))
+                elif len(hist) >= 2:
+                    (t2, v2), (t1, v1) = hist[-2], hist[-1]
+                    if turn_toward_zero(v2[e], t2, v1[e], t1, cur[e], tj):
+                        ab = self._refine_turn(dense, phases, k, sp, t2, tj)
+                        if ab is not None:
+                            located.append((ab[1], e))
+            if located:
                 located.sort()
                 t_ev = located[0][0]
                 # events whose bracket ends within event_tol of the first fire together
@@ -439,6 +480,7 @@ class _Engine:
                 if not armed[e] and self._pre(cur[e], sp.direction):
                     armed[e] = True
             prev_t, prev = tj, cur
+            hist.append((tj, cur))
         vals[:] = prev
         return None
 

@@ -50,7 +50,8 @@ from scipy.integrate import Radau
 
 from . import _kernel as _K
 from .fastsolve import (ST_END, ST_EVENT, ST_FULL, ST_NAN, ST_SINGULAR, ST_SMALL,
-                        MacroStepSolver, _event_values, _update_signs, initial_step)
+                        MacroStepSolver, _any_turn, _event_values, _update_signs,
+                        initial_step)
 
 __all__ = ["CompiledRadau", "radau_run", "radau_dense"]
 
@@ -295,6 +296,10 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
     vals = np.empty(ne)
     A9 = np.empty((9, 9))
     xs = np.empty(9)
+    pv1 = np.full(ne, np.nan)   # event-sample history for fastsolve.turn_toward_zero
+    pv2 = np.full(ne, np.nan)
+    pt1 = np.zeros(ne)
+    pt2 = np.zeros(ne)
     T[0] = t
     Y[0] = y
     nsteps = 0
@@ -452,6 +457,9 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
                     break
                 if _update_signs(vals, evsign):
                     changed = True
+                    break
+                if _any_turn(pv2, pt2, pv1, pt1, vals, t + (jj / nsub) * h):
+                    changed = True   # a possible shallow crossing: the engine refines it
                     break
         t = t_new
         for r in range(n):
