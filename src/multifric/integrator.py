@@ -46,6 +46,17 @@ METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": 
 
 _STATUS_OK = "completed"
 
+#: Chatter bound (issue 15): a contact switches phase at most CHATTER_MAX times within
+#: any CHATTER_WINDOW seconds.  The switch that reaches the bound starts a dwell: the
+#: contact's law events stay disarmed for CHATTER_WINDOW s (its contact-lost event
+#: stays armed) and it keeps a non-sticking phase -- a switch into sticking that would
+#: reach the bound is not made.  For a force grazing the static cone just after a
+#: breakaway that is Coulomb's answer: with mu_k <= mu_s a contact that has started to
+#: slip stays slipping while the required force is at the cone (no friction above
+#: mu_s tau1 is ever applied).
+CHATTER_MAX = 8
+CHATTER_WINDOW = 1e-6
+
 
 def _debug_default() -> bool:
     return os.environ.get("MULTIFRIC_DEBUG", "0") not in ("", "0", "false", "no")
@@ -134,7 +145,10 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
         the refined minimum stayed on the pre-crossing side by ``value`` (in the
         function's unit: N for cone margins, m/s for speeds); and
         ``min_event_margin``, the one of those with the smallest value (None if
-        none): how close the run came to an event it did not fire.
+        none): how close the run came to an event it did not fire; and
+        ``chatter_dwells``: ``(t, contact)`` where the chatter bound
+        (:data:`CHATTER_MAX` switches within :data:`CHATTER_WINDOW` s) was
+        reached and the contact's phase was held for CHATTER_WINDOW s.
     """
     t_end = check_positive("t_end", t_end)
     rtol = check_positive("rtol", rtol)
@@ -176,6 +190,9 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     # events that came close without firing (refined turns toward zero, Engine._scan)
     res.near_misses = list(engine.near_misses)
     res.min_event_margin = min(engine.near_misses, key=lambda r: r[3], default=None)
+    res.chatter_dwells = list(engine.dwells)
+    if check:
+        _check_chatter(res)
     if scene.outputs is not None and len(res.t) > 1:
         res.outputs = scene.outputs(res)
     if record is not None:
@@ -245,6 +262,9 @@ class _Engine:
         self.wall_s = 0.0
         self.E_jump = []   # (t, contact, energy removed by a stick projection)
         self.near_misses = []   # (t, contact, event, closest pre-side value) of refined turns
+        self.recent = {}        # contact -> times of its recent phase switches
+        self.hold = {}          # contact -> time until which its law events stay disarmed
+        self.dwells = []        # (t, contact): chatter bound reached, dwell started
 
     # event functions -------------------------------------------------------
     def _specs(self, phases):
@@ -330,7 +350,8 @@ class _Engine:
                 if self._inconsistent(t, y, phases, views):
                     seg.t1 = t
                     return self._finish(wall0)
-                armed = [self._pre(v, sp.direction) for v, (k, sp) in zip(vals, specs)]
+                armed = [self._pre(v, sp.direction) and self._may_arm(k, sp, t)
+                         for v, (k, sp) in zip(vals, specs)]
                 fired = None
                 while True:
                     if self.steps >= self.max_steps:
@@ -477,12 +498,35 @@ class _Engine:
                 together = [specs[e] for b, e in located if b <= t_ev + 2 * self.event_tol]
                 return t_ev, dense(t_ev), together, dense
             for e, (k, sp) in enumerate(specs):
-                if not armed[e] and self._pre(cur[e], sp.direction):
+                if not armed[e] and self._pre(cur[e], sp.direction) and self._may_arm(k, sp, tj):
                     armed[e] = True
             prev_t, prev = tj, cur
             hist.append((tj, cur))
         vals[:] = prev
         return None
+
+    def _may_arm(self, k, sp, t):
+        """False while contact k dwells after reaching the chatter bound (law events)."""
+        return sp is _ContactLost or t >= self.hold.get(k, -math.inf)
+
+    def _admit(self, t, k, old, ph):
+        """The phase contact k takes for a switch old -> ph at t, under the chatter bound.
+
+        Books the switch; the one that reaches CHATTER_MAX within CHATTER_WINDOW
+        starts a dwell, and is refused (old kept) if it would enter sticking.
+        """
+        if ph == old:
+            return ph
+        r = [x for x in self.recent.get(k, []) if x > t - CHATTER_WINDOW]
+        if len(r) + 1 >= CHATTER_MAX:
+            self.hold[k] = t + CHATTER_WINDOW
+            self.dwells.append((t, k))
+            self.recent[k] = []
+            if ph.sticking and not old.sticking:
+                return old
+            return ph
+        self.recent[k] = r + [t]
+        return ph
 
     def _fire(self, t_ev, y_ev, phases, hits):
         sysm = self.system
@@ -497,7 +541,8 @@ class _Engine:
                                 f"at t={t_ev:.9g} s (free flight is not modelled)")
                 stop = True
                 continue
-            ph = sysm.laws[k].on_event(phases[k], sp.name, views[k])
+            ph = self._admit(t_ev, k, phases[k],
+                             sysm.laws[k].on_event(phases[k], sp.name, views[k]))
             self.events.append(Event(t_ev, k, phases[k].name, ph.name, sp.name))
             new[k] = ph
         y = y_ev.copy()
@@ -518,11 +563,12 @@ class _Engine:
             nxt = list(new)
             for k in changed:
                 for sp in sysm.laws[k].events(new[k]):
-                    if not getattr(sp, "condition", True):
+                    if not getattr(sp, "condition", True) or not self._may_arm(k, sp, t_ev):
                         continue
                     v = sp.fn(views[k])
                     if (v > 0.0) if sp.direction > 0 else (v < 0.0):
-                        ph = sysm.laws[k].on_event(new[k], sp.name, views[k])
+                        ph = self._admit(t_ev, k, new[k],
+                                         sysm.laws[k].on_event(new[k], sp.name, views[k]))
                         self.events.append(Event(t_ev, k, new[k].name, ph.name, sp.name))
                         nxt[k] = ph
                         break
@@ -666,6 +712,21 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase):
                                   method="bounded", options={"xatol": 1e-9})
             best = max(best, -float(opt.fun))
     return best
+
+
+def _check_chatter(res):
+    """MULTIFRIC_DEBUG: no contact switches more than CHATTER_MAX times in CHATTER_WINDOW s."""
+    by = {}
+    for e in res.events:
+        if e.from_phase != e.to_phase:
+            by.setdefault(e.contact, []).append(e.t)
+    for k, ts in by.items():
+        ts = np.asarray(ts)
+        n = np.searchsorted(ts, ts + CHATTER_WINDOW, side="left") - np.arange(ts.size)
+        if ts.size and n.max() > CHATTER_MAX:
+            j = int(np.argmax(n))
+            raise AssertionError(f"debug check: contact {k} switched {int(n[j])} times in "
+                                 f"{CHATTER_WINDOW:g} s from t={ts[j]:.12g} s (bound {CHATTER_MAX})")
 
 
 def _debug_checks(res, system):

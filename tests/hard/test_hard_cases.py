@@ -125,7 +125,19 @@ def test_restick_outside_cone():
     res = mf.simulate(sc, 0.1, rtol=1e-10, atol=1e-12, check=False)
     st = res.phase[:, 0] == "stick"
     ratio = np.hypot(res.tau[st, 0, 1], res.tau[st, 0, 2]) / res.tau[st, 0, 0]
-    assert ratio.max() <= mu * (1 + 1e-6)    # observed 1.000466 mu
+    assert ratio.max() <= mu * (1 + 1e-6)    # observed 0.9947 mu
+    assert res.max_cone_ratio <= 1 + 1e-6    # refined peak between samples, same
+    # bounded chatter (issue 15): the Fig. 4 law alternates breakaway <-> stick at
+    # t = 0.05244 s (the required force grazes mu_s tau1); before the bound it logged 48
+    # events, 35 at that instant.  Now at most CHATTER_MAX switches within CHATTER_WINDOW
+    # s, then the contact dwells slipping; this run: 7 switches + 1 refused re-stick at
+    # 0.05244 s, a re-stick 20 us later -- 9 events.
+    from multifric.integrator import CHATTER_MAX, CHATTER_WINDOW
+    sw = np.array([e.t for e in res.events if e.from_phase != e.to_phase])
+    per_window = np.searchsorted(sw, sw + CHATTER_WINDOW) - np.arange(sw.size)
+    assert per_window.max() <= CHATTER_MAX
+    assert res.n_events <= 2 * CHATTER_MAX     # one chatter cluster plus its resolution
+    assert len(res.chatter_dwells) == 1
 
 
 # ---- sleeping top through q2 = +-90 deg ------------------------------------------------

@@ -41,9 +41,15 @@ class CoulombTwoPhase(FrictionLaw):
         ``F_t = -mu_k tau1 (v + eps_v v0)/(|v| + eps_v)`` (at ``v = 0`` it is
         ``-mu_k tau1 v0``: full kinetic friction in the direction of impending
         motion).  ``|v|`` rising through ``eps_v`` drops the term -> ``slip``;
-        ``min(eps_v - |v|, mu_s tau1* - |F_t*|)`` rising through 0 (the
-        sticking force ``*`` back inside the cone while ``|v| < eps_v``)
-        -> ``stick``, as in Fig. 4.
+        ``min(eps_v - |v|, mu_k tau1* - |F_t*|)`` rising through 0 (the
+        sticking force ``*`` inside the *kinetic* cone while ``|v| < eps_v``)
+        -> ``stick``.  Fig. 4 tests the static cone here; a contact that has
+        broken away and slips at ``0 < |v| < eps_v`` with a required force
+        between ``mu_k tau1`` and ``mu_s tau1`` keeps accelerating under
+        Coulomb's law (kinetic friction cannot hold it), so it may re-stick
+        only once the force is inside the kinetic cone: the hysteresis
+        ``(mu_s - mu_k) tau1`` of Coulomb's law itself, which also stops the
+        breakaway <-> stick chatter of a force grazing ``mu_s tau1``.
     ``slip``
         Kinetic Coulomb friction, eq. (2): ``F_t = -mu_k tau1 v/|v|`` (not
         stiff; no creep).  ``|v|`` falling through ``eps_v`` tests sticking:
@@ -125,8 +131,12 @@ class CoulombTwoPhase(FrictionLaw):
 
         def can_stick(v):
             return min(eps - v.speed, cone_margin(mu_s, v.stick_tau()))
+
+        def can_restick(v):
+            return min(eps - v.speed, cone_margin(mu_k, v.stick_tau()))
         if phase.name == TRANSITION:
-            return (EventSpec("stick", can_stick, +1, ("stick", eps, mu_s)),
+            mu_k = self.mu_k
+            return (EventSpec("stick", can_restick, +1, ("stick", eps, mu_k)),
                     EventSpec("drop_v0", lambda v: v.speed - eps, +1, ("speed", eps)))
         if phase.mode == SLOW:
             e2 = 2.0 * eps
