@@ -181,3 +181,18 @@ def test_property_laws_agree_with_coulomb(mu_s, ratio, u1, eps):
         # eps = 1e-5, 5 s): 10x that, plus 1e-5 deg of integration error
         tol = 1e-5 + 10.0 * eps * max(1, len(ref.events))
         assert abs(res.q1_deg[-1] - ref.q1_deg[-1]) <= tol, (law, res.q1_deg[-1], ref.q1_deg[-1])
+
+
+def test_example_script_reports_reference_and_errors():
+    import subprocess
+    import sys
+    from pathlib import Path
+    ex = Path(__file__).resolve().parents[1] / "examples" / "stickslip_coulomb.py"
+    p = subprocess.run([sys.executable, str(ex), "0.3"], capture_output=True, text=True,
+                       timeout=600)
+    assert p.returncode == 0, p.stderr
+    rows = {ln[:34].strip(): ln[34:].split() for ln in p.stdout.splitlines()[1:]}
+    ref = float(rows["Coulomb (exact reference)"][0])
+    assert abs(ref - _ref(0.25, 0.2, 0.3).q1_deg[-1]) <= 1e-6      # the same reference
+    assert abs(float(rows["coulomb-two-phase, eps_v=1e-5"][1])) <= 1e-4
+    assert abs(float(rows["two-phase (Fig. 4), eps_v=1e-5"][1])) >= 1e-3  # creeps
