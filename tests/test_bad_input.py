@@ -111,7 +111,7 @@ CASES = [
     ("scene parameter inf", lambda: build("sphere", M=INF), "M", "inf", "finite"),
     ("scene parameter text", lambda: build("sphere", mu_s="abc"), "mu_s", "'abc'", "number"),
     ("unknown law", lambda: build("sphere", law="magic"), "law", "'magic'",
-     "must be one of ['classical', 'continuous', 'rolling', 'two-phase']"
+     "must be one of ['classical', 'continuous', 'coulomb-two-phase', 'rolling', 'two-phase']"
      if ClassicalKaneLevinson else "must be one of"),
     ("scene inertia not PD", lambda: build("rattleback", I23=1.0), "inertia", "1.",
      "positive definite"),
