@@ -196,3 +196,46 @@ def test_example_script_reports_reference_and_errors():
     assert abs(ref - _ref(0.25, 0.2, 0.3).q1_deg[-1]) <= 1e-6      # the same reference
     assert abs(float(rows["coulomb-two-phase, eps_v=1e-5"][1])) <= 1e-4
     assert abs(float(rows["two-phase (Fig. 4), eps_v=1e-5"][1])) >= 1e-3  # creeps
+
+
+# ---- shallow crossings (issue 15, item 3) -------------------------------------------------
+def _probe_sphere(specs):
+    from multifric.laws import Rolling
+
+    class Probe(Rolling):
+        name = "probe"
+
+        def events(self, phase):
+            return tuple(specs)
+
+        def on_event(self, phase, name, view):
+            return phase
+
+    sc = mf.Scene(g=9.81, name="probe")
+    sc.add(mf.bodies.Sphere(radius=0.1, mass=1.0), law=Probe(), omega=(0.0, -2.0, 0.0))
+    return sc
+
+
+def test_shallow_crossing_between_samples_is_located():
+    # g > 0 only for |t - c| < 1e-3 s, inside one step of up to 0.2 s sampled at 4
+    # points: no sample sees it positive; the turn of the samples toward 0 is refined
+    from multifric.laws import EventSpec
+    c, d = 0.5123, 1e-6
+    g = lambda v: d - (v.t - c) ** 2  # noqa: E731
+    res = mf.simulate(_probe_sphere([EventSpec("in", g, +1), EventSpec("out", g, -1)]), 1.0,
+                      max_step=0.2)
+    assert [e.kind for e in res.events] == ["in", "out"]
+    assert abs(res.events[0].t - (c - 1e-3)) < 1e-10    # located to event_tol
+    assert abs(res.events[1].t - (c + 1e-3)) < 1e-10
+
+
+def test_near_miss_is_reported():
+    # the same dip stopping 1e-6 short of zero: no event, the closest approach reported
+    from multifric.laws import EventSpec
+    c, d = 0.5123, 1e-6
+    g = lambda v: -d - (v.t - c) ** 2  # noqa: E731
+    res = mf.simulate(_probe_sphere([EventSpec("in", g, +1)]), 1.0, max_step=0.2)
+    assert res.events == []
+    t, k, name, val = res.min_event_margin
+    assert name == "in" and k == 0
+    assert abs(t - c) < 1e-4 and abs(val - d) < 1e-9   # minimum d at c (xatol-limited t)

@@ -9,7 +9,12 @@ a sign change and back -- is not missed).  The first crossing is located by
 bisection on the dense output to ``event_tol`` seconds, the laws switch,
 and the integration restarts from the state just past the crossing: the
 paper's "integration boundary", here at the located event and not at the
-next output step.
+next output step.  Three samples of an armed event function that turn toward
+zero without changing sign (a possible shallow crossing and back between
+samples) are refined by a bounded minimisation on the dense output, and the
+closest misses are reported (``Result.near_misses``).  A contact switches at
+most ``CHATTER_MAX`` times within ``CHATTER_WINDOW`` seconds (then it dwells in
+its non-sticking phase for that long).
 
 An event function is *armed* only once it has been seen strictly on the
 side before its crossing (negative for direction +1, positive for -1).  A
