@@ -9,7 +9,12 @@ a sign change and back -- is not missed).  The first crossing is located by
 bisection on the dense output to ``event_tol`` seconds, the laws switch,
 and the integration restarts from the state just past the crossing: the
 paper's "integration boundary", here at the located event and not at the
-next output step.
+next output step.  Three samples of an armed event function that turn toward
+zero without changing sign (a possible shallow crossing and back between
+samples) are refined by a bounded minimisation on the dense output, and the
+closest misses are reported (``Result.near_misses``).  A contact switches at
+most ``CHATTER_MAX`` times within ``CHATTER_WINDOW`` seconds (then it dwells in
+its non-sticking phase for that long).
 
 An event function is *armed* only once it has been seen strictly on the
 side before its crossing (negative for direction +1, positive for -1).  A
@@ -36,7 +41,7 @@ from .result import Event, Result, Segment
 from .rotation import euler123_from_C, quat_to_C
 from . import _batch
 from ._compile import WATCH as _COMPILE_WATCH
-from .fastsolve import CompiledDOP853, _guarded
+from .fastsolve import CompiledDOP853, _guarded, turn_toward_zero
 from .stiff import CompiledRadau
 from .system import BODY_STATES, UnifiedSystem
 
@@ -47,6 +52,17 @@ METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": 
            "Radauc": _guarded(Radau), "BDFc": _guarded(BDF), "Radau5c": CompiledRadau}
 
 _STATUS_OK = "completed"
+
+#: Chatter bound (issue 15): a contact switches phase at most CHATTER_MAX times within
+#: any CHATTER_WINDOW seconds.  The switch that reaches the bound starts a dwell: the
+#: contact's law events stay disarmed for CHATTER_WINDOW s (its contact-lost event
+#: stays armed) and it keeps a non-sticking phase -- a switch into sticking that would
+#: reach the bound is not made.  For a force grazing the static cone just after a
+#: breakaway that is Coulomb's answer: with mu_k <= mu_s a contact that has started to
+#: slip stays slipping while the required force is at the cone (no friction above
+#: mu_s tau1 is ever applied).
+CHATTER_MAX = 8
+CHATTER_WINDOW = 1e-6
 
 
 def _debug_default() -> bool:
@@ -131,6 +147,15 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     Returns
     -------
     Result
+        Also ``near_misses``: list of ``(t, contact, event name, value)``, each
+        a place where an armed event function's samples turned toward zero and
+        the refined minimum stayed on the pre-crossing side by ``value`` (in the
+        function's unit: N for cone margins, m/s for speeds); and
+        ``min_event_margin``, the one of those with the smallest value (None if
+        none): how close the run came to an event it did not fire; and
+        ``chatter_dwells``: ``(t, contact)`` where the chatter bound
+        (:data:`CHATTER_MAX` switches within :data:`CHATTER_WINDOW` s) was
+        reached and the contact's phase was held for CHATTER_WINDOW s.
     """
     call0 = time.perf_counter()
     compile0 = _COMPILE_WATCH.elapsed()
@@ -171,6 +196,12 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     post0 = time.perf_counter()
     res = _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rtol, atol,
                         E0_extra, check)
+    # events that came close without firing (refined turns toward zero, Engine._scan)
+    res.near_misses = list(engine.near_misses)
+    res.min_event_margin = min(engine.near_misses, key=lambda r: r[3], default=None)
+    res.chatter_dwells = list(engine.dwells)
+    if check:
+        _check_chatter(res)
     if scene.outputs is not None and len(res.t) > 1:
         res.outputs = scene.outputs(res)
     res.post_s = time.perf_counter() - post0
@@ -255,6 +286,10 @@ class _Engine:
         self.message = ""
         self.wall_s = 0.0
         self.E_jump = []   # (t, contact, energy removed by a stick projection)
+        self.near_misses = []   # (t, contact, event, closest pre-side value) of refined turns
+        self.recent = {}        # contact -> times of its recent phase switches
+        self.hold = {}          # contact -> time until which its law events stay disarmed
+        self.dwells = []        # (t, contact): chatter bound reached, dwell started
 
     # event functions -------------------------------------------------------
     def _specs(self, phases):
@@ -279,9 +314,10 @@ class _Engine:
         return val >= 0.0 if direction > 0 else val <= 0.0
 
     def _locate(self, dense, phases, k, sp, a, b):
-        """Bisect [a, b] (pre at a, post at b) to width event_tol; returns (a, b)."""
-        # a few secant (Illinois) steps, then bisection: robust and bracketed
-        fa = None
+        """Bisect [a, b] (pre at a, post at b) to width event_tol; returns (a, b).
+
+        Plain bisection on the dense output: robust and always bracketed (about
+        30 halvings from a 1e-3 s bracket to the default 1e-12 s)."""
         while b - a > self.event_tol * max(1.0, abs(b)):
             m = 0.5 * (a + b)
             vals, _ = self._values(m, dense(m), phases, [(k, sp)])
@@ -289,9 +325,28 @@ class _Engine:
                 b = m
             else:
                 a = m
-            fa = vals[0]
-        del fa
         return a, b
+
+    def _refine_turn(self, dense, phases, k, sp, a, b):
+        """Minimise the pre-side distance of event ``sp`` on [a, b] (a shallow turn
+        toward zero seen in the samples, :func:`multifric.fastsolve.turn_toward_zero`).
+
+        Returns the located bracket (a, b) if the function crosses to its post side
+        inside, else None (and the closest approach is kept in ``near_misses``).
+        """
+        from scipy.optimize import minimize_scalar
+
+        def g(t):  # > 0 on the pre side
+            v, _ = self._values(t, dense(t), phases, [(k, sp)])
+            return -v[0] if sp.direction > 0 else v[0]
+
+        opt = minimize_scalar(g, bounds=(a, b), method="bounded",
+                              options={"xatol": max(self.event_tol, 1e-12 * abs(b))})
+        tm, gm = float(opt.x), float(opt.fun)
+        if gm <= 0.0:
+            return self._locate(dense, phases, k, sp, a, tm)
+        self.near_misses.append((tm, k, sp.name, gm))
+        return None
 
     # the loop --------------------------------------------------------------
     def run(self, y, phases, t_end):
@@ -320,7 +375,8 @@ class _Engine:
                 if self._inconsistent(t, y, phases, views):
                     seg.t1 = t
                     return self._finish(wall0)
-                armed = [self._pre(v, sp.direction) for v, (k, sp) in zip(vals, specs)]
+                armed = [self._pre(v, sp.direction) and self._may_arm(k, sp, t)
+                         for v, (k, sp) in zip(vals, specs)]
                 fired = None
                 while True:
                     if self.steps >= self.max_steps:
@@ -432,35 +488,70 @@ class _Engine:
             self.segments.pop()
 
     def _scan(self, dense, t_old, t_new, y_new, phases, specs, armed, vals):
-        """Sample the step for sign changes; locate the first.  Updates vals/armed."""
+        """Sample the step for sign changes; locate the first.  Updates vals/armed.
+
+        Besides sign changes, three consecutive samples of an armed event function
+        that turn toward zero (:func:`multifric.fastsolve.turn_toward_zero`) are
+        refined on the dense output (:meth:`_refine_turn`), so a shallow crossing
+        and back between two samples is located, not stepped over.
+        """
         m = self.substeps
         prev_t = t_old
         prev = list(vals)
+        hist = [(t_old, prev)]
         for j in range(1, m + 1):
             tj = t_new if j == m else t_old + (t_new - t_old) * j / m
             yj = y_new if j == m else dense(tj)
             cur, _ = self._values(tj, yj, phases, specs)
-            hits = []
+            located = []
             for e, (k, sp) in enumerate(specs):
-                if armed[e] and self._post(cur[e], sp.direction):
-                    hits.append(e)
-            if hits:
-                located = []
-                for e in hits:
-                    k, sp = specs[e]
+                if not armed[e]:
+                    continue
+                if self._post(cur[e], sp.direction):
                     a, b = self._locate(dense, phases, k, sp, prev_t, tj)
                     located.append((b, e))
+                elif len(hist) >= 2:
+                    (t2, v2), (t1, v1) = hist[-2], hist[-1]
+                    if turn_toward_zero(v2[e], t2, v1[e], t1, cur[e], tj):
+                        ab = self._refine_turn(dense, phases, k, sp, t2, tj)
+                        if ab is not None:
+                            located.append((ab[1], e))
+            if located:
                 located.sort()
                 t_ev = located[0][0]
                 # events whose bracket ends within event_tol of the first fire together
                 together = [specs[e] for b, e in located if b <= t_ev + 2 * self.event_tol]
                 return t_ev, dense(t_ev), together, dense
             for e, (k, sp) in enumerate(specs):
-                if not armed[e] and self._pre(cur[e], sp.direction):
+                if not armed[e] and self._pre(cur[e], sp.direction) and self._may_arm(k, sp, tj):
                     armed[e] = True
             prev_t, prev = tj, cur
+            hist.append((tj, cur))
         vals[:] = prev
         return None
+
+    def _may_arm(self, k, sp, t):
+        """False while contact k dwells after reaching the chatter bound (law events)."""
+        return sp is _ContactLost or t >= self.hold.get(k, -math.inf)
+
+    def _admit(self, t, k, old, ph):
+        """The phase contact k takes for a switch old -> ph at t, under the chatter bound.
+
+        Books the switch; the one that reaches CHATTER_MAX within CHATTER_WINDOW
+        starts a dwell, and is refused (old kept) if it would enter sticking.
+        """
+        if ph == old:
+            return ph
+        r = [x for x in self.recent.get(k, []) if x > t - CHATTER_WINDOW]
+        if len(r) + 1 >= CHATTER_MAX:
+            self.hold[k] = t + CHATTER_WINDOW
+            self.dwells.append((t, k))
+            self.recent[k] = []
+            if ph.sticking and not old.sticking:
+                return old
+            return ph
+        self.recent[k] = r + [t]
+        return ph
 
     def _fire(self, t_ev, y_ev, phases, hits):
         sysm = self.system
@@ -475,7 +566,8 @@ class _Engine:
                                 f"at t={t_ev:.9g} s (free flight is not modelled)")
                 stop = True
                 continue
-            ph = sysm.laws[k].on_event(phases[k], sp.name, views[k])
+            ph = self._admit(t_ev, k, phases[k],
+                             sysm.laws[k].on_event(phases[k], sp.name, views[k]))
             self.events.append(Event(t_ev, k, phases[k].name, ph.name, sp.name))
             new[k] = ph
         y = y_ev.copy()
@@ -496,11 +588,12 @@ class _Engine:
             nxt = list(new)
             for k in changed:
                 for sp in sysm.laws[k].events(new[k]):
-                    if not getattr(sp, "condition", True):
+                    if not getattr(sp, "condition", True) or not self._may_arm(k, sp, t_ev):
                         continue
                     v = sp.fn(views[k])
                     if (v > 0.0) if sp.direction > 0 else (v < 0.0):
-                        ph = sysm.laws[k].on_event(new[k], sp.name, views[k])
+                        ph = self._admit(t_ev, k, new[k],
+                                         sysm.laws[k].on_event(new[k], sp.name, views[k]))
                         self.events.append(Event(t_ev, k, new[k].name, ph.name, sp.name))
                         nxt[k] = ph
                         break
@@ -699,6 +792,21 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase):
                 peak = -float(opt.fun)
             best = max(best, peak)
     return best
+
+
+def _check_chatter(res):
+    """MULTIFRIC_DEBUG: no contact switches more than CHATTER_MAX times in CHATTER_WINDOW s."""
+    by = {}
+    for e in res.events:
+        if e.from_phase != e.to_phase:
+            by.setdefault(e.contact, []).append(e.t)
+    for k, ts in by.items():
+        ts = np.asarray(ts)
+        n = np.searchsorted(ts, ts + CHATTER_WINDOW, side="left") - np.arange(ts.size)
+        if ts.size and n.max() > CHATTER_MAX:
+            j = int(np.argmax(n))
+            raise AssertionError(f"debug check: contact {k} switched {int(n[j])} times in "
+                                 f"{CHATTER_WINDOW:g} s from t={ts[j]:.12g} s (bound {CHATTER_MAX})")
 
 
 def _debug_checks(res, system):
