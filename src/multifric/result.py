@@ -112,6 +112,16 @@ class Result:
         One-time numba compile time inside this call, s (0 on a warm cache).
         A run with ``compiled_s > 0`` is not representative of the run's cost;
         ``wall_s`` excludes it.
+    near_misses : list of (t, contact, event name, value)
+        Places where an armed event function's samples turned toward zero and
+        the refined minimum on the dense output stayed on the pre-crossing side,
+        by ``value`` (the function's unit: N for cone margins, m/s for speeds).
+    min_event_margin : tuple or None
+        The near miss with the smallest ``value``: how close the run came to an
+        event it did not fire (None if there was none).
+    chatter_dwells : list of (t, contact)
+        Where a contact reached the chatter bound (``integrator.CHATTER_MAX``
+        switches within ``integrator.CHATTER_WINDOW`` s) and its phase was held.
     """
 
     scene_name: str
@@ -149,6 +159,9 @@ class Result:
     scene_params: dict = field(default_factory=dict)
     timing: dict = field(default_factory=dict)
     compiled_s: float = 0.0
+    near_misses: list = field(repr=False, default_factory=list)
+    min_event_margin: object = None
+    chatter_dwells: list = field(repr=False, default_factory=list)
 
     # ---- single-body conveniences ----------------------------------------
     @property
@@ -248,6 +261,10 @@ class Result:
             "energy_final": float(self.energy[-1]),
             "energy_dissipated": float(self.E_diss[-1]),
             "max_cone_ratio": self.max_cone_ratio,
+            "near_misses": len(self.near_misses),
+            "min_event_margin": (None if self.min_event_margin is None
+                                 else _jsonable(list(self.min_event_margin))),
+            "chatter_dwells": len(self.chatter_dwells),
             "outputs": _jsonable(self.outputs),
         }
         return d
