@@ -11,11 +11,13 @@ Numeric descriptors
 -------------------
 A body is described by one row of ``bp`` (:data:`BP_SIZE` floats)::
 
-    [kind, g0, g1, g2, g3, mass, I (9, row major), r_cm (3)]
+    [kind, 0, 0, 0, 0, mass, I (9, row major), r_cm (3), addr, g (NG)]
 
-``kind`` selects the contact-point formula (:data:`BODY_ELLIPSOID`: g = a^2,
-b^2, c^2, eqs 12-15; :data:`BODY_SPHERE`: g0 = r).  A body class that has no
-compiled formula gets :data:`BODY_GIVEN`: its Python ``contact_point`` is
+``kind`` :data:`BODY_COMPILED`: the contact point is computed by the body's
+compiled formula (:mod:`multifric.plugin`), a C function whose address is
+``addr`` and whose shape parameters are ``g`` (``Body.shape_params()``); the
+built-in ellipsoid (eqs 12-15) and sphere come in this way too.  A body class
+that has no formula gets :data:`BODY_GIVEN`: its Python ``contact_point`` is
 called and ``s, sdot`` are passed in (``sp`` array), and everything after
 the contact point is this same compiled code.
 
@@ -42,16 +44,21 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
-BP_SIZE = 18
+from .plugin import NG
+
+BP_ADDR = 18
+BP_G = 19
+BP_SIZE = BP_G + NG
 LP_SIZE = 7 + 12 + 6 + 2
 KIN_SIZE = 34
 BODY_STATES = 12
 
 BODY_GIVEN = -1.0
-BODY_ELLIPSOID = 0.0
-BODY_SPHERE = 1.0
+BODY_COMPILED = 0.0
 
 ROWS_STICK = 0.0
 ROWS_DIRECTED = 1.0
@@ -64,29 +71,40 @@ FORM_REDUCED = 1
 K_C, K_S, K_SDOT, K_P, K_JW, K_VC, K_BIAS, K_H = 0, 9, 12, 15, 18, 27, 30, 33
 
 
+@intrinsic
+def _call_formula(typingctx, bpi, n0, n1, n2, d0, d1, d2, out):
+    """Call the C formula at address ``bpi[BP_ADDR]`` with g = &bpi[BP_G], into out[0:6]."""
+    sig = types.void(bpi, n0, n1, n2, d0, d1, d2, out)
+
+    def codegen(context, builder, signature, args):
+        b, o = args[0], args[7]
+        bptr = context.make_array(signature.args[0])(context, builder, b).data
+        optr = context.make_array(signature.args[7])(context, builder, o).data
+        i64 = ir.IntType(64)
+        addr = builder.fptosi(builder.load(builder.gep(bptr, [ir.Constant(i64, BP_ADDR)])), i64)
+        gptr = builder.gep(bptr, [ir.Constant(i64, BP_G)])
+        dbl = ir.DoubleType()
+        fnty = ir.FunctionType(ir.VoidType(), [dbl.as_pointer()] + [dbl] * 6 + [dbl.as_pointer()])
+        builder.call(builder.inttoptr(addr, fnty.as_pointer()), [gptr, *args[1:7], optr])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
 @njit(cache=True, inline="always")
 def _contact_point(bpi, n0, n1, n2, d0, d1, d2, sp, out):
     """s, sdot (out[0:6]) of the body described by ``bpi`` for normal n, rate d."""
-    kind = bpi[0]
-    if kind == 0.0:  # ellipsoid, eqs (12)-(15): s = -D n / sqrt(n.D.n)
-        A, B, Cc = bpi[1], bpi[2], bpi[3]
-        m0, m1, m2 = A * n0, B * n1, Cc * n2
-        k = math.sqrt(n0 * m0 + n1 * m1 + n2 * m2)
-        ik = 1.0 / k
-        md0, md1, md2 = A * d0, B * d1, Cc * d2
-        kd = (n0 * md0 + n1 * md1 + n2 * md2) * ik
-        f = kd * ik
-        out[0], out[1], out[2] = -m0 * ik, -m1 * ik, -m2 * ik
-        out[3] = (-md0 + m0 * f) * ik
-        out[4] = (-md1 + m1 * f) * ik
-        out[5] = (-md2 + m2 * f) * ik
-    elif kind == 1.0:  # sphere: s = -r n
-        r = bpi[1]
-        out[0], out[1], out[2] = -r * n0, -r * n1, -r * n2
-        out[3], out[4], out[5] = -r * d0, -r * d1, -r * d2
-    else:  # given by the body's Python contact_point
+    if bpi[0] == BODY_GIVEN:  # given by the body's Python contact_point
         for j in range(6):
             out[j] = sp[j]
+    else:  # the body's compiled formula (multifric.plugin)
+        _call_formula(bpi, n0, n1, n2, d0, d1, d2, out)
+
+
+@njit(cache=True)
+def contact_point_eval(bpi, n0, n1, n2, d0, d1, d2, out):
+    """:func:`_contact_point` of a compiled body, callable from Python (out[0:6])."""
+    _call_formula(bpi, n0, n1, n2, d0, d1, d2, out)
 
 
 @njit(cache=True)

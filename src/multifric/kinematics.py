@@ -60,14 +60,26 @@ class ContactKinematics:
 
 
 def body_descriptor(body) -> np.ndarray:
-    """The body's row of the compiled kernel's ``bp`` array (see :mod:`multifric._kernel`)."""
+    """The body's row of the compiled kernel's ``bp`` array (see :mod:`multifric._kernel`).
+
+    A body with a ``contact_formula`` gets :data:`~multifric._kernel.BODY_COMPILED`,
+    the address of its compiled formula and its shape parameters
+    (:func:`multifric.plugin.compiled_formula`); one without gets
+    :data:`~multifric._kernel.BODY_GIVEN`.
+    """
+    from .plugin import NG, compiled_formula
     row = np.zeros(_K.BP_SIZE)
-    num = body.numeric()
-    if num is None:
+    info = compiled_formula(type(body))
+    if info is None:
         row[0] = _K.BODY_GIVEN
     else:
-        row[0] = num[0]
-        row[1:5] = num[1]
+        g = np.asarray(body.shape_params(), dtype=float).ravel()
+        if g.size > NG:
+            raise ValueError(f"{type(body).__name__}.shape_params(): {g.size} values, "
+                             f"at most {NG}")
+        row[0] = _K.BODY_COMPILED
+        row[_K.BP_ADDR] = float(info.address)  # < 2**53: exact in a double
+        row[_K.BP_G:_K.BP_G + g.size] = g
     row[5] = body.mass
     row[6:15] = np.asarray(body.inertia, dtype=float).ravel()
     row[15:18] = body.r_cm

@@ -106,6 +106,7 @@ class Scene:
         if pos.shape != (2,):
             raise ParameterError("position", pos, "must be 2 numbers (n2, n3 in m)")
         C = quat_to_C(qt)
+        body.check_pose(C[0])
         roll = rolling_velocity(body, C, w)
         if velocity is None:
             velocity = (None, None, None)

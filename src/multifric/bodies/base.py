@@ -1,9 +1,13 @@
 """The abstract :class:`Body`: mass, inertia, mass-centre offset, contact geometry.
 
 A body is an immutable model (MuJoCo's model/state split): it holds
-parameters only; the engine keeps the state.  A new body is one new file
-that subclasses :class:`Body`, implements :meth:`Body.contact_point` and
-:meth:`Body.shape`, and adds one entry to ``multifric.bodies.REGISTRY``.
+parameters only; the engine keeps the state.  A new body is one new file --
+inside the package or in the user's own -- that subclasses :class:`Body`,
+states its contact point as a formula (:attr:`Body.contact_formula`, with
+:meth:`Body.shape_params`) and implements :meth:`Body.shape`.  multifric
+compiles the formula once per machine (:mod:`multifric.plugin`) and the
+compiled loops call it at the same cost as the built-in bodies, which come in
+the same way.  ``multifric.bodies.REGISTRY`` names the built-in ones.
 """
 
 from __future__ import annotations
@@ -63,9 +67,26 @@ class Body(ABC):
         self.r_cm.setflags(write=False)
 
     # -- position-level geometry ------------------------------------------
-    @abstractmethod
+    #: The contact-point formula ``f(g, n, ndot) -> (s, sdot)`` (a staticmethod;
+    #: see :mod:`multifric.plugin`): ``g`` is the float array of
+    #: :meth:`shape_params` (length ``multifric.plugin.NG``, zero-padded),
+    #: ``n``, ``ndot`` and the returned ``s``, ``sdot`` are 3-tuples of floats with
+    #: the meaning of :meth:`contact_point`.  ``None``: the body overrides
+    #: :meth:`contact_point` in Python instead, which is then called per
+    #: evaluation (correct, not fast).
+    contact_formula = None
+    #: functions the formula calls (compiled with it), besides math and np
+    formula_helpers = ()
+
+    def shape_params(self) -> tuple:
+        """The shape parameters ``g`` passed to :attr:`contact_formula` (at most NG floats)."""
+        return ()
+
     def contact_point(self, n, ndot):
         """Contact point on the surface and its rate (eqs 10-15 for the ellipsoid).
+
+        Evaluates the compiled :attr:`contact_formula` (the very code the
+        right-hand side runs).
 
         Parameters
         ----------
@@ -83,6 +104,23 @@ class Body(ABC):
         sdot : ndarray, shape (3,)
             ``ds/dt`` in the body frame, m/s (enters R, eqs 37, 46-47).
         """
+        if type(self).contact_formula is None:
+            raise NotImplementedError(f"{type(self).__name__} gives neither contact_formula "
+                                      "nor contact_point")
+        from .. import _kernel as _K
+        from ..kinematics import body_descriptor
+        bpi = body_descriptor(self)
+        out = np.empty(6)
+        _K.contact_point_eval(bpi, float(n[0]), float(n[1]), float(n[2]), float(ndot[0]),
+                              float(ndot[1]), float(ndot[2]), out)
+        return out[:3].copy(), out[3:].copy()
+
+    def check_pose(self, n):
+        """Raise ParameterError if the plane normal ``n`` (body frame) is no valid contact.
+
+        Called by :meth:`multifric.scene.Scene.add` for the initial pose; the
+        default accepts every pose (a smooth strictly convex surface).
+        """
 
     @abstractmethod
     def shape(self) -> dict:
@@ -91,27 +129,6 @@ class Body(ABC):
         ``center`` is S0 relative to the mass centre B0, body frame, m; the
         recorder draws an ellipsoid with the given half sizes there.
         """
-
-    def _compiled_contact_point(self, n, ndot):
-        """``contact_point`` by the compiled formula of :meth:`numeric` (one copy of it)."""
-        from .. import _kernel as _K
-        kind, gs = self.numeric()
-        bpi = np.zeros(_K.BP_SIZE)
-        bpi[0] = kind
-        bpi[1:5] = gs
-        out = np.empty(6)
-        _K._contact_point(bpi, float(n[0]), float(n[1]), float(n[2]), float(ndot[0]),
-                          float(ndot[1]), float(ndot[2]), out, out)
-        return out[:3].copy(), out[3:].copy()
-
-    def numeric(self):
-        """Descriptor of a contact-point formula compiled in :mod:`multifric._kernel`.
-
-        ``(kind, (g0, g1, g2, g3))`` or ``None`` (the default): then the
-        engine calls :meth:`contact_point` from Python and the rest of the
-        right-hand side is the same compiled code, only slower.
-        """
-        return None
 
     def draw(self, rec, entity: str, color=(214, 160, 60)) -> list:
         """Log this body's surface, a spin marker and its axes (static) for rerun.

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..errors import ParameterError, check_finite, check_positive
@@ -51,14 +53,24 @@ class Ellipsoid(Body):
             )
         super().__init__(mass, inertia, (-self.h, 0.0, 0.0))
 
-    def contact_point(self, n, ndot):
-        """Eqs (12)-(15), ``s = lambda D n`` with ``lambda = -1/sqrt(n.D.n)``,
-        ``D = diag(a^2, b^2, c^2)``, and their time derivative; the formula is
-        the compiled one of :func:`multifric._kernel._contact_point`."""
-        return self._compiled_contact_point(n, ndot)
+    @staticmethod
+    def contact_formula(g, n, ndot):
+        """Eqs (12)-(15): ``s = lambda D n``, ``lambda = -1/sqrt(n.D.n)``,
+        ``D = diag(a^2, b^2, c^2)`` (``g[0:3]``), and its time derivative."""
+        A, B, Cc = g[0], g[1], g[2]
+        n0, n1, n2 = n
+        d0, d1, d2 = ndot
+        m0, m1, m2 = A * n0, B * n1, Cc * n2
+        k = math.sqrt(n0 * m0 + n1 * m1 + n2 * m2)
+        ik = 1.0 / k
+        md0, md1, md2 = A * d0, B * d1, Cc * d2
+        kd = (n0 * md0 + n1 * md1 + n2 * md2) * ik
+        f = kd * ik
+        return ((-m0 * ik, -m1 * ik, -m2 * ik),
+                ((-md0 + m0 * f) * ik, (-md1 + m1 * f) * ik, (-md2 + m2 * f) * ik))
 
-    def numeric(self):
-        return 0.0, (self.a**2, self.b**2, self.c**2, 0.0)  # _kernel.BODY_ELLIPSOID
+    def shape_params(self):
+        return (self.a**2, self.b**2, self.c**2)
 
     def shape(self) -> dict:
         return {"kind": "ellipsoid", "half_sizes": (self.a, self.b, self.c),

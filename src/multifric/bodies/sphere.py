@@ -43,12 +43,14 @@ class Sphere(Body):
             inertia = np.eye(3) * (0.4 * m * self.radius**2)
         super().__init__(mass, inertia, (-self.h, 0.0, 0.0))
 
-    def contact_point(self, n, ndot):
-        """``s = -r n``, ``sdot = -r ndot`` (compiled: :func:`multifric._kernel._contact_point`)."""
-        return self._compiled_contact_point(n, ndot)
+    @staticmethod
+    def contact_formula(g, n, ndot):
+        """``s = -r n``, ``sdot = -r ndot`` (r = ``g[0]``)."""
+        r = g[0]
+        return (-r * n[0], -r * n[1], -r * n[2]), (-r * ndot[0], -r * ndot[1], -r * ndot[2])
 
-    def numeric(self):
-        return 1.0, (self.radius, 0.0, 0.0, 0.0)  # _kernel.BODY_SPHERE
+    def shape_params(self):
+        return (self.radius,)
 
     def shape(self) -> dict:
         r = self.radius
