@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .benchmarks.sphere import SphereSlipToRoll
-from .bodies import Ellipsoid, Sphere
+from .bodies import Ellipsoid, Sphere, Torus
 from .errors import ParameterError
 from .laws import REGISTRY as LAWS
 from .scene import Scene
@@ -96,6 +96,77 @@ SPHERE = {
 }
 
 
+# Issue 11: a torus (rounded-edge disk) in steady circular rolling; the spin
+# follows from the steady-motion relation (docs/rolling_disk.md).
+ROLLING_DISK = {
+    **_common(0.5, 0.5, 1e-5),
+    "M": ParamSpec(0.1, "kg", "mass"),
+    "R": ParamSpec(0.05, "m", "radius of the torus' centre circle (disk radius)"),
+    "rho": ParamSpec(0.005, "m", "tube radius (rounded edge; 0: knife edge)"),
+    "I11": ParamSpec(1.25e-4, "kg m^2", "central moment about the symmetry axis b1"),
+    "I22": ParamSpec(6.25e-5, "kg m^2", "central diametral moment (I33 = I22)"),
+    "alpha": ParamSpec(70.0, "deg", "inclination of the disk's plane to the ground (90: upright)"),
+    "Omega": ParamSpec(3.0, "rad/s", "precession rate about the vertical"),
+}
+
+
+def rolling_disk_spin(alpha, Omega, R, rho, M, I11, I22, g):
+    """Spin ``omega_e = omega . b1`` (rad/s) of steady circular rolling of a torus.
+
+    The steady-motion relation (docs/rolling_disk.md, eq. RD)::
+
+        Omega sin(a) (I11 w - I22 Omega cos(a)) + M g R cos(a) + M B Omega V = 0,
+        B = R sin(a) + rho,   V = R w + rho sin(a) (w - Omega cos(a)),
+
+    is linear in the spin ``w``; returns its root.  ``alpha`` (rad) is the
+    inclination of the disk's plane to the ground, ``Omega`` (rad/s) the
+    precession rate about the vertical.
+    """
+    sa, ca = math.sin(alpha), math.cos(alpha)
+    B = R * sa + rho
+    num = Omega**2 * ca * sa * (I22 + M * B * rho) - M * g * R * ca
+    den = Omega * (I11 * sa + M * B * (R + rho * sa))
+    if den == 0.0:
+        raise ParameterError("Omega", Omega, "must be nonzero for steady circular rolling")
+    return num / den
+
+
+def rolling_disk_state(res, i=0):
+    """``alpha`` (rad), ``Omega`` and ``omega_e`` (rad/s) of body ``i`` at every sample."""
+    y = res.y
+    o = 12 * i
+    w, x, yy, z = (y[:, o + k] for k in range(4))
+    nn = np.sqrt(w * w + x * x + yy * yy + z * z)
+    w, x, yy, z = w / nn, x / nn, yy / nn, z / nn
+    n = np.stack([1 - 2 * (yy * yy + z * z), 2 * (x * yy - w * z), 2 * (x * z + w * yy)], 1)
+    om = y[:, o + 4:o + 7]
+    ca = n[:, 0]
+    alpha = np.arctan2(np.hypot(n[:, 1], n[:, 2]), ca)
+    we = om[:, 0]
+    Omega = (np.sum(om * n, axis=1) - we * ca) / (1.0 - ca * ca)
+    return alpha, Omega, we
+
+
+def _rolling_disk(p, lawobj) -> Scene:
+    alpha = math.radians(p["alpha"])
+    if not 0.0 < p["alpha"] <= 90.0:
+        raise ParameterError("alpha", p["alpha"], "must lie in (0, 90] deg (0: lying flat, "
+                             "a degenerate contact)")
+    I = np.diag([p["I11"], p["I22"], p["I22"]])
+    body = Torus(R=p["R"], rho=p["rho"], mass=p["M"], inertia=I)
+    we = rolling_disk_spin(alpha, p["Omega"], p["R"], p["rho"], p["M"], p["I11"], p["I22"],
+                           p["g"])
+    psi_dot = we - p["Omega"] * math.cos(alpha)
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    # b1 = cos(alpha) n1 + sin(alpha) n2: a rotation by alpha about n3
+    quat = (math.cos(alpha / 2), 0.0, 0.0, math.sin(alpha / 2))
+    omega = (p["Omega"] * ca + psi_dot, -p["Omega"] * sa, 0.0)  # Omega n1 + psi_dot b1
+    sc = Scene(g=p["g"], name="rolling-disk")
+    sc.params = dict(p, omega_e=we)
+    sc.add(body, law=lawobj, quaternion=quat, omega=omega, name="rolling-disk")
+    return sc
+
+
 @dataclass(frozen=True)
 class SceneSpec:
     name: str
@@ -114,6 +185,9 @@ SCENES = {
                               "sleeping top turning over (Table 2, Fig. 9)"),
     "sphere": SceneSpec("sphere", "V", SPHERE, 1.0, "sphere",
                         "uniform sphere, slip to roll, closed form (Table 3, Fig. 11)"),
+    "rolling-disk": SceneSpec("rolling-disk", "issue 11", ROLLING_DISK, 10.0, "torus",
+                              "torus in steady circular rolling (docs/rolling_disk.md)",
+                              default_law="rolling"),
 }
 
 
@@ -180,6 +254,10 @@ def build(name: str, law: str = None, law_options: dict = None, **overrides) -> 
                 raise ParameterError(k, v, f"is not an option of the {law_name} law")
     lawobj = make_law(law_name, mu_s=p["mu_s"], mu_k=p["mu_k"], eps_v=p["eps_v"],
                       eps1=p["eps1"], eps2=p["eps2"], **(law_options or {}))
+    if spec.body == "torus":
+        sc = _rolling_disk(p, lawobj)
+        sc.outputs = _OUTPUTS[name]
+        return sc
     I = np.array([[p["I11"], 0.0, 0.0], [0.0, p["I22"], p["I23"]], [0.0, p["I23"], p["I33"]]])
     if spec.body == "ellipsoid":
         body = Ellipsoid(a=p["a"], b=p["b"], c=p["c"], h=p["h"], mass=p["M"], inertia=I)
@@ -265,8 +343,20 @@ def _sphere_outputs(res) -> dict:
     return out
 
 
+def _rolling_disk_outputs(res) -> dict:
+    p = res.scene_params
+    alpha, Omega, we = rolling_disk_state(res)
+    a0 = math.radians(p["alpha"])
+    e = res.energy
+    return {"alpha_max_rel_dev": float(np.max(np.abs(alpha - a0)) / a0),
+            "Omega_max_rel_dev": float(np.max(np.abs(Omega - p["Omega"])) / abs(p["Omega"])),
+            "spin_max_rel_dev": float(np.max(np.abs(we - p["omega_e"])) / abs(p["omega_e"])),
+            "energy_max_rel_drift": float(np.max(np.abs(e - e[0])) / abs(e[0])),
+            "omega_e": p["omega_e"]}
+
+
 _OUTPUTS = {"rattleback": _rattleback_outputs, "sleeping-top": _top_outputs,
-            "sphere": _sphere_outputs}
+            "sphere": _sphere_outputs, "rolling-disk": _rolling_disk_outputs}
 
 
 def describe(name: str) -> str:
