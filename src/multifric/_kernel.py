@@ -29,6 +29,9 @@ A contact's law rows for its current phase are one row of ``lp``
 ``ROWS_STICK``: eqs (38)-(47).  ``ROWS_DIRECTED``: ``F_t = -mu tau1 w`` with
 ``w = (a v + eps v0) / (b |v| + eps)`` (eqs 50-54): the continuous law is
 ``a = b = 1``, a fixed direction ``v0`` is ``a = b = 0, eps = 1``.
+``ROWS_FORMULA``: ``[code, addr, c (NC)]``, a directed row whose ``(mu w2,
+mu w3)`` come from the law's compiled ``slip_formula(c, v2, v3)`` at address
+``addr`` (:func:`multifric.plugin.compiled_law_formula`).
 ``ROWS_GIVEN``: the law's Python ``rows`` were evaluated and are stored in
 ``lp[7:]`` as ``Y (2x6), Z (2x3), R (2)`` row-major.
 
@@ -46,6 +49,7 @@ import math
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
 from .plugin import NG
@@ -63,6 +67,9 @@ BODY_COMPILED = 0.0
 ROWS_STICK = 0.0
 ROWS_DIRECTED = 1.0
 ROWS_GIVEN = 2.0
+ROWS_FORMULA = 3.0
+LP_ADDR = 1
+LP_C = 2
 
 FORM_UNIFIED = 0
 FORM_REDUCED = 1
@@ -87,6 +94,27 @@ def _call_formula(typingctx, bpi, n0, n1, n2, d0, d1, d2, out):
         fnty = ir.FunctionType(ir.VoidType(), [dbl.as_pointer()] + [dbl] * 6 + [dbl.as_pointer()])
         builder.call(builder.inttoptr(addr, fnty.as_pointer()), [gptr, *args[1:7], optr])
         return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def _call_slip(typingctx, lpk, v1, v2):
+    """(z2, z3) of the C slip formula at address ``lpk[LP_ADDR]`` with c = &lpk[LP_C]."""
+    sig = types.UniTuple(types.float64, 2)(lpk, v1, v2)
+
+    def codegen(context, builder, signature, args):
+        lptr = context.make_array(signature.args[0])(context, builder, args[0]).data
+        i64 = ir.IntType(64)
+        addr = builder.fptosi(builder.load(builder.gep(lptr, [ir.Constant(i64, LP_ADDR)])), i64)
+        cptr = builder.gep(lptr, [ir.Constant(i64, LP_C)])
+        dbl = ir.DoubleType()
+        buf = cgutils.alloca_once(builder, dbl, size=2)
+        fnty = ir.FunctionType(ir.VoidType(), [dbl.as_pointer(), dbl, dbl, dbl.as_pointer()])
+        builder.call(builder.inttoptr(addr, fnty.as_pointer()), [cptr, args[1], args[2], buf])
+        z2 = builder.load(buf)
+        z3 = builder.load(builder.gep(buf, [ir.Constant(i64, 1)]))
+        return context.make_tuple(builder, signature.return_type, [z2, z3])
 
     return sig, codegen
 
@@ -184,6 +212,8 @@ def contact_kin_C(y, o, bpi, beta, sp, kin):
 def _direction(lpk, kin):
     """(mu w2, mu w3) of a directed row: the Z entries Z21, Z31 of eqs (51)-(54)."""
     v1, v2 = kin[K_VC + 1], kin[K_VC + 2]
+    if lpk[0] == ROWS_FORMULA:
+        return _call_slip(lpk, v1, v2)
     speed = math.sqrt(v1 * v1 + v2 * v2)
     mu, a, b, eps = lpk[1], lpk[2], lpk[3], lpk[4]
     d = 1.0 / (b * speed + eps)
@@ -272,7 +302,7 @@ def assemble_body(y, o, bpi, lpk, kin, g, A, b):
                 A[6 + r, c] = kin[K_JW + 3 * r + c]
             A[6 + r, 3 + r] = 1.0
             b[6 + r] = -kin[K_BIAS + r]
-    elif code == 1.0:  # directed friction, eqs (50)-(54)
+    elif code == 1.0 or code == ROWS_FORMULA:  # directed friction, eqs (50)-(54)
         z2, z3 = _direction(lpk, kin)
         A[7, 6], A[7, 7] = z2, 1.0
         A[8, 6], A[8, 8] = z3, 1.0
@@ -297,7 +327,7 @@ def solve_body(y, o, bpi, lpk, kin, g, form, x, A):
     Rows given by Python code always use the unified solve.
     """
     code = lpk[0]
-    if form == FORM_REDUCED and code == 1.0:
+    if form == FORM_REDUCED and (code == 1.0 or code == ROWS_FORMULA):
         # VI A: tau2 = -Z21 tau1, tau3 = -Z31 tau1 (eqs 56-57); the tau1 column
         # of X becomes X_i1 - X_i2 Z21 - X_i3 Z31 (eq. 55); 7 unknowns.
         z2, z3 = _direction(lpk, kin)

@@ -55,6 +55,16 @@ def _law_row(law, phase):
         row[1:5] = mu, a, b, eps
         if v0 is not None:
             row[5], row[6] = v0[1], v0[2]
+    elif spec[0] == "formula":  # the law's compiled slip_formula (multifric.plugin)
+        from .plugin import NC, compiled_law_formula
+        info = compiled_law_formula(type(law))
+        c = np.asarray(spec[1], dtype=float).ravel()
+        if info is None or c.size > NC:
+            raise ValueError(f"{type(law).__name__}: a 'formula' row needs slip_formula and "
+                             f"at most {NC} parameters")
+        row[0] = _K.ROWS_FORMULA
+        row[_K.LP_ADDR] = float(info.address)  # < 2**53: exact in a double
+        row[_K.LP_C:_K.LP_C + c.size] = c
     else:
         raise ValueError(f"{type(law).__name__}.numeric_rows: unknown descriptor {spec[0]!r}")
     return row
