@@ -6,13 +6,15 @@ The rattleback's state and inertia on the rolling law (sticking rows,
 reduced formulation) with four surfaces: the built-in ``Ellipsoid``, the
 ``Superellipsoid`` of examples/custom_body.py (a body written outside the
 package) with exponents 2, 2 (the same surface) and 4, 3, and the built-in
-``Torus``.  Each is timed as ``_kernel.rhs`` in a compiled loop (no Python
-overhead), medians of 7 repeats of 200,000 calls, interleaved so that machine
-load hits all alike; the ratio to the ellipsoid is the number to read.
+``Torus``; and the paper's sphere slipping under the built-in ``Continuous``
+law and under the ``Stribeck`` law of examples/custom_law.py.  Each is timed
+as ``_kernel.rhs`` in a compiled loop (no Python overhead): the minimum CPU
+time (``time.process_time``, which machine load inflates less than wall time)
+of 9 repeats of 100,000 calls, interleaved; the ratio to the built-in is the
+number to read.
 """
 
 import importlib.util
-import statistics
 import time
 from pathlib import Path
 
@@ -24,11 +26,11 @@ from multifric import _kernel as K
 from multifric.laws import Phase
 from multifric.system import UnifiedSystem
 
-_EX = Path(__file__).resolve().parents[1] / "examples" / "custom_body.py"
+_EX = Path(__file__).resolve().parents[1] / "examples"
 
 
-def _custom_body():
-    spec = importlib.util.spec_from_file_location("custom_body", _EX)
+def _example(name):
+    spec = importlib.util.spec_from_file_location(name, _EX / f"{name}.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -43,18 +45,22 @@ def loop(n, y, bp, lp, sp, g, beta, qg, form, dy, kin, x):
     return acc
 
 
-def _args(body, q123=(0.0, 0.5, -0.5), omega=(5.0, 0.0, 0.0)):
+def _args(body, q123=(0.0, 0.5, -0.5), omega=(5.0, 0.0, 0.0), law=None, velocity=None):
     sc = mf.Scene()
-    sc.add(body, law=mf.laws.Rolling(), q123_deg=q123, omega=omega)
+    sc.add(body, law=law or mf.laws.Rolling(), q123_deg=q123, omega=omega, velocity=velocity)
     sysm = UnifiedSystem(sc, formulation="reduced")
     y = sc.initial_state()
-    lp, _ = sysm.law_rows_array((Phase("stick"),))
+    lp, py = sysm.law_rows_array((Phase("stick" if law is None else "slip"),))
+    assert not py and not sysm._py_bodies  # all compiled
     return (y, sysm._bp, lp, sysm._sp, sysm.g, sysm.beta, sysm.quat_gain, sysm.form,
             np.empty(sysm.ny), np.empty_like(sysm._kin), np.empty_like(sysm._x))
 
 
-def main(n=200_000, reps=7):
-    cb = _custom_body()
+def main(n=100_000, reps=9):
+    cb = _example("custom_body")
+    cl = _example("custom_law")
+    ball = mf.bodies.Sphere(radius=1.0, mass=1.0)
+    slip = {"omega": (0.0, -7.0, 0.0), "velocity": (0.0, 5.0, 0.0), "q123": (0.0, 0.0, 0.0)}
     I = [[1.7e-3, 0, 0], [0, 2e-4, 2e-5], [0, 2e-5, 1.6e-3]]
     cases = {
         "Ellipsoid (built-in)": _args(mf.bodies.Ellipsoid(0.02, 0.2, 0.03, 0.01, 1.0, I)),
@@ -66,20 +72,26 @@ def main(n=200_000, reps=7):
     if hasattr(mf.bodies, "Torus"):
         cases["Torus (built-in)"] = _args(mf.bodies.Torus(R=0.05, rho=0.005, mass=0.1),
                                           q123=(0.0, 0.0, 70.0), omega=(0.0, 0.0, 0.0))
+    cases["sphere slipping, Continuous (built-in)"] = _args(
+        ball, law=mf.laws.Continuous(mu_k=0.3, eps_v=1e-3), **slip)
+    cases["sphere slipping, Stribeck (examples/)"] = _args(
+        ball, law=cl.Stribeck(mu_s=0.4, mu_k=0.3, v_s=0.5, eps_v=1e-3), **slip)
+    ref = {k: "Ellipsoid (built-in)" for k in cases}
+    for k in ("sphere slipping, Continuous (built-in)", "sphere slipping, Stribeck (examples/)"):
+        ref[k] = "sphere slipping, Continuous (built-in)"
     for a in cases.values():
         loop(10, *a)
     ts = {k: [] for k in cases}
     for _ in range(reps):
         for k, a in cases.items():
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             loop(n, *a)
-            ts[k].append((time.perf_counter() - t0) / n)
-    base = statistics.median(ts["Ellipsoid (built-in)"])
-    print("| body | compiled loop µs/RHS | / built-in ellipsoid |")
+            ts[k].append((time.process_time() - t0) / n)
+    print("| case | compiled loop µs/RHS (min CPU) | / built-in |")
     print("|---|---:|---:|")
     for k in cases:
-        m = statistics.median(ts[k])
-        print(f"| {k} | {1e6 * m:.3f} | {m / base:.2f} |")
+        m = min(ts[k])
+        print(f"| {k} | {1e6 * m:.3f} | {m / min(ts[ref[k]]):.2f} |")
 
 
 if __name__ == "__main__":
