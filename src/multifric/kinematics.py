@@ -69,7 +69,7 @@ def body_descriptor(body) -> np.ndarray:
     """
     from .plugin import NG, compiled_formula
     row = np.zeros(_K.BP_SIZE)
-    info = compiled_formula(type(body))
+    info = compiled_formula(type(body)) if body.numeric() is not None else None
     if info is None:
         row[0] = _K.BODY_GIVEN
     else:

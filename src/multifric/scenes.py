@@ -99,7 +99,9 @@ SPHERE = {
 # Issue 11: a torus (rounded-edge disk) in steady circular rolling; the spin
 # follows from the steady-motion relation (docs/rolling_disk.md).
 ROLLING_DISK = {
-    **_common(0.5, 0.5, 1e-5),
+    # steady rolling needs |F_t| / tau1 = Omega V / g (docs/rolling_disk.md): about 1
+    # at alpha = 40 deg, Omega = 3 rad/s; mu = 1.5 keeps the defaults inside the cone
+    **_common(1.5, 1.5, 1e-5),
     "M": ParamSpec(0.1, "kg", "mass"),
     "R": ParamSpec(0.05, "m", "radius of the torus' centre circle (disk radius)"),
     "rho": ParamSpec(0.005, "m", "tube radius (rounded edge; 0: knife edge)"),

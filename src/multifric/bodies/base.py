@@ -82,6 +82,14 @@ class Body(ABC):
         """The shape parameters ``g`` passed to :attr:`contact_formula` (at most NG floats)."""
         return ()
 
+    def numeric(self):
+        """``"formula"`` if the engine calls the compiled :attr:`contact_formula`, else ``None``.
+
+        Overriding this to return ``None`` forces the Python :meth:`contact_point`
+        path (as a body without a formula has).
+        """
+        return None if type(self).contact_formula is None else "formula"
+
     def contact_point(self, n, ndot):
         """Contact point on the surface and its rate (eqs 10-15 for the ellipsoid).
 
