@@ -201,8 +201,9 @@ def compiled_formula(cls):
     ``contact_point`` is then called per evaluation: correct, not fast).
     The first call for a formula on a machine compiles it (about 1-3 s) and
     prints one line on stderr; later processes load it from the cache.  The
-    load or compile time is added to :data:`multifric._compile.WATCH`, so
-    ``Result.compiled_s`` of the run that needed it includes it.
+    load or compile time is added to :data:`multifric._compile.WATCH` (so a
+    ``Result.compiled_s`` includes it when the compile happened inside that
+    ``simulate`` call; usually it happens at ``Scene.add``).
     """
     if getattr(cls, "contact_formula", None) is None:
         return None
