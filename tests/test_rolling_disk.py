@@ -57,3 +57,18 @@ def test_flat_disk_refused():
     with pytest.raises(ParameterError) as ei:
         mf.scenes.build("rolling-disk", alpha=0.0)
     assert "alpha" in str(ei.value) and "\n" not in str(ei.value)
+
+
+def test_disk_falling_flat_stops_with_a_clear_status():
+    # a non-spinning coin released at 23 deg slides (continuous law) and falls flat: the
+    # contact degenerates (a whole circle touches); the run stops and says so
+    I = np.diag([1.25e-4, 6.25e-5, 6.25e-5])
+    sc = mf.Scene()
+    sc.add(mf.bodies.Torus(R=0.05, rho=0.005, mass=0.1, inertia=I),
+           law=mf.laws.Continuous(mu_k=0.3, eps_v=1e-3),
+           quaternion=(math.cos(0.2), 0.0, 0.0, math.sin(0.2)))
+    res = mf.simulate(sc, t_end=2.0)
+    assert res.status == "nan" and 0.1 < res.t_final < 2.0
+    assert "lying flat" in res.message and "degenerate contact" in res.message
+    a, _, _ = rolling_disk_state(res)
+    assert np.degrees(a[-1]) < 1.0  # it did get (nearly) flat

@@ -371,6 +371,9 @@ class _Engine:
             self.status = e.status
             tt = seg.pieces[-1][1] if (seg and seg.pieces) else (seg.t0 if seg else 0.0)
             self.message = f"{e} near t={tt:.6g} s"
+            if e.status == "nan" and seg and seg.pieces:  # say so if a body lies degenerate
+                from .plugin import pose_notes
+                self.message += pose_notes(sysm.bodies, np.asarray(seg.pieces[-1][2](tt)))
             if seg is not None:
                 seg.t1 = tt
         except KeyboardInterrupt:

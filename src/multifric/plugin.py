@@ -261,3 +261,18 @@ def _load(cls, what, make):
     info = FormulaInfo(f"{cls.__module__}.{cls.__qualname__}", mod.entry, path, dt, bool(cached))
     COMPILED[cls] = info
     return info
+
+
+def pose_notes(bodies, y) -> str:
+    """``"; " + reasons`` why the bodies' poses at state ``y`` are degenerate contacts, or "".
+
+    Asks each body's ``pose_note(n)`` (n: the plane normal in its frame); used
+    to explain a run that stopped with non-finite values.
+    """
+    from .rotation import quat_to_C
+    notes = []
+    for i, b in enumerate(bodies):
+        note = b.pose_note(quat_to_C(y[12 * i:12 * i + 4])[0])
+        if note:
+            notes.append(f"body {i}: {note}")
+    return "".join(f"; {n}" for n in notes)

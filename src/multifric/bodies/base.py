@@ -123,6 +123,13 @@ class Body(ABC):
                               float(ndot[1]), float(ndot[2]), out)
         return out[:3].copy(), out[3:].copy()
 
+    def pose_note(self, n):
+        """Why the plane normal ``n`` (body frame) is (nearly) a degenerate contact, or None.
+
+        Appended to the message of a run that stops with non-finite values.
+        """
+        return None
+
     def check_pose(self, n):
         """Raise ParameterError if the plane normal ``n`` (body frame) is no valid contact.
 

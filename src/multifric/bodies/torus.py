@@ -94,6 +94,13 @@ class Torus(Body):
                                  "lays the torus flat (axis b1 vertical: a whole circle "
                                  "touches, a degenerate contact)")
 
+    def pose_note(self, n):
+        sig = math.hypot(float(n[1]), float(n[2]))
+        if sig < 0.02:
+            return (f"the torus is {math.degrees(math.asin(min(1.0, sig))):.3g} deg from lying "
+                    "flat, where a whole circle touches: a degenerate contact, not modelled")
+        return None
+
     def shape(self) -> dict:
         r = self.R + self.rho
         return {"kind": "torus", "half_sizes": (max(self.rho, 1e-3 * r), r, r),
