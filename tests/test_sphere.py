@@ -62,8 +62,43 @@ def test_contact_path_parabola_then_line(runs):
 def test_energy_accounting_while_slipping(runs):
     # friction dissipates: E + E_diss is constant and E_diss never decreases
     res = runs[1e-5]
+    eps_v = 1e-5
     assert res.energy_drift < 1e-8
     assert np.all(np.diff(res.E_diss) >= -1e-12)
-    # the closed form's kinetic-energy loss: 1/2 M (|v0|^2 - |v*|^2) + 1/2 I (...)
+    # The closed form's kinetic-energy loss, from its own states: at t* the
+    # centre moves at v* = centre_velocity(t*) and the sphere rolls, so its
+    # horizontal spin is fixed by v* + w x (-r n1) = 0 (w2 = -v3/r, w3 = v2/r);
+    # friction acts at the contact point, so w1 (about n1) is unchanged.
     cf = mf.scenes.sphere_closed_form(res.scene_params)
-    assert res.E_diss[-1] > 0
+    M, I, r = cf.mass, cf.inertia, cf.radius
+    w0 = np.asarray(cf.omega0, float)
+    v_star = cf.centre_velocity(cf.slip_duration)
+    w_star = np.array([w0[0], -v_star[1] / r, v_star[0] / r])
+    ke_loss = (0.5 * M * (np.dot(cf.v0, cf.v0) - v_star @ v_star)
+               + 0.5 * I * (w0 @ w0 - w_star @ w_star))
+    # Both laws end in the same rolling state (friction's angular impulse about
+    # the contact line is zero, and the entry-to-stick impulse is counted in
+    # E_diss), so at t = 1 s > t* the dissipated energy is the closed form's to
+    # the integration tolerance: rtol = 1e-10 on E ~ 30 J; measured 1.1e-11 J.
+    assert res.t[-1] > cf.slip_duration
+    assert abs(res.E_diss[-1] - ke_loss) < 1e-9 * ke_loss
+    # While slipping, E_diss is a function of the slip speed alone,
+    # mu_k M g (|v0|^2 - |v|^2) / (2 k), for both laws (dE/d|v| = mu_k M g |v| / k
+    # whatever the factor |v|/(|v|+eps_v)).  At the time the continuous law has
+    # slip speed v, the closed form's is v - eps_v ln(|v0|/v) (the law's slip
+    # time, see test_error_matches_the_laws_own_prediction), so E_diss(t) lags
+    # the closed form's by mu_k M g (v^2 - max(v - eps_v ln(|v0|/v), 0)^2) / (2 k):
+    # its maximum over v is the bound (9.04e-6 J here).  The 200 Hz samples
+    # must come within 1 % of it (measured: 3e-5 relative below it).
+    v0 = np.linalg.norm(cf.slip_velocity0)
+    k = v0 / cf.slip_duration
+    ts = np.minimum(res.t, cf.slip_duration)
+    E_cf = cf.mu_k * M * cf.g * (v0 * ts - 0.5 * k * ts**2)
+    assert abs(E_cf[-1] - ke_loss) < 1e-12 * ke_loss          # the two closed forms agree
+    v = np.geomspace(eps_v, v0, 200001)
+    v_cf = np.maximum(v - eps_v * np.log(v0 / v), 0.0)
+    bound = (cf.mu_k * M * cf.g * (v**2 - v_cf**2) / (2 * k)).max()
+    lag = E_cf - res.E_diss
+    # 1e-9 J: the integration error in E_diss (rtol 1e-10 on ~10 J)
+    assert np.all(lag > -1e-9)
+    assert 0.99 * bound < lag.max() <= bound + 1e-9
