@@ -68,6 +68,38 @@ def bodies(draw, kind=None):
 
 
 @st.composite
+def ill_conditioned_bodies(draw):
+    """Bodies built to make eq. (28) badly conditioned, all still valid.
+
+    Mass 1e-2 .. 1e2 kg; inertia scale 1e-2 .. 10 M L^2 with principal-moment
+    ratio down to 1e-4 and the third moment within 1e-6 of either triangle
+    bound (rod- and disc-like); ellipsoid semi-axes spread over two decades
+    (near-degenerate: needles and pancakes); mass-centre offset up to 0.999 of
+    the limit |h| < a (or r).  cond(A) of eq. (28) then spans ~1e1 .. 1e12: wide
+    enough to stress the solves, small enough that eps cond(A) << 1 keeps the
+    forward-error check meaningful.
+    """
+    kind = draw(st.sampled_from(["ellipsoid", "sphere"]))
+    mass = 10.0 ** draw(fl(-2.0, 2.0))
+    if kind == "ellipsoid":
+        a, b, c = (0.3 * 10.0 ** draw(fl(-2.0, 0.0)) for _ in range(3))
+        L = max(a, b, c)
+        lim = a
+    else:
+        L = lim = 10.0 ** draw(fl(-2.0, 0.0))
+    h = draw(fl(-0.999, 0.999)) * lim
+    i1, i2 = 1.0, 10.0 ** draw(fl(-4.0, 0.0))
+    f = draw(st.sampled_from([1e-6, 0.5, 1.0 - 1e-6]))
+    i3 = abs(i1 - i2) + f * (i1 + i2 - abs(i1 - i2))
+    R = quat_to_C(draw(unit_quaternions()))
+    I = R @ np.diag([i1, i2, i3]) @ R.T * (10.0 ** draw(fl(-2.0, 1.0)) * mass * L**2)
+    I = 0.5 * (I + I.T)
+    if kind == "ellipsoid":
+        return Ellipsoid(a=a, b=b, c=c, h=h, mass=mass, inertia=I)
+    return Sphere(radius=L, h=h, mass=mass, inertia=I)
+
+
+@st.composite
 def omegas(draw, body, scale=2.0):
     """Body-frame angular velocity, |component| <= scale sqrt(g / L) rad/s."""
     w = math.sqrt(G / body.support_extent())

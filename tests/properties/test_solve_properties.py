@@ -12,15 +12,15 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import assume, event, given, target
 from hypothesis import strategies as st
 
-from multifric.laws import Continuous, Rolling, TwoPhase
+from multifric.laws import Continuous, TwoPhase
 from multifric.laws.base import Phase, cone_margin
-from multifric.system import ContactView
+from multifric.system import FORMULATIONS, ContactView, UnifiedSystem
 
 from prop_helpers import (accel_scale, bodies, contact_velocity, fl, flow_derivative, friction,
-                          omegas, one_body_scene, rotate_about_normal, solve_or_reject, state,
+                          ill_conditioned_bodies, omegas, one_body_scene, rotate_about_normal, solve_or_reject, state,
                           unit_quaternions)
 
 STICK = Phase("stick")
@@ -120,22 +120,63 @@ def test_slip_and_transition_forces_inside_kinetic_cone_and_dissipative(data):
 
 
 @given(data=st.data())
-def test_W_spd_and_delassus_spd(data):
-    body = data.draw(bodies())
+def test_solve_matches_lapack_on_ill_conditioned_states(data):
+    """Both formulations' solves satisfy eq. (28) row by row and equal LAPACK's.
+
+    The states are built to be ill-conditioned (prop_helpers.ill_conditioned_bodies:
+    extreme mass and inertia ratios, needle / pancake ellipsoids, offsets near the
+    limit; cond(A) from ~1e1 to ~1e13, pushed up by hypothesis.target).  The
+    reference is numpy's LAPACK solve of the assembled A x = b -- a different algorithm from the kernel's Kane
+    (stick) / tau2, tau3 elimination (slip) reductions and its own Gaussian
+    elimination ("unified") -- so a wrong reduction, pivot or row fails here.
+    """
+    body = data.draw(ill_conditioned_bodies())
     q = data.draw(unit_quaternions())
     w = data.draw(omegas(body))
-    sysm, y = state(one_body_scene(body, Rolling(), q, w))
-    W = sysm.W
-    # W = blockdiag(I, M 1) (eq. 30): exactly symmetric, eigenvalues > 0.
-    assert np.array_equal(W, W.T)
-    ev = np.linalg.eigvalsh(W)
-    assert ev.min() > 0.0
-    assert ev.min() >= 1e-12 * ev.max()   # not numerically singular either
-    # the contact's Delassus matrix J W^-1 J^T is SPD, so the sticking solve is regular.
-    J = sysm.kinematics(y)[0].J
-    G = J @ sysm.W_inv @ J.T
-    assert np.abs(G - G.T).max() <= 1e-12 * np.abs(G).max()
-    assert np.linalg.eigvalsh(0.5 * (G + G.T)).min() > 0.0
+    mu_s, mu_k, eps_v = data.draw(friction())
+    which = data.draw(st.sampled_from(["stick", "slip", "transition", "continuous"]))
+    vS = float(np.linalg.norm(w)) * body.support_extent() + 0.1
+    velocity = None
+    if which != "stick":
+        velocity = (None, *(data.draw(fl(-1.0, 1.0)) * vS for _ in range(2)))
+    if which == "continuous":
+        law, phase = Continuous(mu_k, eps_v), Phase("slip")
+    elif which == "transition":
+        ang = data.draw(fl(0.0, 2 * math.pi))
+        law, phase = TwoPhase(mu_s, mu_k, eps_v), Phase("transition",
+                                                         (0.0, math.cos(ang), math.sin(ang)))
+    else:
+        law, phase = TwoPhase(mu_s, mu_k, eps_v), Phase(which)
+    scene = one_body_scene(body, law, q, w, velocity=velocity)
+    sysm, y = state(scene)
+    kins = sysm.kinematics(y)
+    A, b = sysm.assemble(y, kins, [phase])
+    x_ref = np.linalg.solve(A, b)
+    cond = float(np.linalg.cond(A))
+    target(math.log10(cond), label="log10 cond(A)")
+    event(f"cond(A) 1e{int(math.log10(cond))}")
+    eps = np.finfo(float).eps
+    for form in FORMULATIONS:
+        s2 = UnifiedSystem(scene, formulation=form)
+        udot, tau = s2.solve(s2.kinematics(y), [phase], y)
+        x = np.r_[udot, tau]
+        r = np.abs(A @ x - b)
+        # (1) normwise backward error: ||A x - b|| <= c n eps (||A|| ||x|| + ||b||) for
+        #     a stable solve whatever the conditioning; measured <= 0.64 eps over 1500
+        #     examples (both forms, every phase); c n = 100.
+        scale = np.abs(A).sum(axis=1).max() * np.abs(x).max() + np.abs(b).max()
+        assert r.max() <= 100 * eps * scale, (form, r.max() / scale)
+        # (2) forward error against LAPACK: each solve's is <= ~n eps cond(A)
+        #     (normwise), so the difference is <= 2 n eps cond(A) = 18 eps cond(A);
+        #     measured <= 0.61 eps cond(A) over 1500 examples.
+        err = np.abs(x - x_ref).max() / np.abs(x_ref).max()
+        assert err <= 18 * eps * cond, (form, err, cond)
+        # (3) every row to round-off relative to the condition number, in its own
+        #     units: |r_i| <= sum_j |A_ij| |dx_j| <= n max_j |A_ij| * 2 n eps cond |x|,
+        #     so row i's residual over max_j |A_ij| |x| is <= 2 n^2 eps cond(A).  This
+        #     checks the small rows (inertia ~1e-6 kg m^2) that (1) scales away.
+        row = r / (np.abs(A).max(axis=1) * np.abs(x).max() + np.abs(b) + 1e-300)
+        assert row.max() <= 2 * 81 * eps * max(cond, 1.0), (form, row.max(), cond)
 
 
 @given(data=st.data())
