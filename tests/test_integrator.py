@@ -90,11 +90,20 @@ def test_dense_output_matches_samples():
 
 
 def test_result_reports_cost():
-    res = mf.simulate(mf.scenes.build("sphere"), 1.0)
+    # The cost the compiled DOP853c reports is scipy's DOP853's for the same run:
+    # same coefficients and step control, so the same accepted steps (43) and,
+    # on the sphere (one event, no Python event functions), the same RHS count
+    # (805) -- counted independently, by scipy's own solver object.
+    sc = lambda: mf.scenes.build("sphere")  # noqa: E731
+    res = mf.simulate(sc(), 1.0, method="DOP853c")
+    ref = mf.simulate(sc(), 1.0, method="DOP853")
+    assert res.steps == ref.steps
+    assert res.nfev == ref.nfev
+    assert res.n_events == len(res.events) == len(ref.events) == 1
     s = res.summary()
-    for key in ("nfev", "steps", "wall_s", "n_events", "n_event_evals"):
-        assert s[key] > 0
-    assert "nfev=" in repr(res) and "wall=" in repr(res)
+    assert (s["nfev"], s["steps"], s["n_events"], s["n_event_evals"], s["wall_s"]) == \
+        (res.nfev, res.steps, 1, res.n_event_evals, res.wall_s)
+    assert f"nfev={res.nfev} steps={res.steps}" in repr(res)
 
 
 @pytest.mark.parametrize("method", ["RK45", "Radau", "LSODA", "BDF"])

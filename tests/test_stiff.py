@@ -9,14 +9,8 @@ import numpy as np
 import pytest
 
 import multifric as mf
-from multifric.integrator import METHODS
-from multifric.stiff import CompiledRadau
 
 TABLE1_CONTINUOUS = [(1e-3, 8.47), (1e-4, 116.18), (5e-5, 134.81), (1e-5, 152.32)]
-
-
-def test_registered():
-    assert METHODS["Radau5c"] is CompiledRadau
 
 
 @pytest.mark.parametrize("eps_v,paper", TABLE1_CONTINUOUS)

@@ -9,22 +9,17 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 from hypothesis import Phase as HPhase
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import multifric as mf
-from multifric.laws import Continuous, Rolling, TwoPhase
+from multifric.laws import ClassicalKaneLevinson, Continuous, Rolling, TwoPhase
 from multifric.laws.base import Phase
 
 from prop_helpers import (bodies, fl, friction, n_sim_examples, omegas, one_body_scene,
                           rotate_about_normal, state, unit_quaternions)
 
-try:  # the classical law is being added concurrently (laws/classical.py)
-    from multifric.laws.classical import ClassicalKaneLevinson
-except ImportError:  # pragma: no cover - depends on the tree
-    ClassicalKaneLevinson = None
 
 # no shrinking for the simulation properties: a shrink can take minutes; the failing
 # example is printed as found.
@@ -159,9 +154,8 @@ def test_laws_agree_when_nothing_slips(data):
     body, q, w = data.draw(rolling_start())
     ref = _rolling_reference(body, q, w)
     mu_s = 2.0 * _rolling_ratio(ref).max() + 0.1   # never near the cone
-    laws = {"two-phase": TwoPhase(mu_s, 0.8 * mu_s, 1e-5)}
-    if ClassicalKaneLevinson is not None:
-        laws["classical"] = ClassicalKaneLevinson(mu_s, 0.8 * mu_s)
+    laws = {"two-phase": TwoPhase(mu_s, 0.8 * mu_s, 1e-5),
+            "classical": ClassicalKaneLevinson(mu_s, 0.8 * mu_s)}
     for name, law in laws.items():
         res = _run(one_body_scene(body, law, q, w))
         assert res.status == "completed", name
@@ -172,13 +166,6 @@ def test_laws_agree_when_nothing_slips(data):
         scale = np.abs(ref.y[:, :12]).max(axis=0) + 1e-3
         assert np.max(np.abs(res.y[:, :12] - ref.y[:, :12]) / scale) <= 1e-9, name
         assert np.max(np.abs(res.E_diss - ref.E_diss)) <= 1e-9 * abs(ref.energy[0]), name
-
-
-@pytest.mark.skipif(ClassicalKaneLevinson is None, reason="laws/classical.py not present yet")
-def test_classical_law_is_available_for_agreement():
-    # marker test: the agreement property above includes the classical law
-    law = ClassicalKaneLevinson(0.5, 0.4)
-    assert law.mu_s == 0.5 and law.mu_k == 0.4
 
 
 @SIM
