@@ -65,7 +65,8 @@ def test_quaternion_stays_unit(rolling_run):
     assert np.max(np.abs(n - 1.0)) < 1e-9
 
 
-# Table 1 continuous-law rows: |q1(5 s)| within 0.02 deg of the paper.
+# Table 1 continuous-law rows: |q1(5 s)| within 0.02 deg of the paper.  These four
+# 5-s runs are the suite's only ones (tests/test_stiff.py relies on them for Radau5c).
 TABLE1_CONTINUOUS = [(1e-3, 8.47), (1e-4, 116.18), (5e-5, 134.81), (1e-5, 152.32)]
 
 
@@ -77,3 +78,6 @@ def test_continuous_law_rows(eps_v, paper):
     # stiff for eps_v < 1e-3: auto picks the stiff solver there
     assert res.method == ("Radau5c" if eps_v < 1e-3 else "DOP853c")
     assert abs(abs(res.q1_deg[-1]) - paper) < 0.02
+    # both compiled loops macro-step: without events, the engine sees one piece per
+    # many internal steps (Radau5c and DOP853c alike)
+    assert res.steps > 10 * len(res.segments[0].pieces)

@@ -1,7 +1,6 @@
 """The compiled Radau IIA integrator (method "Radau5c", multifric.stiff).
 
-Table 1 continuous-law rattleback rows (the stiff case), the sphere's
-slip-to-roll time under the two-phase law (events on the collocation
+The sphere's slip-to-roll time under the two-phase law (events on the collocation
 polynomial, located like DOP853c's), and the macro-step protocol.
 """
 
@@ -10,18 +9,8 @@ import pytest
 
 import multifric as mf
 
-TABLE1_CONTINUOUS = [(1e-3, 8.47), (1e-4, 116.18), (5e-5, 134.81), (1e-5, 152.32)]
-
-
-@pytest.mark.parametrize("eps_v,paper", TABLE1_CONTINUOUS)
-def test_continuous_rattleback_rows(eps_v, paper):
-    sc = mf.scenes.build("rattleback", law="continuous", eps_v=eps_v)
-    res = mf.simulate(sc, 5.0, rtol=1e-7, atol=1e-7, method="Radau5c")
-    assert res.status == "completed"
-    assert res.method == "Radau5c"
-    assert abs(abs(res.q1_deg[-1]) - paper) < 0.02
-    # macro steps: many internal steps per engine step
-    assert res.steps > 10 * len(res.segments[0].pieces)
+# The Table 1 continuous-law rows (the stiff case, Radau5c chosen by method "auto",
+# macro steps) run once, in tests/test_rattleback.py::test_continuous_law_rows.
 
 
 def test_sphere_events_agree_with_dop853c():
