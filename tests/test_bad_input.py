@@ -177,7 +177,8 @@ def test_project_true_projects_sticking_start_onto_rolling():
 # ---- the command line ----------------------------------------------------------------
 CLI_CASES = [
     (["run", "cube"], "scene='cube': must be one of rattleback, sleeping-top, sphere"),
-    (["run", "sphere", "--set", "foo=1"], "valid names: g, M, mu_s, mu_k, eps_v"),
+    (["run", "sphere", "--set", "foo=1"],
+     "foo=1: is not a parameter of scene 'sphere'; valid names: g, M, mu_s, mu_k, eps_v"),
     (["run", "sphere", "--set", "mu_s"], "--set='mu_s': must be NAME=VALUE"),
     (["run", "sphere", "--set", "mu_s=abc"], "mu_s='abc': must be a number"),
     (["run", "sphere", "--set", "u2=nan"], "u2=nan: must be finite"),

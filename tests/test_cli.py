@@ -4,7 +4,6 @@ import json
 import subprocess
 import sys
 
-import pytest
 
 FIELDS = ["scene", "law", "parameters", "t_end", "q1_deg", "q2_deg", "q3_deg", "delta_deg",
           "u", "events", "status", "nfev", "steps", "wall_s", "energy_initial",
@@ -47,20 +46,8 @@ def test_list_shows_parameters_with_units():
         assert s in p.stdout
 
 
-@pytest.mark.parametrize("args,needle", [
-    (("run", "nosuch"), "scene='nosuch': must be one of rattleback, sleeping-top, sphere"),
-    (("run", "sphere", "--set", "zz=1"), "zz=1: is not a parameter of scene 'sphere'; valid names"),
-    (("run", "sphere", "--eps-v", "0"), "eps_v=0: must be > 0"),
-    (("run", "sphere", "--mu-k", "0.5"), "mu_k=0.5: must be <= mu_s=0.33"),
-    (("run", "sphere", "--rtol", "-1"), "rtol=-1: must be > 0"),
-    (("run", "sphere", "--t-end", "0"), "t_end=0: must be > 0"),
-])
-def test_bad_input_is_one_line_exit_2(args, needle):
-    p = cli(*args)
-    assert p.returncode == 2
-    assert needle in p.stderr
-    assert "Traceback" not in p.stderr
-    assert len(p.stderr.strip().splitlines()) == 1
+# Bad input (one line, exit 2, no traceback) is tested once, in tests/test_bad_input.py:
+# every case in-process through cli.main, and one through a real subprocess.
 
 
 def test_reproduce_table3_writes_markdown(tmp_path):
