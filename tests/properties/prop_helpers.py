@@ -24,8 +24,13 @@ from multifric.system import BODY_STATES, UnifiedSystem
 G = 9.81
 
 
-def n_sim_examples(divisor=5, floor=3):
-    """Example count for the (slower) simulation properties: a fifth of the profile's."""
+def n_sim_examples(divisor=5, floor=20):
+    """Example count for the (slower) simulation properties.
+
+    A fifth of the profile's, at least 20: under the CI profile (25) that is 20
+    examples per property, each a valid start by construction (no ``assume``
+    discards them; see ``pressed_start`` in test_simulation_properties.py).
+    """
     return max(floor, settings.default.max_examples // divisor)
 
 
@@ -35,10 +40,13 @@ def fl(lo, hi):
 
 @st.composite
 def unit_quaternions(draw):
-    q = np.array([draw(fl(-1.0, 1.0)) for _ in range(4)])
-    n = np.linalg.norm(q)
-    assume(n > 0.1)
-    return q / n
+    """A unit quaternion built from three uniform numbers (Shoemake's method:
+    uniform over rotations), so no draw is rejected."""
+    u1, u2, u3 = (draw(fl(0.0, 1.0)) for _ in range(3))
+    a, b = math.sqrt(1.0 - u1), math.sqrt(u1)
+    q = np.array([a * math.sin(2 * math.pi * u2), a * math.cos(2 * math.pi * u2),
+                  b * math.sin(2 * math.pi * u3), b * math.cos(2 * math.pi * u3)])
+    return q / np.linalg.norm(q)
 
 
 @st.composite
