@@ -15,10 +15,21 @@ and each contact owns three rows of Y, Z, R: the normal-contact row
 current phase (sticking eqs 38-47, continuous eqs 50-54).  Nothing else
 changes between phases.
 
-State vector layout (``StateLayout``): per body 12 numbers
-``[quaternion (w, x, y, z), u1..u6, x2, x3]`` (x2, x3 the mass centre's
-horizontal position, m), then per contact one number, the energy dissipated
-by friction so far (J).
+State vector ``y`` (shape ``(12 nb + nc,)``; there is no layout class, the
+offsets below are used directly, ``BODY_STATES = 12``).  Body ``i`` owns
+``y[12 i : 12 i + 12]``:
+
+.. code-block:: text
+
+    offset  0..3   orientation quaternion (w, x, y, z); C of eq. (7) = quat_to_C(q)
+    offset  4..6   u1..u3: angular velocity, body-frame measure numbers, rad/s (eq. 16)
+    offset  7..9   u4..u6: mass-centre velocity, ground frame (n1 up), m/s (eq. 17)
+    offset 10..11  x2, x3: mass-centre horizontal position (n2, n3), m
+
+followed by one number per contact ``k`` at ``y[12 nb + k]``
+(:meth:`UnifiedSystem.E_diss_index`): the energy dissipated by friction so
+far, J.  The mass centre's height is not a state: the contact constraint
+fixes it from the orientation.
 """
 
 from __future__ import annotations
