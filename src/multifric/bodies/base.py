@@ -2,8 +2,8 @@
 
 A body is an immutable model (MuJoCo's model/state split): it holds
 parameters only; the engine keeps the state.  A new body is one new file
-that subclasses :class:`Body`, implements :meth:`Body.contact_point` and
-:meth:`Body.shape`, and adds one entry to ``multifric.bodies.REGISTRY``.
+that subclasses :class:`Body` and implements :meth:`Body.contact_point` and
+:meth:`Body.shape`; its instances go straight into :meth:`multifric.Scene.add`.
 """
 
 from __future__ import annotations
