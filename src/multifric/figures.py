@@ -29,8 +29,11 @@ Recordings (one per scene, each run under its own ``/law/<name>`` tree, see
 (``rolling``, ``continuous_eps5e-5``), ``sleeping-top.rrd``
 (``u2_0.087`` ...), ``sphere.rrd`` (``eps_v_1e-1`` ...).
 
-The continuous-law rattleback run (eps_v = 5e-5) dominates the cost
-(about 40 s with LSODA at rtol = atol = 1e-8 on the development machine).
+The continuous-law rattleback run (eps_v = 5e-5, rtol = atol = 1e-8) is the
+costliest: with the default ``method="auto"`` (Radau5c) 2.6 s and 487,593
+RHS evaluations on the loaded 2-core development machine, where scipy's
+LSODA, used here before, took 23 s in the same session; the q1 and delta
+curves of the two agree to 0.001 and 0.003 deg (Figs 6-7 unchanged).
 """
 
 from __future__ import annotations
@@ -83,7 +86,7 @@ def run_figure_sims(t_scale: float = 1.0, progress=None) -> dict:
                                         progress, "rattleback rolling", rtol=1e-10, atol=1e-10)
     out["rattleback"]["continuous_eps5e-5"] = _sim(
         build("rattleback", law="continuous", eps_v=RATTLEBACK_EPS), T["rattleback"], progress,
-        "rattleback continuous 5e-5", method="LSODA", rtol=1e-8, atol=1e-8)
+        "rattleback continuous 5e-5", rtol=1e-8, atol=1e-8)  # method "auto": Radau5c
     for u2 in TOP_U2:
         out["sleeping-top"][f"u2_{u2:g}"] = _sim(
             build("sleeping-top", u2=u2), T["sleeping-top"], progress, f"sleeping-top u2={u2:g}",
