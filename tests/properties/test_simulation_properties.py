@@ -33,6 +33,7 @@ T = 0.2
 
 
 def _run(scene, t_end=T, **kw):
+    kw = dict(kw)
     kw.setdefault("rtol", 1e-10)
     kw.setdefault("atol", 1e-12)
     kw.setdefault("output_rate", 500.0)
@@ -99,13 +100,13 @@ def rolling_start(draw, kind=None):
     return body, q, w
 
 
-def _rolling_reference(body, q, w, t_end=T):
+def _rolling_reference(body, q, w, t_end=T, **kw):
     """A rolling run that stays pressed for t_end, and its start: (res, w).
 
     When the drawn spin lifts the body off during the run, the spin is halved until it
     does not (at most 6 times; a body rolling slowly enough stays down)."""
     for k in range(7):
-        res = _run(one_body_scene(body, Rolling(), q, w), t_end)
+        res = _run(one_body_scene(body, Rolling(), q, w), t_end, **kw)
         if res.status == "completed" and np.all(res.tau[:, 0, 0] > 0.05 * body.mass * 9.81):
             event(f"rolling reference: spin halved {k} times" if k else
                   "rolling reference: as drawn")
@@ -172,7 +173,12 @@ def test_slipping_energy_balance_and_monotone(data):
 @given(data=st.data())
 def test_breakaway_fires_at_cone_crossing_and_no_creep_before(data):
     body, q, w = data.draw(rolling_start("ellipsoid"))
-    ref, w = _rolling_reference(body, q, w)
+    # rtol 1e-12: sticking, the slip speed is the integration error of the velocity
+    # constraint, ~rtol x the speed scale (measured on a flat ellipsoid spinning at
+    # 8.8 rad/s: 1.0e-9 m/s at rtol 1e-10, 1.1e-11 at 1e-12), and the no-creep check
+    # below allows 1e-10 of the speed scale
+    tol = dict(rtol=1e-12, atol=1e-14)
+    ref, w = _rolling_reference(body, q, w, **tol)
     r = _rolling_ratio(ref)
     lo, hi = r[0], r.max()
     # a crossing of mu_s between the start's ratio and the run's maximum: needs the
@@ -183,9 +189,9 @@ def test_breakaway_fires_at_cone_crossing_and_no_creep_before(data):
     mu_s = lo + 0.5 * (hi - lo)
     mu_k = 0.9 * mu_s
     # Rolling with a finite mu_s only reports the cone exit; TwoPhase must break away there.
-    rep = _run(one_body_scene(body, Rolling(mu_s), q, w))
+    rep = _run(one_body_scene(body, Rolling(mu_s), q, w), **tol)
     # with the debug checks on (conftest: friction inside its phase's cone at every sample)
-    tp = _run(one_body_scene(body, TwoPhase(mu_s, mu_k, 1e-5), q, w))
+    tp = _run(one_body_scene(body, TwoPhase(mu_s, mu_k, 1e-5), q, w), **tol)
     exits = [e for e in rep.events if e.kind == "cone_exit"]
     assert exits, "the required friction crosses mu_s tau1 but no cone_exit was reported"
     t_exit = exits[0].t
@@ -199,7 +205,8 @@ def test_breakaway_fires_at_cone_crossing_and_no_creep_before(data):
     sysm, _ = state(one_body_scene(body, Rolling(), q, w))
     _, _, tau = sysm.evaluate(rep.sol(t_exit), [Phase("stick")])
     assert abs(math.hypot(tau[1], tau[2]) / tau[0] - mu_s) <= 1e-6 * mu_s
-    # before breakaway: stuck, no creep (|v| at round-off: 1e-10 of the speed scale).
+    # before breakaway: stuck, no creep (|v| at the integration error: 1e-10 of the speed
+    # scale at rtol 1e-12).
     before = tp.t < brk[0].t
     assert np.all(tp.phase[before, 0] == "stick")
     assert np.max(tp.v_slip[before, 0]) <= 1e-10 * (1 + np.linalg.norm(w) * body.support_extent())
