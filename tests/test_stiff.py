@@ -5,7 +5,6 @@ polynomial, located like DOP853c's), and the macro-step protocol.
 """
 
 import numpy as np
-import pytest
 
 import multifric as mf
 
