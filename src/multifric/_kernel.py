@@ -53,6 +53,11 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from .plugin import NG
+from ._cachestamp import refresh as _refresh_numba_cache
+
+# before any compiled function here or in the loops that inline it is loaded
+# from numba's cache: drop that cache if any of their sources changed
+_refresh_numba_cache()
 
 BP_ADDR = 18
 BP_G = 19

@@ -24,8 +24,13 @@ from multifric.system import BODY_STATES, UnifiedSystem
 G = 9.81
 
 
-def n_sim_examples(divisor=5, floor=3):
-    """Example count for the (slower) simulation properties: a fifth of the profile's."""
+def n_sim_examples(divisor=5, floor=20):
+    """Example count for the (slower) simulation properties.
+
+    A fifth of the profile's, at least 20: under the CI profile (25) that is 20
+    examples per property, each a valid start by construction (no ``assume``
+    discards them; see ``pressed_start`` in test_simulation_properties.py).
+    """
     return max(floor, settings.default.max_examples // divisor)
 
 
@@ -35,10 +40,13 @@ def fl(lo, hi):
 
 @st.composite
 def unit_quaternions(draw):
-    q = np.array([draw(fl(-1.0, 1.0)) for _ in range(4)])
-    n = np.linalg.norm(q)
-    assume(n > 0.1)
-    return q / n
+    """A unit quaternion built from three uniform numbers (Shoemake's method:
+    uniform over rotations), so no draw is rejected."""
+    u1, u2, u3 = (draw(fl(0.0, 1.0)) for _ in range(3))
+    a, b = math.sqrt(1.0 - u1), math.sqrt(u1)
+    q = np.array([a * math.sin(2 * math.pi * u2), a * math.cos(2 * math.pi * u2),
+                  b * math.sin(2 * math.pi * u3), b * math.cos(2 * math.pi * u3)])
+    return q / np.linalg.norm(q)
 
 
 @st.composite
@@ -65,6 +73,38 @@ def bodies(draw, kind=None):
     r = draw(fl(0.02, 1.0))
     h = draw(fl(-0.5, 0.5)) * r
     return Sphere(radius=r, h=h, mass=mass, inertia=draw(inertias(mass, r)))
+
+
+@st.composite
+def ill_conditioned_bodies(draw):
+    """Bodies built to make eq. (28) badly conditioned, all still valid.
+
+    Mass 1e-2 .. 1e2 kg; inertia scale 1e-2 .. 10 M L^2 with principal-moment
+    ratio down to 1e-4 and the third moment within 1e-6 of either triangle
+    bound (rod- and disc-like); ellipsoid semi-axes spread over two decades
+    (near-degenerate: needles and pancakes); mass-centre offset up to 0.999 of
+    the limit |h| < a (or r).  cond(A) of eq. (28) then spans ~1e1 .. 1e12: wide
+    enough to stress the solves, small enough that eps cond(A) << 1 keeps the
+    forward-error check meaningful.
+    """
+    kind = draw(st.sampled_from(["ellipsoid", "sphere"]))
+    mass = 10.0 ** draw(fl(-2.0, 2.0))
+    if kind == "ellipsoid":
+        a, b, c = (0.3 * 10.0 ** draw(fl(-2.0, 0.0)) for _ in range(3))
+        L = max(a, b, c)
+        lim = a
+    else:
+        L = lim = 10.0 ** draw(fl(-2.0, 0.0))
+    h = draw(fl(-0.999, 0.999)) * lim
+    i1, i2 = 1.0, 10.0 ** draw(fl(-4.0, 0.0))
+    f = draw(st.sampled_from([1e-6, 0.5, 1.0 - 1e-6]))
+    i3 = abs(i1 - i2) + f * (i1 + i2 - abs(i1 - i2))
+    R = quat_to_C(draw(unit_quaternions()))
+    I = R @ np.diag([i1, i2, i3]) @ R.T * (10.0 ** draw(fl(-2.0, 1.0)) * mass * L**2)
+    I = 0.5 * (I + I.T)
+    if kind == "ellipsoid":
+        return Ellipsoid(a=a, b=b, c=c, h=h, mass=mass, inertia=I)
+    return Sphere(radius=L, h=h, mass=mass, inertia=I)
 
 
 @st.composite

@@ -7,7 +7,8 @@ states its contact point as a formula (:attr:`Body.contact_formula`, with
 :meth:`Body.shape_params`) and implements :meth:`Body.shape`.  multifric
 compiles the formula once per machine (:mod:`multifric.plugin`) and the
 compiled loops call it at the same cost as the built-in bodies, which come in
-the same way.  ``multifric.bodies.REGISTRY`` names the built-in ones.
+the same way.  Its instances go straight into
+:meth:`multifric.Scene.add`; nothing needs registering.
 """
 
 from __future__ import annotations
