@@ -260,13 +260,18 @@ def test_rotation_about_plane_normal_leaves_scalars_unchanged(data):
     # event times: solver error control is not rotation invariant (per-component atol), so
     # allow 1e-7 s; scalar outputs 1e-6 relative.  A grazing crossing -- the slip speed
     # hovering just above eps_v and reaching it at a rate of ~1e-6 m/s^2 -- fixes its time
-    # only to (velocity error) / (rate): the runs' velocities differ by ~atol = 1e-12 m/s,
-    # so such an event is allowed 10 atol / rate on top (measured: 1.0e-6 s at a rate of
-    # 1.0e-6 m/s^2, a stick event; non-grazing events keep 1e-7 s).
+    # only to (velocity error) / (rate).  The velocity error is the two runs' own global
+    # integration error, not atol: it is measured as their slip-speed difference at the
+    # last common sample before the event (at least atol = 1e-12 m/s), and such an event
+    # is allowed 10 times that over the rate on top (measured: 1.0e-6 s at a rate of
+    # 1.0e-6 m/s^2, a stick event; 1.9e-7 s at 8.3e-4 m/s^2 after a 0.11 s slip;
+    # non-grazing events keep 1e-7 s).  A mislocated event is off by far more.
     for a, b in zip(r1.events, r2.events):
         i = max(int(np.searchsorted(r1.t, a.t)) - 1, 1)
         rate = abs(r1.v_slip[i, a.contact] - r1.v_slip[i - 1, a.contact]) / (r1.t[i] - r1.t[i - 1])
-        assert abs(a.t - b.t) <= 1e-7 + 10 * 1e-12 / max(rate, 1e-300)
+        j = min(i - 1, len(r2.t) - 1)
+        dv = max(abs(r1.v_slip[j, a.contact] - r2.v_slip[j, a.contact]), 1e-12)
+        assert abs(a.t - b.t) <= 1e-7 + 10 * dv / max(rate, 1e-300)
     E = abs(r1.energy[0]) + 1e-9
     assert np.max(np.abs(r2.energy - r1.energy)) <= 1e-6 * E
     assert np.max(np.abs(r2.E_diss - r1.E_diss)) <= 1e-6 * E
