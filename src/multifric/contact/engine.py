@@ -41,7 +41,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import ParameterError, SimulationError
-from .impact import InelasticCoulomb
+from .impact import InelasticCoulomb  # noqa: F401
+from .impacts import law_of_scene, make as make_impact
 from .result import ContactEvent, ContactResult
 from .system import (cross, OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, ContactKin, Tolerances,
                      _margins, find_mode, initial_phase, solve_body)
@@ -134,8 +135,9 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
         s, > 0.
     rtol, atol : float
         DOP853 tolerances (atol in each state's SI unit).
-    impact_law : ImpactLaw, optional
-        Default :class:`InelasticCoulomb`.
+    impact_law : ImpactLaw or str, optional
+        A law or a spec (``"newton:0.5"``, :mod:`contact.impacts`); default the
+        scene's (per-pair laws, ``scene.impact_law``, else :class:`InelasticCoulomb`).
     tol : Tolerances, optional
         Event thresholds (gap, speeds, forces, impact speed).
     max_events, max_events_at_instant : int
@@ -155,7 +157,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
     if scene.nb == 0:
         raise ParameterError("scene", scene.name, "has no bodies")
     tol = tol or Tolerances()
-    law = impact_law or InelasticCoulomb()
+    law = make_impact(impact_law) if impact_law is not None else law_of_scene(scene)  # issue 10
     model = _Model(scene, tol)
     y = scene.initial_state().astype(float)
     t = 0.0
@@ -259,8 +261,18 @@ def _make_events(model: _Model, y):
             if model.phase[k] == OPEN:
                 pair = scene.pairs[k]
                 bk = BodyKin(scene, b, y)
-                g0 = ContactKin(pair, bk).gap
+                ck0 = ContactKin(pair, bk)
+                g0 = ck0.gap
                 floor = min(g0, 0.0) - 1e-12
+                if g0 > 0.0:
+                    floor = 0.0     # the touch-down at gap = 0 itself (issue 10: apex heights)
+                elif float(ck0.n @ ck0.vc) > tol.v:
+                    # separating (after a rebound, issue 10): a floor 1e-12 m below the last
+                    # event's gap would let every bounce start 1e-12 m lower than the one
+                    # before; a few ulps of the contact point's coordinates suffice to keep
+                    # the event function positive at the segment start
+                    floor = min(g0, 0.0) - 8 * np.finfo(float).eps * (
+                        float(np.abs(ck0.P).max()) + float(np.abs(pair.plane.point).max()))
                 add(lambda t, yy, b=b, pair=pair, floor=floor:
                     ContactKin(pair, BodyKin(scene, b, yy)).gap - floor, "touch", k)
     return events, meta
@@ -304,15 +316,20 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
         if dE < -1e-9 * max(abs(E0), 1.0):
             raise SimulationError("impact", f"impact law {law.name} created energy {-dE:.3g} J")
         y[-1] += dE
+        extra = getattr(law, "info", None) or {}   # issue 10: the law's own event details
         for k, (ph, e) in ph_v.items():
             if ph != OPEN and approach[k] < -tol.v:
                 impacted.add(k)
                 kind = "impact" if -approach[k] > tol.v_impact else "touch-down"
+                info = {"approach_speed": -approach[k], "impulse": imp[k].tolist(),
+                        "through": PHASE_NAMES[ph], "energy_lost": dE, **extra.get(k, {})}
                 res.events.append(ContactEvent(t, kind, scene.pairs[k].name, body.name,
-                                               scene.pairs[k].plane.name,
-                                               {"approach_speed": -approach[k],
-                                                "impulse": imp[k].tolist(),
-                                                "through": PHASE_NAMES[ph], "energy_lost": dE}))
+                                               scene.pairs[k].plane.name, info))
+                if info.get("closes"):
+                    res.events.append(ContactEvent(
+                        t, "rest", scene.pairs[k].name, body.name, scene.pairs[k].plane.name,
+                        {"approach_speed": -approach[k], "v_rest": info.get("v_rest"),
+                         "why": "approach speed below v_rest: the contact closes (Zeno guard)"}))
         bk, cks = model.kin(b, y, all_pairs=True)
     # ---- candidates: touching and not separating (a contact leaving its plane with a
     # normal speed, e.g. after an impact elsewhere on the body, is open)

@@ -1,0 +1,113 @@
+"""One body against fixed planes: the contact-frame Jacobians and the shared resolve logic."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+
+from ..impact import InelasticCoulomb
+from ..system import SLIP, STICK, cross, jac
+from .core import delta_T, stronge
+
+__all__ = ["contact_G", "body_Winv", "resolve_body"]
+
+
+def contact_G(ck) -> np.ndarray:
+    """(3, 6): contact velocity on (n, t1, t2) from the body's (v, omega), world."""
+    return ck.B.T @ jac(ck.r)
+
+
+def body_Winv(bk) -> np.ndarray:
+    """(6, 6) inverse mass matrix diag(E/M, I_w^-1) in world measure numbers."""
+    Wi = np.zeros((6, 6))
+    Wi[:3, :3] = np.eye(3) / bk.M
+    Wi[3:, 3:] = bk.Iwinv
+    return Wi
+
+
+def with_u(bk, cks, u):
+    """Copies of the body and contact kinematics at generalised speeds ``u`` (6,)."""
+    b2 = copy.copy(bk)
+    b2.u = np.array(u, float)
+    b2.v = b2.u[:3]
+    b2.w = b2.u[3:]
+    b2.wB = bk.R.T @ b2.w
+    out = {}
+    for k, ck in cks.items():
+        c2 = copy.copy(ck)
+        c2.vc = b2.v + cross(b2.w, ck.r)
+        c2.vt = c2.vc - ck.n * (ck.n @ c2.vc)
+        out[k] = c2
+    return b2, out
+
+
+def _ke(bk, u):
+    return 0.5 * bk.M * float(u[:3] @ u[:3]) + 0.5 * float(u[3:] @ np.linalg.solve(bk.Iwinv, u[3:]))
+
+
+def resolve_body(law, scene, b, bk, cks, cand, tol, single):
+    """Shared ``ImpactLaw.resolve`` of the restitution laws (see ``impacts/__init__``).
+
+    ``single(K, v_minus, pair) -> (P, info)`` is the law's one-contact impulse.
+    Sets ``law.info`` = {k: extra event info}.
+    """
+    approach = {k: float(cks[k].n @ cks[k].vc) for k in cand}
+    vmax = -min(approach.values())
+    law.info = {}
+    e_n = law.e_n
+    if vmax < law.v_rest or law.is_inelastic:
+        # Zeno guard: below v_rest the contact closes (perfectly inelastic)
+        u, ph, imp = InelasticCoulomb().resolve(scene, b, bk, cks, cand, tol)
+        for k in imp:
+            law.info[k] = {"law": law.spec, "closes": bool(vmax < law.v_rest and not law.is_inelastic),
+                           "v_rest": law.v_rest}
+        return u, ph, imp
+    Wi = body_Winv(bk)
+    if len(cand) == 1:
+        k = cand[0]
+        G = contact_G(cks[k])
+        K = G @ Wi @ G.T
+        v = G @ bk.u
+        pl = scene.pairs[k].law
+        P, inf = single(K, v, pl)
+        u = bk.u + Wi @ G.T @ P
+        ph = STICK if inf.get("through") in ("stick", "grip", "slip-stick") else SLIP
+        law.info[k] = {"law": law.spec, "through_detail": inf.get("through"),
+                       "energy_check_J": delta_T(P, v, G @ u)}
+        return u, {k: (ph, None)}, {k: P}
+    # several candidates of one body: compression = the inelastic Coulomb impact,
+    # restitution = e_n times its impulses (Poisson), then inelastic passes if needed
+    u_c, ph, imp_c = InelasticCoulomb().resolve(scene, b, bk, cks, cand, tol)
+    T0, Tc = _ke(bk, bk.u), _ke(bk, u_c)
+    G = {k: contact_G(cks[k]) for k in imp_c}
+    R = sum((G[k].T @ (e_n * imp_c[k]) for k in imp_c), np.zeros(6))
+    du = Wi @ R
+    # T(u_c + s du) <= T0: quadratic in s, take the largest s in [0, 1]
+    a = _ke(bk, du)
+    bq = float(u_c[:3] @ du[:3]) * bk.M + float(u_c[3:] @ np.linalg.solve(bk.Iwinv, du[3:]))
+    s = 1.0
+    if Tc + bq + a > T0 and a > 0:
+        s = max(0.0, (-bq + math.sqrt(max(bq * bq + 4 * a * (T0 - Tc), 0.0))) / (2 * a))
+    u = u_c + s * du
+    imp = {k: (1.0 + s * e_n) * imp_c[k] for k in imp_c}
+    passes = 1
+    for _ in range(10):
+        b2, c2 = with_u(bk, cks, u)
+        if min(float(c2[k].n @ c2[k].vc) for k in cand) >= -tol.v:
+            break
+        u, _, imp2 = InelasticCoulomb().resolve(scene, b, b2, c2, cand, tol)
+        for k, P in imp2.items():
+            imp[k] = imp.get(k, 0.0) + P
+        passes += 1
+    for k in imp:
+        law.info[k] = {"law": law.spec, "simultaneous": len(imp), "restitution_scale": s,
+                       "passes": passes}
+    return u, ph, imp
+
+
+def single_stronge(e_n):
+    def f(K, v, pl):
+        return stronge(K, v, e_n, pl.mu_s, pl.mu_k)
+    return f

@@ -1,0 +1,296 @@
+"""Impulse-level mechanics of one impact, shared by every impact law (issue 10).
+
+A contact ``c`` has contact-frame velocity ``v_c = G_c u`` (3 rows on
+``(n, t1, t2)``, ``u`` the generalised speeds of the bodies involved, world
+measure numbers ``(v, omega)`` per body) and receives an impulse ``P_c``
+(N s, on ``(n, t1, t2)``): ``u+ = u- + W^-1 sum_c G_c^T P_c``.  For one
+contact the velocity change is ``v+ = v- + K P`` with the (3 x 3, symmetric
+positive definite) contact compliance ``K = G W^-1 G^T`` (the Delassus
+matrix).  For any impulse the kinetic-energy change is exactly
+
+    dT = P . (v- + v+) / 2                                          (1)
+
+(T is quadratic in u), which is how every law below is checked.
+
+* :func:`stronge` - Stronge's incremental impulse with the energetic
+  coefficient of restitution (Stronge, *Impact Mechanics*, 2000, ch. 5): the
+  normal impulse ``p`` is the independent variable, the contact slides
+  (``dP_t/dp = -mu_k v_t/|v_t|``) or sticks (``v_t = 0`` held while the
+  required ``|dP_t/dp| <= mu_s``), compression ends at ``v_n = 0`` with
+  normal work ``W_c < 0``, restitution ends when the normal work of
+  restitution is ``-e_n^2 W_c``.  Energy can only be lost: the normal work
+  totals ``(1 - e_n^2) W_c <= 0`` and friction does non-positive work.
+* :func:`garwin` - Garwin's (1969) "superball": ``v_n+ = -e_n v_n-``,
+  ``v_t+ = -e_t v_t-`` in one algebraic step, accepted only when it is
+  admissible (``P_n >= 0``, inside the ``mu_s`` cone, no energy gained);
+  otherwise the contact cannot grip and the impact is Stronge's sliding one.
+* :func:`normal_lcp` - the frictionless simultaneous-impact complementarity
+  problem ``w = D P + v_n >= 0, P >= 0, w . P = 0`` (solved exactly as a
+  non-negative least-squares problem).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...errors import SimulationError
+
+__all__ = ["delta_T", "stronge", "garwin", "normal_lcp", "poisson_simultaneous"]
+
+
+def delta_T(P, v_minus, v_plus) -> float:
+    """Kinetic-energy change of impulse ``P`` (eq. 1), J."""
+    return 0.5 * float(np.asarray(P) @ (np.asarray(v_minus) + np.asarray(v_plus)))
+
+
+def _stick_rate(K):
+    """Tangential impulse rate that keeps ``v_t = 0``: ``-K_tt^-1 K_tn`` (2,)."""
+    return -np.linalg.solve(K[1:, 1:], K[1:, 0])
+
+
+def _onset_dir(K, mu, d0):
+    """Unit slip direction ``d`` at a slip start from rest: ``K_tn - mu K_tt d`` parallel to +d."""
+    def f(th):
+        d = np.array([math.cos(th), math.sin(th)])
+        a = K[1:, 0] - mu * K[1:, 1:] @ d
+        return d[0] * a[1] - d[1] * a[0], float(d @ a)
+    ths = np.linspace(-math.pi, math.pi, 73)
+    vals = [f(t) for t in ths]
+    best = None
+    from scipy.optimize import brentq
+    for i in range(len(ths) - 1):
+        (s0, _), (s1, _) = vals[i], vals[i + 1]
+        if s0 == 0.0 or s0 * s1 < 0:
+            th = ths[i] if s0 == 0.0 else brentq(lambda t: f(t)[0], ths[i], ths[i + 1], xtol=1e-15)
+            if f(th)[1] > 0:
+                d = np.array([math.cos(th), math.sin(th)])
+                score = float(d @ d0) if d0 is not None else 0.0
+                if best is None or score > best[0]:
+                    best = (score, d)
+    if best is None:
+        # the tangential acceleration vanishes for every direction (isotropic K_tt):
+        # slide along the sticking rate's direction
+        s = _stick_rate(K)
+        return s / np.linalg.norm(s)
+    return best[1]
+
+
+def stronge(K, v_minus, e_n: float, mu_s: float, mu_k: float, max_phases: int = 50):
+    """Stronge's incremental impulse with the energetic coefficient ``e_n``.
+
+    Parameters
+    ----------
+    K : ndarray (3, 3)
+        Contact compliance on (n, t1, t2), 1/kg.
+    v_minus : ndarray (3,)
+        Pre-impact contact velocity on (n, t1, t2), m/s; ``v_minus[0] < 0``.
+    e_n : float
+        Energetic coefficient in [0, 1]: ``W_restitution = -e_n^2 W_compression``.
+    mu_s, mu_k : float
+        Friction coefficients (``inf`` never slides).
+
+    Returns
+    -------
+    P : ndarray (3,)
+        Impulse on (n, t1, t2), N s.
+    info : dict
+        ``through`` ("stick", "slip" or "slip-stick"), ``p_c`` (normal impulse
+        at the end of compression, N s), ``W_c`` (normal work of compression, J).
+
+    Notes
+    -----
+    Piecewise in the normal impulse ``p``: while sliding the tangential
+    velocity obeys ``dv_t/dp = K_tn - mu_k K_tt v_t/|v_t|`` (integrated by
+    DOP853 at rtol 1e-13; straight-line slip, as for a sphere, is a linear
+    field and exact), while sticking ``dv_t/dp = 0`` and ``dv_n/dp`` is the
+    Schur complement ``K_nn - K_nt K_tt^-1 K_tn``.  The normal work
+    ``W(p) = int v_n dp`` is carried as a state.
+    """
+    from scipy.integrate import solve_ivp
+    K = np.asarray(K, float)
+    v0 = np.asarray(v_minus, float)
+    if not v0[0] < 0:
+        return np.zeros(3), {"through": "none", "p_c": 0.0, "W_c": 0.0}
+    scale_v = float(np.linalg.norm(v0))
+    vtol = 1e-13 * scale_v
+    # state s = (P_t1, P_t2, v_n, v_t1, v_t2, W); independent variable p
+    s = np.array([0.0, 0.0, v0[0], v0[1], v0[2], 0.0])
+    p = 0.0
+    W_c = None
+    p_c = None
+    phases = []
+    rate_st = _stick_rate(K)
+    k_stick = K[0, 0] + K[0, 1:] @ rate_st
+    d_prev = None
+    for _ in range(max_phases):
+        vt = s[3:5]
+        spd = float(np.linalg.norm(vt))
+        target = None if W_c is None else (1.0 - e_n**2) * W_c
+        if spd <= vtol and (math.isinf(mu_s) or np.linalg.norm(rate_st) <= mu_s * (1 + 1e-12)):
+            # ---- sticking: everything linear in p
+            phases.append("stick")
+            a = k_stick
+            vn = s[2]
+            if W_c is None:
+                dp = -vn / a                       # to v_n = 0
+                W = s[5] + vn * dp + 0.5 * a * dp**2
+                s = np.array([*(s[:2] + rate_st * dp), 0.0, 0.0, 0.0, W])
+                p += dp
+                W_c, p_c = W, p
+                if e_n == 0.0:
+                    break
+                continue
+            # restitution: W(p + dp) = target; v_n = vn + a dp, W = s5 + vn dp + a dp^2/2
+            need = target - s[5]                   # >= 0 ... (W decreases: target - W <= 0?)
+            # W_c < 0 and target = (1 - e^2) W_c >= W_c: the work rises by -e^2 W_c >= 0
+            disc = vn * vn + 2.0 * a * need
+            dp = (-vn + math.sqrt(max(disc, 0.0))) / a
+            s = np.array([*(s[:2] + rate_st * dp), vn + a * dp, 0.0, 0.0, target])
+            p += dp
+            break
+        # ---- sliding
+        if spd <= vtol:
+            mu = mu_k
+            d = _onset_dir(K, mu, d_prev)
+            phases.append("slip")
+        else:
+            mu = mu_k
+            d = vt / spd
+            phases.append("slip")
+        dref = d.copy()
+
+        def rhs(pp, ss, mu=mu, d=d):
+            # the slip direction, continued smoothly through v_t = 0 (as engine.py does):
+            # the located stop event ends the phase there
+            vt_ = ss[3:5]
+            m = (vt_ if vt_ @ d >= 0.0 else -vt_) + vtol * d
+            e = m / math.hypot(m[0], m[1])
+            dPt = -mu * e
+            dv = K[:, 0] + K[:, 1:] @ dPt
+            return np.array([dPt[0], dPt[1], dv[0], dv[1], dv[2], ss[2]])
+
+        def ev_stop(pp, ss, dref=dref):
+            return float(ss[3:5] @ dref)
+        ev_stop.terminal, ev_stop.direction = True, -1
+        evs = [ev_stop]
+        if W_c is None:
+            def ev_c(pp, ss):
+                return ss[2]
+            ev_c.terminal, ev_c.direction = True, 1
+            evs.append(ev_c)
+        else:
+            def ev_r(pp, ss, target=target):
+                return ss[5] - target
+            ev_r.terminal, ev_r.direction = True, 1
+            evs.append(ev_r)
+        # a generous bound on the remaining impulse
+        span = 10.0 * (abs(s[2]) + scale_v) / max(min(np.linalg.eigvalsh(K)), 1e-300) + 1e-300
+        sol = solve_ivp(rhs, (p, p + span), s, method="DOP853", rtol=1e-13,
+                        atol=1e-15 * np.array([span, span, scale_v, scale_v, scale_v,
+                                               span * scale_v]), events=evs)
+        if sol.status != 1:
+            raise SimulationError("impact", "Stronge impact: no end of the sliding phase found")
+        i = 0 if len(sol.t_events[0]) and (not len(sol.t_events[1])
+                                           or sol.t_events[0][0] <= sol.t_events[1][0]) else 1
+        p = float(sol.t_events[i][0])
+        s = sol.y_events[i][0].copy()
+        d_prev = d
+        if i == 0:
+            # tangential speed along the reference reached zero
+            sp = float(np.linalg.norm(s[3:5]))
+            if sp > 1e3 * vtol:     # the slip turned by more than 90 degrees: re-reference
+                continue
+            s[3:5] = 0.0
+            continue
+        if W_c is None:
+            s[2] = 0.0
+            W_c, p_c = s[5], p
+            if e_n == 0.0:
+                break
+            continue
+        s[5] = target
+        break
+    else:
+        raise SimulationError("impact", f"Stronge impact: more than {max_phases} phases")
+    if s[2] < -vtol:
+        raise SimulationError("impact", "Stronge impact ended approaching (v_n < 0)")
+    P = np.array([p, s[0], s[1]])
+    through = "stick" if set(phases) == {"stick"} else ("slip" if "stick" not in phases
+                                                         else "slip-stick")
+    return P, {"through": through, "p_c": p_c, "W_c": W_c}
+
+
+def garwin(K, v_minus, e_n: float, e_t: float, mu_s: float, mu_k: float):
+    """Garwin's superball: ``v+ = (-e_n v_n-, -e_t v_t-)`` when admissible, else Stronge.
+
+    Returns ``(P (3,), info)`` with ``info["through"]`` "grip" (the algebraic
+    law) or Stronge's phase name (the contact slid: the grip needed more than
+    ``mu_s P_n``, or the algebraic law would have pulled or gained energy).
+    """
+    K = np.asarray(K, float)
+    v0 = np.asarray(v_minus, float)
+    vp = np.array([-e_n * v0[0], -e_t * v0[1], -e_t * v0[2]])
+    P = np.linalg.solve(K, vp - v0)
+    ok = (P[0] >= 0.0 and (math.isinf(mu_s) or math.hypot(P[1], P[2]) <= mu_s * P[0] * (1 + 1e-12))
+          and delta_T(P, v0, vp) <= 1e-14 * float(v0 @ np.linalg.solve(K, v0)))
+    if ok:
+        return P, {"through": "grip"}
+    return stronge(K, v0, e_n, mu_s, mu_k)
+
+
+def normal_lcp(D, vn):
+    """``P >= 0, w = D P + vn >= 0, P . w = 0`` for a symmetric PSD ``D`` (m x m).
+
+    Solved as ``min 1/2 P D P + vn P, P >= 0`` = non-negative least squares
+    ``min |S^1/2 U^T P + S^-1/2 U^T vn|`` (``D = U S U^T``; Lawson-Hanson
+    active set, exact in finitely many steps).  Returns P (m,), N s.
+    """
+    from scipy.optimize import nnls
+    D = np.asarray(D, float)
+    vn = np.asarray(vn, float)
+    s, U = np.linalg.eigh(D)
+    keep = s > s.max() * 1e-12
+    A = (np.sqrt(s[keep])[:, None] * U[:, keep].T)
+    b = -(U[:, keep].T @ vn) / np.sqrt(s[keep])
+    P, _ = nnls(A, b, maxiter=50 * max(len(vn), 1))
+    return P
+
+
+def poisson_simultaneous(D, vn, e, tol_v: float, max_passes: int = 20):
+    """Simultaneous frictionless impact of ``m`` contacts (Poisson restitution by LCP).
+
+    1. Compression: the inelastic LCP ``P_c = normal_lcp(D, vn)`` (every
+       contact ends with ``v_n >= 0``; ``T`` falls by ``1/2 P_c D P_c``).
+    2. Restitution: the impulses ``e_c P_c,c`` are added (Poisson's law per
+       contact); with one common ``e`` the energy after is exactly
+       ``T(u_c) + e^2/2 P_c D P_c <= T(u-)``; with mixed ``e_c`` the restitution
+       impulse is scaled down (by the largest factor in [0, 1]) if it would
+       give back more than compression took.
+    3. Any contact still approaching gets a further inelastic LCP pass
+       (dissipative), until none approaches.
+
+    Returns (P (m,), passes).
+    """
+    D = np.asarray(D, float)
+    vn = np.asarray(vn, float)
+    e = np.broadcast_to(np.asarray(e, float), vn.shape)
+    Pc = normal_lcp(D, vn)
+    lost = 0.5 * Pc @ D @ Pc
+    Rr = e * Pc
+    wc = D @ Pc + vn                    # >= 0, complementary to Pc
+    gain = Rr @ wc + 0.5 * Rr @ D @ Rr  # T(u+) - T(u_c)
+    if gain > lost:                     # mixed coefficients only: scale the restitution
+        a, b = 0.5 * Rr @ D @ Rr, Rr @ wc
+        sc = (-b + math.sqrt(b * b + 4 * a * lost)) / (2 * a)
+        Rr = Rr * min(1.0, sc)
+    P = Pc + Rr
+    passes = 1
+    for _ in range(max_passes):
+        w = D @ P + vn
+        if w.min() >= -tol_v:
+            break
+        P = P + normal_lcp(D, w)
+        passes += 1
+    return P, passes
