@@ -43,6 +43,7 @@ from scipy.integrate import solve_ivp
 from ..errors import ParameterError, SimulationError
 from .impact import InelasticCoulomb  # noqa: F401
 from .impacts import law_of_scene, make as make_impact
+from .bodycontact import bb_impact, bb_kin
 from .result import ContactEvent, ContactResult
 from .system import (cross, OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, ContactKin, Tolerances,
                      _margins, find_mode, initial_phase, solve_body)
@@ -203,6 +204,10 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 status, message = "too many events", f"more than {max_events} events"
                 break
             kind, k_or_b = meta[i]
+            if kind == "bbtouch":       # issue 10: body-body impact (bodycontact.py)
+                y = bb_impact(model, law, y, t, res, k_or_b, _event_at,
+                              getattr(scene, "bb_mode", "simultaneous"))
+                continue
             b = scene.pairs[k_or_b].body if kind not in ("margin", "mnmargin") else k_or_b
             y = _event_at(model, law, b, y, t, res, cause=(kind, k_or_b))
     except SimulationError as e:
@@ -275,6 +280,10 @@ def _make_events(model: _Model, y):
                         float(np.abs(ck0.P).max()) + float(np.abs(pair.plane.point).max()))
                 add(lambda t, yy, b=b, pair=pair, floor=floor:
                     ContactKin(pair, BodyKin(scene, b, yy)).gap - floor, "touch", k)
+    for p in getattr(scene, "body_pairs", ()):      # issue 10: body-body gaps
+        g0 = bb_kin(scene, p, y)[0]
+        floor = 0.0 if g0 > 0.0 else g0 - 1e-12
+        add(lambda t, yy, p=p, floor=floor: bb_kin(scene, p, yy)[0] - floor, "bbtouch", p.index)
     return events, meta
 
 

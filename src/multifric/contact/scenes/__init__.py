@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from ...errors import ParameterError
 from . import hopping_sphere, incline_sphere, ladder, stool, tippe_top
-from . import bouncing_ball, superball  # issue 10: impacts
+from . import billiards, bouncing_ball, newtons_cradle, superball  # issue 10: impacts
 
 __all__ = ["SCENES", "build", "describe", "Param"]
 
@@ -25,7 +25,8 @@ class Param:
 
 
 SCENES = {m.NAME: m for m in (incline_sphere, stool, ladder, hopping_sphere, tippe_top)}
-SCENES.update({m.NAME: m for m in (bouncing_ball, superball)})  # issue 10: impact scenes
+SCENES.update({m.NAME: m for m in (bouncing_ball, superball, billiards,
+                                       newtons_cradle)})  # issue 10: impact scenes
 
 
 def build(name: str, **overrides):

@@ -1,0 +1,200 @@
+"""Body-body contact (issue 10, point 4): sphere-sphere pairs resolved as impacts.
+
+A :class:`BodyPair` joins a sphere feature of body A and one of body B.  Its
+gap is ``|c_A - c_B| - (r_A + r_B)`` (closed form), its normal ``n`` points
+from B's centre to A's, the contact points are ``c_A - r_A n`` and
+``c_B + r_B n``.  The engine watches every pair's gap (event ``bbtouch``);
+at a touch-down with approach speed the pair's **island** - every body
+joined to it through touching body pairs, with those bodies' closed or
+touching plane contacts - is solved in one impulse problem
+(:func:`impacts.core.poisson_simultaneous`: frictionless, Poisson's
+restitution ``e_n`` per body pair, ``e = 0`` at plane contacts, every
+normal impulse >= 0, kinetic energy never increases), or, with
+``mode="sequential"``, pair by pair (the most-approaching pair first, until
+none approaches).  After the jump each body's plane contacts get their new
+mode from the engine's mode search (e.g. a billiard ball starts sliding).
+
+Not done: persistent (force-carrying) body-body contact, friction impulses
+at body-body contacts, capsule and ellipsoid body-body pairs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError, SimulationError
+from ..rotation import quat_to_C
+from .impacts._body import body_Winv
+from .impacts.core import normal_lcp, poisson_simultaneous
+from .impacts.newton import check_coefficient
+from .result import ContactEvent
+from .system import OPEN, BodyKin, ContactKin, cross
+from .world import BODY_STATES
+
+__all__ = ["BodyPair", "add_body_contact", "bb_kin"]
+
+
+@dataclass
+class BodyPair:
+    index: int
+    a: int
+    b: int
+    fa: object
+    fb: object
+    e_n: float
+    name: str
+
+
+def _centre(scene, b, f, y):
+    o = BODY_STATES * b
+    C = quat_to_C(y[o + 3:o + 7])
+    return y[o:o + 3] + C @ f.centre, y[o:o + 3]
+
+
+def bb_kin(scene, pair: BodyPair, y):
+    """(gap m, n (3,) B -> A, lever r_A (3,), lever r_B (3,)) of a body pair at state y."""
+    ca, xa = _centre(scene, pair.a, pair.fa, y)
+    cb, xb = _centre(scene, pair.b, pair.fb, y)
+    d = ca - cb
+    dist = float(np.linalg.norm(d))
+    n = d / dist
+    gap = dist - pair.fa.radius - pair.fb.radius
+    return gap, n, ca - pair.fa.radius * n - xa, cb + pair.fb.radius * n - xb
+
+
+def _feature(scene, body, part):
+    names = [b.name for b in scene.bodies]
+    if body not in names:
+        raise ParameterError("body", body, f"no such body; bodies: {', '.join(names)}")
+    bi = names.index(body)
+    feats = [f for f in scene.bodies[bi].features if part is None or f.name == part]
+    if len(feats) != 1 or feats[0].kind != "sphere":
+        raise ParameterError(f"body {body!r} part", part,
+                             "must name one sphere part (sphere-sphere pairs only)")
+    return bi, feats[0]
+
+
+def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b: str = None,
+                     e_n: float = 1.0) -> BodyPair:
+    """Let a sphere part of ``body_a`` hit one of ``body_b`` (frictionless, restitution ``e_n``).
+
+    Raises ParameterError (one line) for unknown bodies or parts, ``e_n`` outside
+    [0, 1], the same body twice, or bodies that start overlapping (naming both
+    and the depth).
+    """
+    if body_a == body_b:
+        raise ParameterError("body pair", (body_a, body_b), "must join two different bodies")
+    a, fa = _feature(scene, body_a, part_a)
+    b, fb = _feature(scene, body_b, part_b)
+    e = check_coefficient("e_n", e_n)
+    pairs = scene.__dict__.setdefault("body_pairs", [])
+    p = BodyPair(len(pairs), a, b, fa, fb, e, f"{body_a}/{fa.name}~{body_b}/{fb.name}")
+    gap = bb_kin(scene, p, scene.initial_state())[0]
+    if gap < -1e-12:
+        raise ParameterError("body pair", p.name, f"bodies {body_a!r} and {body_b!r} start "
+                             f"overlapping by depth {-gap:.6g} m")
+    pairs.append(p)
+    return p
+
+
+def _rows(scene, y, model, island, bbs, tol):
+    """Normal rows (m, 6 nb_island) of the island's body pairs and plane contacts, with e."""
+    col = {b: i for i, b in enumerate(island)}
+    rows, es, names = [], [], []
+    for p in bbs:
+        gap, n, ra, rb = bb_kin(scene, p, y)
+        g = np.zeros(6 * len(island))
+        ia, ib = 6 * col[p.a], 6 * col[p.b]
+        g[ia:ia + 3], g[ia + 3:ia + 6] = n, cross(ra, n)
+        g[ib:ib + 3], g[ib + 3:ib + 6] = -n, -cross(rb, n)
+        rows.append(g)
+        es.append(p.e_n)
+        names.append(("bb", p))
+    for b in island:
+        bk = BodyKin(scene, b, y)
+        for k in model.body_pairs[b]:
+            ck = ContactKin(scene.pairs[k], bk)
+            if model.phase[k] != OPEN or ck.gap <= tol.gap:
+                g = np.zeros(6 * len(island))
+                i = 6 * col[b]
+                g[i:i + 3], g[i + 3:i + 6] = ck.n, cross(ck.r, ck.n)
+                rows.append(g)
+                es.append(0.0)
+                names.append(("plane", k))
+    return np.array(rows), np.array(es), names
+
+
+def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
+    """Resolve a body-pair touch-down at (t, y); returns the new state."""
+    from .engine import energy
+    scene, tol = model.scene, model.tol
+    pairs = scene.body_pairs
+    touching = [p for p in pairs if bb_kin(scene, p, y)[0] <= tol.gap]
+    island, bbs, grow = {pairs[k0].a, pairs[k0].b}, [pairs[k0]], True
+    while grow:
+        grow = False
+        for p in touching:
+            if p not in bbs and (p.a in island or p.b in island):
+                bbs.append(p)
+                island |= {p.a, p.b}
+                grow = True
+    island = sorted(island)
+    G, es, names = _rows(scene, y, model, island, bbs, tol)
+    u = np.concatenate([y[BODY_STATES * b + 7:BODY_STATES * b + 10] for b in island for _ in (0,)])
+    U, Wi = [], np.zeros((6 * len(island), 6 * len(island)))
+    for i, b in enumerate(island):
+        bk = BodyKin(scene, b, y)
+        U.append(bk.u)
+        Wi[6 * i:6 * i + 6, 6 * i:6 * i + 6] = body_Winv(bk)
+    u = np.concatenate(U)
+    vn = G @ u
+    nbb = len(bbs)
+    if vn[:nbb].min() >= -tol.v:
+        return y                             # a graze: nothing approaches
+    D = G @ Wi @ G.T
+    if mode == "simultaneous":
+        P, passes = poisson_simultaneous(D, vn, es, tol.v)
+    elif mode == "sequential":
+        P = np.zeros(len(vn))
+        passes = 0
+        for _ in range(100 * nbb):
+            w = D @ P + vn
+            j = int(np.argmin(w[:nbb]))
+            if w[j] >= -tol.v:
+                break
+            P[j] += -(1.0 + es[j]) * w[j] / D[j, j]
+            passes += 1
+        w = D @ P + vn
+        if w.min() < -tol.v:                  # plane contacts driven in: an inelastic pass
+            P = P + normal_lcp(D, w)
+    else:
+        raise ParameterError("mode", mode, "must be 'simultaneous' or 'sequential'")
+    E0 = energy(scene, y)
+    up = u + Wi @ G.T @ P
+    y = y.copy()
+    for i, b in enumerate(island):
+        o = BODY_STATES * b
+        bk = BodyKin(scene, b, y)
+        y[o + 7:o + 10] = up[6 * i:6 * i + 3]
+        y[o + 10:o + 13] = bk.R.T @ up[6 * i + 3:6 * i + 6]
+    dE = E0 - energy(scene, y)
+    if dE < -1e-9 * max(abs(E0), 1.0):
+        raise SimulationError("impact", f"body-body impact created energy {-dE:.3g} J")
+    y[-1] += dE
+    plane_imp = {scene.pairs[nm[1]].name: float(P[i]) for i, nm in enumerate(names)
+                 if nm[0] == "plane" and P[i] > 0}
+    for i, (kind, p) in enumerate(names[:nbb]):
+        if P[i] <= 0:
+            continue
+        res.events.append(ContactEvent(
+            t, "impact", p.name, scene.bodies[p.a].name, scene.bodies[p.b].name,
+            {"approach_speed": -float(vn[i]), "impulse": [float(P[i]), 0.0, 0.0],
+             "energy_lost": dE, "law": f"{mode} poisson e_n={p.e_n:g} (frictionless)",
+             "island": [scene.bodies[b].name for b in island], "passes": passes,
+             "plane_impulses": plane_imp}))
+    for b in island:
+        y = event_at(model, law, b, y, t, res, cause=None)
+    return y

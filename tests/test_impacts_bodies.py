@@ -1,0 +1,91 @@
+"""Body-body impacts (issue 10): billiards and Newton's cradle against closed forms."""
+
+import numpy as np
+import pytest
+
+import multifric as mf
+from multifric.contact import CompositeBody, ContactScene, SpherePart
+from multifric.contact import scenes as cs
+from multifric.contact.bodycontact import add_body_contact
+from multifric.errors import ParameterError
+
+
+def test_billiards_head_on_stun_and_follow_to_rolling():
+    sc = cs.build("billiards")
+    res = mf.contact.simulate(sc, sc.t_end)
+    assert res.status == "completed"
+    p, cf = sc.params, cs.billiards.closed_form(sc.params)
+    hit = res.events_of("impact")
+    assert len(hit) == 1 and hit[0].t == pytest.approx(cf["t_hit"], abs=1e-12)
+    # just after the impact: the striker stops and keeps its spin, the struck ball slides
+    i = int(np.searchsorted(res.t, hit[0].t, side="right")) - 1
+    o = 13
+    assert abs(res.y[i, 8]) <= 1e-12                                 # striker v = 0
+    assert res.y[i, 12] == pytest.approx(cf["w_striker_after"], rel=1e-12)
+    assert res.y[i, o + 8] == pytest.approx(cf["v_object_after"], rel=1e-12)
+    assert abs(res.y[i, o + 12]) <= 1e-12                            # no spin
+    assert hit[0].info["impulse"][0] == pytest.approx(p["M"] * p["V"], rel=1e-12)
+    # each ends rolling: 2V/7 and 5V/7, at 2 V/(7 mu_k g) after the hit (1e-9 s; measured 1e-16)
+    out = sc.outputs(res)
+    assert abs(out["t_roll_striker_err_s"]) <= 1e-9
+    assert abs(out["t_roll_object_err_s"]) <= 1e-9
+    assert out["v_final_striker_rel_err"] <= 1e-9
+    assert out["v_final_object_rel_err"] <= 1e-9
+    for name in ("striker", "object"):
+        _, _, v, w = res.body_state(name)
+        assert v[-1, 1] == pytest.approx(p["R"] * w[-1, 2], rel=1e-12)   # rolling
+    assert res.energy_drift <= 1e-12                 # sliding losses counted in E_diss
+
+
+@pytest.mark.parametrize("n", [3, 5])
+@pytest.mark.parametrize("mode", [0, 1])
+def test_newtons_cradle_momentum_energy_and_the_two_laws(n, mode):
+    sc = cs.build("newtons-cradle", n=n, mode=mode)
+    res = mf.contact.simulate(sc, sc.t_end)
+    assert res.status == "completed"
+    out = sc.outputs(res)
+    assert out["momentum_error"] <= 1e-12
+    # e_n = 1: energy conserved, never increased (E_diss >= -round-off)
+    assert res.energy_drift <= 1e-12 and out["E_diss"] >= -1e-15
+    # simultaneous: (2/n - 1) V, 2V/n ...; sequential: 0 ... 0, V
+    assert out["speeds_max_err"] <= 1e-12
+    imp = res.events_of("impact")
+    assert all(e.info["impulse"][0] > 0 for e in imp)
+
+
+def test_cradle_inelastic_moves_together_and_dissipates():
+    sc = cs.build("newtons-cradle", e_n=0.0)
+    res = mf.contact.simulate(sc, sc.t_end)
+    v = sc.outputs(res)["speeds_after"]
+    assert np.allclose(v, [1 / 3] * 3, atol=1e-12)
+    assert res.E_diss[-1] == pytest.approx(0.5 * 0.1 * 1.0 * (1 - 1 / 3), rel=1e-12)
+    assert res.energy_drift <= 1e-12
+
+
+def _two_balls(y1):
+    sc = ContactScene()
+    sc.add_plane("ground")
+    for nm, y in (("a", 0.0), ("b", y1)):
+        sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="s")], name=nm),
+               position=(0.1, y, 0.0))
+    return sc
+
+
+def test_overlapping_bodies_named_with_depth():
+    sc = _two_balls(0.15)
+    with pytest.raises(ParameterError) as ei:
+        add_body_contact(sc, "a", "b")
+    msg = str(ei.value)
+    assert "'a'" in msg and "'b'" in msg and "0.05" in msg and "\n" not in msg
+
+
+@pytest.mark.parametrize("args, word", [(("a", "a"), "different"), (("a", "zz"), "no such body"),
+                                        (("a", "b", "s", "nope"), "sphere part")])
+def test_bad_body_pairs(args, word):
+    with pytest.raises(ParameterError, match=word):
+        add_body_contact(_two_balls(0.5), *args)
+
+
+def test_bad_pair_restitution():
+    with pytest.raises(ParameterError, match="e_n"):
+        add_body_contact(_two_balls(0.5), "a", "b", e_n=1.1)
