@@ -159,3 +159,31 @@ def test_superball_slide_then_stick_ends_rolling():
     assert abs(Pt) <= 0.3 * Pn * (1 + 1e-12)
     # momentum: the tangential impulse is the change of M V
     assert Pt == pytest.approx(sc.params["M"] * (V - sc.params["V"]), rel=1e-12)
+
+
+# ---------------------------------------------------------------- hopping sphere, CLI
+def test_hopping_sphere_with_restitution_keeps_the_books():
+    # issue 10 scene list: hopping-sphere with restitution (eccentric: K_nt != 0)
+    res = mf.contact.simulate(cs.build("hopping-sphere"), 1.0, impact_law="newton:0.5")
+    assert res.status == "completed"
+    imp = res.events_of("impact")
+    assert len(imp) >= 3
+    for e in imp:
+        Pn, Pt1, Pt2 = e.info["impulse"]
+        assert Pn > 0 and math.hypot(Pt1, Pt2) <= 0.5 * Pn * (1 + 1e-9)
+        assert e.info["energy_lost"] >= 0
+    # E + E_diss constant through every bounce (impact losses in E_diss); 1e-9: the
+    # rtol-1e-10 trajectory of the slipping eccentric sphere between bounces
+    assert res.energy_drift <= 1e-9
+
+
+def test_cli_impact_option(capsys):
+    from multifric.cli import main
+    assert main(["run", "hopping-sphere", "--impact", "newton:0.5", "--t-end", "0.4"]) == 0
+    assert "impact" in capsys.readouterr().out
+    assert main(["run", "hopping-sphere", "--impact", "newton:1.5"]) == 2
+    err = capsys.readouterr().err
+    assert "e_n" in err and err.count("\n") == 1
+    assert main(["run", "bouncing-ball", "--impact", "newton:0.8"]) == 2   # use --set e_n=
+    assert main(["run", "sphere", "--impact", "newton:0.5"]) == 2
+    assert main(["run", "bouncing-ball", "--set", "e_n=0.8", "--t-end", "0.5"]) == 0

@@ -112,6 +112,8 @@ def _run_args(p):
     p.add_argument("--json", metavar="FILE", help="write the run's summary as JSON")
     p.add_argument("--rrd", metavar="FILE", help="write a rerun recording (.rrd)")
     p.add_argument("--progress", action="store_true", help="progress lines on stderr")
+    p.add_argument("--impact", default=None, metavar="SPEC",   # issue 10: contact scenes
+                   help="contact scenes: impact law, e.g. newton:0.5, superball:1,1, inelastic")
 
 
 def _run(args) -> int:
@@ -120,6 +122,9 @@ def _run(args) -> int:
     from .contact.scenes import SCENES as CONTACT_SCENES
     if args.scene in CONTACT_SCENES:   # issue 9: the general contact engine
         return _run_contact(args)
+    if getattr(args, "impact", None) is not None:
+        raise ParameterError("--impact", args.impact, f"is for contact scenes only (the paper's "
+                             f"scene {args.scene!r} has no impacts)")
     if args.scene not in SCENES:
         raise ParameterError("scene", args.scene,
                              f"must be one of {', '.join(list(SCENES) + list(CONTACT_SCENES))}")
@@ -159,8 +164,12 @@ def _run_contact(args) -> int:
         if getattr(args, opt) is not None:
             ov[opt] = getattr(args, opt)
     sc = cbuild(args.scene, **ov)
+    if getattr(args, "impact", None) is not None and getattr(sc, "impact_law", None) is not None:
+        raise ParameterError("--impact", args.impact, f"scene {args.scene!r} sets its impact law "
+                             f"from its parameters (its closed form uses them): use --set e_n=...")
     t_end = args.t_end if args.t_end is not None else sc.t_end
-    res = csimulate(sc, t_end, rtol=args.rtol, atol=args.atol)
+    res = csimulate(sc, t_end, rtol=args.rtol, atol=args.atol,
+                    impact_law=getattr(args, "impact", None))   # issue 10: --impact SPEC
     print(res.report())
     out = sc.outputs(res)
     for k, v in out.items():
