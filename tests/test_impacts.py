@@ -187,3 +187,29 @@ def test_cli_impact_option(capsys):
     assert main(["run", "bouncing-ball", "--impact", "newton:0.8"]) == 2   # use --set e_n=
     assert main(["run", "sphere", "--impact", "newton:0.5"]) == 2
     assert main(["run", "bouncing-ball", "--set", "e_n=0.8", "--t-end", "0.5"]) == 0
+
+
+def test_tripod_landing_flat_three_feet_at_once():
+    # issue 10 point 2: several contacts of one body touching down at one instant are solved
+    # together (inelastic Coulomb compression + Poisson restitution e_n P_c): dropped flat
+    # it must rebound at e_n U without turning, equal impulses M (1 + e_n) U / 3 per foot
+    from multifric.contact import CompositeBody, ContactScene, Coulomb, SpherePart
+    sc = ContactScene()
+    sc.add_plane("ground")
+    feet = [SpherePart(0.02, (0.0, 0.2 * math.cos(a), 0.2 * math.sin(a)), mass=0.5, name=f"f{i}")
+            for i, a in enumerate((0.3, 0.3 + 2 * math.pi / 3, 0.3 + 4 * math.pi / 3))]
+    h = 0.1
+    sc.add(CompositeBody(feet, name="tripod"), position=(0.02 + h, 0.0, 0.0),
+           law=Coulomb(0.5, 0.5))
+    sc.impact_law = NewtonCoulomb(0.5)
+    res = mf.contact.simulate(sc, 0.2)
+    imp = res.events_of("impact")
+    assert len(imp) == 3 and len({e.t for e in imp}) == 1
+    U = math.sqrt(2 * 9.81 * h)
+    i = int(np.searchsorted(res.t, imp[0].t, side="right")) - 1
+    assert res.y[i, 7] == pytest.approx(0.5 * U, rel=1e-9)
+    assert np.abs(res.y[i, 10:13]).max() <= 1e-9
+    for e in imp:
+        assert e.info["simultaneous"] == 3
+        assert e.info["impulse"][0] == pytest.approx(1.5 * (1 + 0.5) * U / 3, rel=1e-9)
+    assert res.energy_drift <= 1e-12
