@@ -80,7 +80,7 @@ def test_overlapping_bodies_named_with_depth():
 
 
 @pytest.mark.parametrize("args, word", [(("a", "a"), "different"), (("a", "zz"), "no such body"),
-                                        (("a", "b", "s", "nope"), "sphere part")])
+                                        (("a", "b", "s", "nope"), "sphere or capsule part")])
 def test_bad_body_pairs(args, word):
     with pytest.raises(ParameterError, match=word):
         add_body_contact(_two_balls(0.5), *args)
@@ -89,3 +89,51 @@ def test_bad_body_pairs(args, word):
 def test_bad_pair_restitution():
     with pytest.raises(ParameterError, match="e_n"):
         add_body_contact(_two_balls(0.5), "a", "b", e_n=1.1)
+
+
+def _free(parts_a, parts_b, pos_b, V, e_n=1.0):
+    from multifric.contact import CapsulePart  # noqa: F401
+    sc = ContactScene(gravity=(0.0, 0.0, 0.0))
+    sc.add_plane("far", point=(-10.0, 0.0, 0.0))      # never touched (a result needs a pair)
+    sc.add(CompositeBody(parts_a, name="A"), position=(0.0, 0.0, 0.0), velocity=(0.0, V, 0.0))
+    sc.add(CompositeBody(parts_b, name="B"), position=pos_b)
+    add_body_contact(sc, "A", "B", e_n=e_n)
+    return sc
+
+
+@pytest.mark.parametrize("kind", ["sphere-capsule", "capsule-capsule"])
+@pytest.mark.parametrize("e_n", [1.0, 0.4])
+def test_capsule_pairs_off_centre_impact(kind, e_n):
+    # A moves along n2 at V and strikes B off B's (or A's) centre by h along a capsule axis:
+    # K = 1/mA + 1/mB + h^2/I_tr (the transverse moment of the struck capsule), P = (1+e) V/K
+    from multifric.contact import CapsulePart
+    V, D, h, r = 1.0, 0.5, 0.07, 0.05
+    cap_z = CapsulePart((0, 0, -0.2), (0, 0, 0.2), r, mass=2.0, name="c")
+    if kind == "sphere-capsule":
+        # the sphere hits the capsule B at h from its centre: B turns
+        sc = _free([SpherePart(r, mass=1.0, name="s")], [cap_z], (0.0, D, -h), V, e_n)
+        I_tr = sc.bodies[1].inertia[0, 0]
+        mA, mB = 1.0, 2.0
+    else:
+        cap_x = CapsulePart((-0.2, 0, 0), (0.2, 0, 0), r, mass=1.5, name="c")
+        sc = _free([cap_z], [cap_x], (0.0, D, h), V, e_n)
+        I_tr = sc.bodies[0].inertia[0, 0]
+        mA, mB = 2.0, 1.5
+    K = 1 / mA + 1 / mB + h * h / I_tr
+    P = (1 + e_n) * V / K
+    res = mf.contact.simulate(sc, 1.0)
+    assert res.status == "completed"
+    hit = res.events_of("impact")
+    assert len(hit) == 1
+    assert hit[0].t == pytest.approx((D - 2 * r) / V, abs=1e-12)
+    assert hit[0].info["impulse"][0] == pytest.approx(P, rel=1e-12)
+    vA, vB = res.body_state("A")[2][-1], res.body_state("B")[2][-1]
+    assert vA[1] == pytest.approx(V - P / mA, rel=1e-12)
+    assert vB[1] == pytest.approx(P / mB, rel=1e-12)
+    assert mA * vA[1] + mB * vB[1] == pytest.approx(mA * V, rel=1e-12)     # momentum
+    wt = res.body_state("B" if kind == "sphere-capsule" else "A")[3][-1]
+    assert np.linalg.norm(wt) == pytest.approx(P * h / I_tr, rel=1e-9)     # angular impulse
+    if e_n == 1.0:
+        assert res.energy_drift <= 1e-12 and abs(res.E_diss[-1]) <= 1e-12
+    else:
+        assert res.E_diss[-1] > 0 and res.energy_drift <= 1e-12

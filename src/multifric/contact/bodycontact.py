@@ -1,9 +1,10 @@
-"""Body-body contact (issue 10, point 4): sphere-sphere pairs resolved as impacts.
+"""Body-body contact (issue 10, point 4): sphere and capsule pairs resolved as impacts.
 
-A :class:`BodyPair` joins a sphere feature of body A and one of body B.  Its
-gap is ``|c_A - c_B| - (r_A + r_B)`` (closed form), its normal ``n`` points
-from B's centre to A's, the contact points are ``c_A - r_A n`` and
-``c_B + r_B n``.  The engine watches every pair's gap (event ``bbtouch``);
+A :class:`BodyPair` joins a sphere or capsule part of body A and one of body
+B.  With ``c_A, c_B`` the closest points of their cores (centre or segment,
+:func:`bb_kin`, closed form) the gap is ``|c_A - c_B| - (r_A + r_B)``, the
+normal ``n`` points from ``c_B`` to ``c_A``, the contact points are
+``c_A - r_A n`` and ``c_B + r_B n``.  The engine watches every pair's gap (event ``bbtouch``);
 at a touch-down with approach speed the pair's **island** - every body
 joined to it through touching body pairs, with those bodies' closed or
 touching plane contacts - is solved in one impulse problem
@@ -15,7 +16,7 @@ none approaches).  After the jump each body's plane contacts get their new
 mode from the engine's mode search (e.g. a billiard ball starts sliding).
 
 Not done: persistent (force-carrying) body-body contact, friction impulses
-at body-body contacts, capsule and ellipsoid body-body pairs.
+at body-body contacts, ellipsoid body-body pairs.
 """
 
 from __future__ import annotations
@@ -48,38 +49,120 @@ class BodyPair:
     name: str
 
 
-def _centre(scene, b, f, y):
+@dataclass(frozen=True)
+class Shape:
+    """A body part seen by a body pair: a sphere (``p`` its centre) or a capsule (segment p-q).
+
+    Points are body-frame, relative to the mass centre, m.
+    """
+
+    kind: str
+    p: np.ndarray
+    q: np.ndarray
+    radius: float
+    name: str
+
+
+def _world(scene, b, sh, y):
     o = BODY_STATES * b
     C = quat_to_C(y[o + 3:o + 7])
-    return y[o:o + 3] + C @ f.centre, y[o:o + 3]
+    x = y[o:o + 3]
+    return x, x + C @ sh.p, x + C @ sh.q
+
+
+def _closest_on_segment(P, A, B):
+    d = B - A
+    dd = float(d @ d)
+    s = 0.0 if dd == 0.0 else min(1.0, max(0.0, float((P - A) @ d) / dd))
+    return A + s * d
+
+
+def _closest_segments(P1, Q1, P2, Q2):
+    """Closest points of segments P1Q1 and P2Q2 (Ericson, Real-Time Collision Detection 5.1.9)."""
+    d1, d2, r = Q1 - P1, Q2 - P2, P1 - P2
+    a, e, f = float(d1 @ d1), float(d2 @ d2), float(d2 @ r)
+    if a == 0.0 and e == 0.0:
+        return P1, P2
+    if a == 0.0:
+        return P1, P2 + min(1.0, max(0.0, f / e)) * d2
+    c = float(d1 @ r)
+    if e == 0.0:
+        return P1 + min(1.0, max(0.0, -c / a)) * d1, P2
+    b = float(d1 @ d2)
+    den = a * e - b * b
+    s = min(1.0, max(0.0, (b * f - c * e) / den)) if den > 1e-14 * a * e else 0.0
+    t = (b * s + f) / e
+    if t < 0.0:
+        t, s = 0.0, min(1.0, max(0.0, -c / a))
+    elif t > 1.0:
+        t, s = 1.0, min(1.0, max(0.0, (b - c) / a))
+    return P1 + s * d1, P2 + t * d2
 
 
 def bb_kin(scene, pair: BodyPair, y):
-    """(gap m, n (3,) B -> A, lever r_A (3,), lever r_B (3,)) of a body pair at state y."""
-    ca, xa = _centre(scene, pair.a, pair.fa, y)
-    cb, xb = _centre(scene, pair.b, pair.fb, y)
+    """(gap m, n (3,) B -> A, lever r_A (3,), lever r_B (3,)) of a body pair at state y.
+
+    Closed forms: sphere-sphere (centres), sphere-capsule (the sphere centre's
+    closest point on the capsule's segment), capsule-capsule (closest points
+    of the two segments); the gap is the distance of those points minus both
+    radii, the normal their unit difference.
+    """
+    sa, sb = pair.fa, pair.fb
+    xa, Pa, Qa = _world(scene, pair.a, sa, y)
+    xb, Pb, Qb = _world(scene, pair.b, sb, y)
+    if sa.kind == "sphere" and sb.kind == "sphere":
+        ca, cb = Pa, Pb
+    elif sa.kind == "sphere":
+        ca, cb = Pa, _closest_on_segment(Pa, Pb, Qb)
+    elif sb.kind == "sphere":
+        cb, ca = Pb, _closest_on_segment(Pb, Pa, Qa)
+    else:
+        ca, cb = _closest_segments(Pa, Qa, Pb, Qb)
     d = ca - cb
     dist = float(np.linalg.norm(d))
     n = d / dist
-    gap = dist - pair.fa.radius - pair.fb.radius
-    return gap, n, ca - pair.fa.radius * n - xa, cb + pair.fb.radius * n - xb
+    gap = dist - sa.radius - sb.radius
+    return gap, n, ca - sa.radius * n - xa, cb + sb.radius * n - xb
+
+
+def bb_event_gap(scene, pair: BodyPair, y, n0):
+    """The gap, continued as ``-distance`` once the cores have passed each other (m).
+
+    ``n0`` is the pair's normal at the segment start.  A plain gap turns
+    positive again when one body passes through the other within a single
+    integration step (nothing limits a free flight's step), so the event
+    would be missed; past the plane through B's core normal to ``n0`` the
+    function is ``-(gap + r_A + r_B) < 0``.  A glancing miss that crosses that
+    plane gives one event with a positive gap, which the impact ignores.
+    """
+    gap, n = bb_kin(scene, pair, y)[:2]
+    if float(n @ n0) > 0.0:
+        return gap
+    return -(gap + pair.fa.radius + pair.fb.radius)
 
 
 def _feature(scene, body, part):
+    from .geometry import CapsulePart, SpherePart
     names = [b.name for b in scene.bodies]
     if body not in names:
         raise ParameterError("body", body, f"no such body; bodies: {', '.join(names)}")
     bi = names.index(body)
-    feats = [f for f in scene.bodies[bi].features if part is None or f.name == part]
-    if len(feats) != 1 or feats[0].kind != "sphere":
+    bd = scene.bodies[bi]
+    parts = [p for p in bd.parts if part is None or p.name == part]
+    if len(parts) != 1 or not isinstance(parts[0], (SpherePart, CapsulePart)):
         raise ParameterError(f"body {body!r} part", part,
-                             "must name one sphere part (sphere-sphere pairs only)")
-    return bi, feats[0]
+                             "must name one sphere or capsule part (sphere and capsule pairs "
+                             "only)")
+    pt = parts[0]
+    if isinstance(pt, SpherePart):
+        c = pt.centre - bd.com
+        return bi, Shape("sphere", c, c, pt.radius, pt.name)
+    return bi, Shape("capsule", pt.a - bd.com, pt.b - bd.com, pt.radius, pt.name)
 
 
 def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b: str = None,
                      e_n: float = 1.0) -> BodyPair:
-    """Let a sphere part of ``body_a`` hit one of ``body_b`` (frictionless, restitution ``e_n``).
+    """Let a sphere or capsule part of ``body_a`` hit one of ``body_b`` (frictionless, ``e_n``).
 
     Raises ParameterError (one line) for unknown bodies or parts, ``e_n`` outside
     [0, 1], the same body twice, or bodies that start overlapping (naming both
@@ -132,6 +215,8 @@ def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
     from .engine import energy
     scene, tol = model.scene, model.tol
     pairs = scene.body_pairs
+    if bb_kin(scene, pairs[k0], y)[0] > tol.gap:
+        return y                             # a glancing miss (bb_event_gap): re-armed
     touching = [p for p in pairs if bb_kin(scene, p, y)[0] <= tol.gap]
     island, bbs, grow = {pairs[k0].a, pairs[k0].b}, [pairs[k0]], True
     while grow:

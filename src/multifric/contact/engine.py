@@ -43,7 +43,7 @@ from scipy.integrate import solve_ivp
 from ..errors import ParameterError, SimulationError
 from .impact import InelasticCoulomb  # noqa: F401
 from .impacts import law_of_scene, make as make_impact
-from .bodycontact import bb_impact, bb_kin
+from .bodycontact import bb_event_gap, bb_impact, bb_kin
 from .result import ContactEvent, ContactResult
 from .system import (cross, OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, ContactKin, Tolerances,
                      _margins, find_mode, initial_phase, solve_body)
@@ -281,9 +281,10 @@ def _make_events(model: _Model, y):
                 add(lambda t, yy, b=b, pair=pair, floor=floor:
                     ContactKin(pair, BodyKin(scene, b, yy)).gap - floor, "touch", k)
     for p in getattr(scene, "body_pairs", ()):      # issue 10: body-body gaps
-        g0 = bb_kin(scene, p, y)[0]
+        g0, n0 = bb_kin(scene, p, y)[:2]
         floor = 0.0 if g0 > 0.0 else g0 - 1e-12
-        add(lambda t, yy, p=p, floor=floor: bb_kin(scene, p, yy)[0] - floor, "bbtouch", p.index)
+        add(lambda t, yy, p=p, n0=n0, floor=floor: bb_event_gap(scene, p, yy, n0) - floor,
+            "bbtouch", p.index)
     return events, meta
 
 
