@@ -47,8 +47,8 @@ IMPACT_LAWS = {
 
 def make(spec) -> ImpactLaw:
     """An impact law from a spec ``"newton:0.5"``, ``"superball:1,1"``, ``"inelastic"``."""
-    if isinstance(spec, ImpactLaw):
-        return spec
+    if isinstance(spec, ImpactLaw) or hasattr(spec, "resolve"):
+        return spec                     # a law object (any object with ImpactLaw.resolve)
     s = str(spec).strip()
     name, _, args = s.partition(":")
     if name not in IMPACT_LAWS:
