@@ -1,0 +1,285 @@
+"""Body-body contact (issue 10, point 4): sphere and capsule pairs resolved as impacts.
+
+A :class:`BodyPair` joins a sphere or capsule part of body A and one of body
+B.  With ``c_A, c_B`` the closest points of their cores (centre or segment,
+:func:`bb_kin`, closed form) the gap is ``|c_A - c_B| - (r_A + r_B)``, the
+normal ``n`` points from ``c_B`` to ``c_A``, the contact points are
+``c_A - r_A n`` and ``c_B + r_B n``.  The engine watches every pair's gap (event ``bbtouch``);
+at a touch-down with approach speed the pair's **island** - every body
+joined to it through touching body pairs, with those bodies' closed or
+touching plane contacts - is solved in one impulse problem
+(:func:`impacts.core.poisson_simultaneous`: frictionless, Poisson's
+restitution ``e_n`` per body pair, ``e = 0`` at plane contacts, every
+normal impulse >= 0, kinetic energy never increases), or, with
+``mode="sequential"``, pair by pair (the most-approaching pair first, until
+none approaches).  After the jump each body's plane contacts get their new
+mode from the engine's mode search (e.g. a billiard ball starts sliding).
+
+Not done: persistent (force-carrying) body-body contact, friction impulses
+at body-body contacts, ellipsoid body-body pairs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError, SimulationError
+from ..rotation import quat_to_C
+from .impacts._body import body_Winv
+from .impacts.core import normal_lcp, poisson_simultaneous
+from .impacts.newton import check_coefficient
+from .result import ContactEvent
+from .system import OPEN, BodyKin, ContactKin, cross
+from .world import BODY_STATES
+
+__all__ = ["BodyPair", "add_body_contact", "bb_kin"]
+
+
+@dataclass
+class BodyPair:
+    index: int
+    a: int
+    b: int
+    fa: object
+    fb: object
+    e_n: float
+    name: str
+
+
+@dataclass(frozen=True)
+class Shape:
+    """A body part seen by a body pair: a sphere (``p`` its centre) or a capsule (segment p-q).
+
+    Points are body-frame, relative to the mass centre, m.
+    """
+
+    kind: str
+    p: np.ndarray
+    q: np.ndarray
+    radius: float
+    name: str
+
+
+def _world(scene, b, sh, y):
+    o = BODY_STATES * b
+    C = quat_to_C(y[o + 3:o + 7])
+    x = y[o:o + 3]
+    return x, x + C @ sh.p, x + C @ sh.q
+
+
+def _closest_on_segment(P, A, B):
+    d = B - A
+    dd = float(d @ d)
+    s = 0.0 if dd == 0.0 else min(1.0, max(0.0, float((P - A) @ d) / dd))
+    return A + s * d
+
+
+def _closest_segments(P1, Q1, P2, Q2):
+    """Closest points of segments P1Q1 and P2Q2 (Ericson, Real-Time Collision Detection 5.1.9)."""
+    d1, d2, r = Q1 - P1, Q2 - P2, P1 - P2
+    a, e, f = float(d1 @ d1), float(d2 @ d2), float(d2 @ r)
+    if a == 0.0 and e == 0.0:
+        return P1, P2
+    if a == 0.0:
+        return P1, P2 + min(1.0, max(0.0, f / e)) * d2
+    c = float(d1 @ r)
+    if e == 0.0:
+        return P1 + min(1.0, max(0.0, -c / a)) * d1, P2
+    b = float(d1 @ d2)
+    den = a * e - b * b
+    s = min(1.0, max(0.0, (b * f - c * e) / den)) if den > 1e-14 * a * e else 0.0
+    t = (b * s + f) / e
+    if t < 0.0:
+        t, s = 0.0, min(1.0, max(0.0, -c / a))
+    elif t > 1.0:
+        t, s = 1.0, min(1.0, max(0.0, (b - c) / a))
+    return P1 + s * d1, P2 + t * d2
+
+
+def bb_kin(scene, pair: BodyPair, y):
+    """(gap m, n (3,) B -> A, lever r_A (3,), lever r_B (3,)) of a body pair at state y.
+
+    Closed forms: sphere-sphere (centres), sphere-capsule (the sphere centre's
+    closest point on the capsule's segment), capsule-capsule (closest points
+    of the two segments); the gap is the distance of those points minus both
+    radii, the normal their unit difference.
+    """
+    sa, sb = pair.fa, pair.fb
+    xa, Pa, Qa = _world(scene, pair.a, sa, y)
+    xb, Pb, Qb = _world(scene, pair.b, sb, y)
+    if sa.kind == "sphere" and sb.kind == "sphere":
+        ca, cb = Pa, Pb
+    elif sa.kind == "sphere":
+        ca, cb = Pa, _closest_on_segment(Pa, Pb, Qb)
+    elif sb.kind == "sphere":
+        cb, ca = Pb, _closest_on_segment(Pb, Pa, Qa)
+    else:
+        ca, cb = _closest_segments(Pa, Qa, Pb, Qb)
+    d = ca - cb
+    dist = float(np.linalg.norm(d))
+    n = d / dist
+    gap = dist - sa.radius - sb.radius
+    return gap, n, ca - sa.radius * n - xa, cb + sb.radius * n - xb
+
+
+def bb_event_gap(scene, pair: BodyPair, y, n0):
+    """The gap, continued as ``-distance`` once the cores have passed each other (m).
+
+    ``n0`` is the pair's normal at the segment start.  A plain gap turns
+    positive again when one body passes through the other within a single
+    integration step (nothing limits a free flight's step), so the event
+    would be missed; past the plane through B's core normal to ``n0`` the
+    function is ``-(gap + r_A + r_B) < 0``.  A glancing miss that crosses that
+    plane gives one event with a positive gap, which the impact ignores.
+    """
+    gap, n = bb_kin(scene, pair, y)[:2]
+    if float(n @ n0) > 0.0:
+        return gap
+    return -(gap + pair.fa.radius + pair.fb.radius)
+
+
+def _feature(scene, body, part):
+    from .geometry import CapsulePart, SpherePart
+    names = [b.name for b in scene.bodies]
+    if body not in names:
+        raise ParameterError("body", body, f"no such body; bodies: {', '.join(names)}")
+    bi = names.index(body)
+    bd = scene.bodies[bi]
+    parts = [p for p in bd.parts if part is None or p.name == part]
+    if len(parts) != 1 or not isinstance(parts[0], (SpherePart, CapsulePart)):
+        raise ParameterError(f"body {body!r} part", part,
+                             "must name one sphere or capsule part (sphere and capsule pairs "
+                             "only)")
+    pt = parts[0]
+    if isinstance(pt, SpherePart):
+        c = pt.centre - bd.com
+        return bi, Shape("sphere", c, c, pt.radius, pt.name)
+    return bi, Shape("capsule", pt.a - bd.com, pt.b - bd.com, pt.radius, pt.name)
+
+
+def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b: str = None,
+                     e_n: float = 1.0) -> BodyPair:
+    """Let a sphere or capsule part of ``body_a`` hit one of ``body_b`` (frictionless, ``e_n``).
+
+    Raises ParameterError (one line) for unknown bodies or parts, ``e_n`` outside
+    [0, 1], the same body twice, or bodies that start overlapping (naming both
+    and the depth).
+    """
+    if body_a == body_b:
+        raise ParameterError("body pair", (body_a, body_b), "must join two different bodies")
+    a, fa = _feature(scene, body_a, part_a)
+    b, fb = _feature(scene, body_b, part_b)
+    e = check_coefficient("e_n", e_n)
+    pairs = scene.__dict__.setdefault("body_pairs", [])
+    p = BodyPair(len(pairs), a, b, fa, fb, e, f"{body_a}/{fa.name}~{body_b}/{fb.name}")
+    gap = bb_kin(scene, p, scene.initial_state())[0]
+    if gap < -1e-12:
+        raise ParameterError("body pair", p.name, f"bodies {body_a!r} and {body_b!r} start "
+                             f"overlapping by depth {-gap:.6g} m")
+    pairs.append(p)
+    return p
+
+
+def _rows(scene, y, model, island, bbs, tol):
+    """Normal rows (m, 6 nb_island) of the island's body pairs and plane contacts, with e."""
+    col = {b: i for i, b in enumerate(island)}
+    rows, es, names = [], [], []
+    for p in bbs:
+        gap, n, ra, rb = bb_kin(scene, p, y)
+        g = np.zeros(6 * len(island))
+        ia, ib = 6 * col[p.a], 6 * col[p.b]
+        g[ia:ia + 3], g[ia + 3:ia + 6] = n, cross(ra, n)
+        g[ib:ib + 3], g[ib + 3:ib + 6] = -n, -cross(rb, n)
+        rows.append(g)
+        es.append(p.e_n)
+        names.append(("bb", p))
+    for b in island:
+        bk = BodyKin(scene, b, y)
+        for k in model.body_pairs[b]:
+            ck = ContactKin(scene.pairs[k], bk)
+            if model.phase[k] != OPEN or ck.gap <= tol.gap:
+                g = np.zeros(6 * len(island))
+                i = 6 * col[b]
+                g[i:i + 3], g[i + 3:i + 6] = ck.n, cross(ck.r, ck.n)
+                rows.append(g)
+                es.append(0.0)
+                names.append(("plane", k))
+    return np.array(rows), np.array(es), names
+
+
+def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
+    """Resolve a body-pair touch-down at (t, y); returns the new state."""
+    from .engine import energy
+    scene, tol = model.scene, model.tol
+    pairs = scene.body_pairs
+    if bb_kin(scene, pairs[k0], y)[0] > tol.gap:
+        return y                             # a glancing miss (bb_event_gap): re-armed
+    touching = [p for p in pairs if bb_kin(scene, p, y)[0] <= tol.gap]
+    island, bbs, grow = {pairs[k0].a, pairs[k0].b}, [pairs[k0]], True
+    while grow:
+        grow = False
+        for p in touching:
+            if p not in bbs and (p.a in island or p.b in island):
+                bbs.append(p)
+                island |= {p.a, p.b}
+                grow = True
+    island = sorted(island)
+    G, es, names = _rows(scene, y, model, island, bbs, tol)
+    u = np.concatenate([y[BODY_STATES * b + 7:BODY_STATES * b + 10] for b in island for _ in (0,)])
+    U, Wi = [], np.zeros((6 * len(island), 6 * len(island)))
+    for i, b in enumerate(island):
+        bk = BodyKin(scene, b, y)
+        U.append(bk.u)
+        Wi[6 * i:6 * i + 6, 6 * i:6 * i + 6] = body_Winv(bk)
+    u = np.concatenate(U)
+    vn = G @ u
+    nbb = len(bbs)
+    if vn[:nbb].min() >= -tol.v:
+        return y                             # a graze: nothing approaches
+    D = G @ Wi @ G.T
+    if mode == "simultaneous":
+        P, passes = poisson_simultaneous(D, vn, es, tol.v)
+    elif mode == "sequential":
+        P = np.zeros(len(vn))
+        passes = 0
+        for _ in range(100 * nbb):
+            w = D @ P + vn
+            j = int(np.argmin(w[:nbb]))
+            if w[j] >= -tol.v:
+                break
+            P[j] += -(1.0 + es[j]) * w[j] / D[j, j]
+            passes += 1
+        w = D @ P + vn
+        if w.min() < -tol.v:                  # plane contacts driven in: an inelastic pass
+            P = P + normal_lcp(D, w)
+    else:
+        raise ParameterError("mode", mode, "must be 'simultaneous' or 'sequential'")
+    E0 = energy(scene, y)
+    up = u + Wi @ G.T @ P
+    y = y.copy()
+    for i, b in enumerate(island):
+        o = BODY_STATES * b
+        bk = BodyKin(scene, b, y)
+        y[o + 7:o + 10] = up[6 * i:6 * i + 3]
+        y[o + 10:o + 13] = bk.R.T @ up[6 * i + 3:6 * i + 6]
+    dE = E0 - energy(scene, y)
+    if dE < -1e-9 * max(abs(E0), 1.0):
+        raise SimulationError("impact", f"body-body impact created energy {-dE:.3g} J")
+    y[-1] += dE
+    plane_imp = {scene.pairs[nm[1]].name: float(P[i]) for i, nm in enumerate(names)
+                 if nm[0] == "plane" and P[i] > 0}
+    for i, (kind, p) in enumerate(names[:nbb]):
+        if P[i] <= 0:
+            continue
+        res.events.append(ContactEvent(
+            t, "impact", p.name, scene.bodies[p.a].name, scene.bodies[p.b].name,
+            {"approach_speed": -float(vn[i]), "impulse": [float(P[i]), 0.0, 0.0],
+             "energy_lost": dE, "law": f"{mode} poisson e_n={p.e_n:g} (frictionless)",
+             "island": [scene.bodies[b].name for b in island], "passes": passes,
+             "plane_impulses": plane_imp}))
+    for b in island:
+        y = event_at(model, law, b, y, t, res, cause=None)
+    return y
