@@ -1,4 +1,4 @@
-"""Built-in contact scenes (issue 9), one file each, parameters by symbol.
+"""Built-in contact scenes (issues 9 and 10), one file each, parameters by symbol.
 
 ``build(name, **overrides)`` returns a :class:`~multifric.contact.ContactScene`
 whose ``outputs(res)`` compares the run with the scene's closed form.
@@ -57,7 +57,7 @@ def build(name: str, **overrides):
 
 def describe(name: str) -> str:
     mod = SCENES[name]
-    lines = [f"{name}  (issue 9, contact engine: {mod.DOC}; t_end {mod.T_END:g} s)"]
+    lines = [f"{name}  (contact engine, multifric.contact: {mod.DOC}; t_end {mod.T_END:g} s)"]
     for k, v in mod.params().items():
         lines.append(f"    {k:<6} = {v.default:<10g} {v.unit:<8} {v.doc}")
     return "\n".join(lines)
