@@ -251,9 +251,17 @@ def normal_lcp(D, vn):
     D = np.asarray(D, float)
     vn = np.asarray(vn, float)
     s, U = np.linalg.eigh(D)
-    keep = s > s.max() * 1e-12
-    A = (np.sqrt(s[keep])[:, None] * U[:, keep].T)
-    b = -(U[:, keep].T @ vn) / np.sqrt(s[keep])
+    # Nearly redundant contacts (levers 1e-8 m apart) give eigenvalues down to
+    # round-off.  Dropping them would drop vn's component there too and leave a
+    # contact approaching; instead they are floored at 1e-13 of the largest
+    # (D + Delta with |Delta| <= 1e-13 |D|: w = D P + vn is off by at most
+    # 1e-13 |D| |P|), and NNLS keeps P >= 0 out of the near-null directions.
+    s_max = max(float(s.max()), 0.0) if s.size else 0.0
+    if s_max <= 0.0:
+        return np.zeros_like(vn)
+    sc = np.maximum(s, s_max * 1e-13)
+    A = (np.sqrt(sc)[:, None] * U.T)
+    b = -(U.T @ vn) / np.sqrt(sc)
     P, _ = nnls(A, b, maxiter=50 * max(len(vn), 1))
     return P
 
