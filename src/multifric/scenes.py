@@ -204,14 +204,25 @@ def make_law(name: str, **params):
 
 
 def _resolve(spec: SceneSpec, overrides: dict) -> dict:
-    unknown = sorted(set(overrides) - set(spec.params))
+    return resolve_params(spec.name, spec.params, overrides, allow_none=True)
+
+
+def resolve_params(scene: str, params: dict, overrides: dict, allow_none: bool = False) -> dict:
+    """A scene's parameter values: defaults (``params[k].default``) with ``overrides``.
+
+    One-line :class:`ParameterError` for an unknown name, a value that is not a
+    number or not finite.  With ``allow_none``, an override ``None`` is kept
+    (a paper scene's "rolling" initial speeds); shared by the paper's scenes and
+    those of :mod:`multifric.contact`.
+    """
+    unknown = sorted(set(overrides) - set(params))
     if unknown:
         raise ParameterError(
             unknown[0], overrides[unknown[0]],
-            f"is not a parameter of scene {spec.name!r}; valid names: {', '.join(spec.params)}")
-    p = {k: v.default for k, v in spec.params.items()}
+            f"is not a parameter of scene {scene!r}; valid names: {', '.join(params)}")
+    p = {k: v.default for k, v in params.items()}
     for k, v in overrides.items():
-        if v is None:
+        if v is None and allow_none:
             p[k] = None
             continue
         try:

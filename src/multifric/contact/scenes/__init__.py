@@ -7,7 +7,6 @@ Angles are in degrees, like the paper scenes' q1..q3.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from ...errors import ParameterError
@@ -34,20 +33,8 @@ def build(name: str, **overrides):
     if name not in SCENES:
         raise ParameterError("scene", name, f"must be one of {', '.join(SCENES)}")
     mod = SCENES[name]
-    params = mod.params()
-    unknown = sorted(set(overrides) - set(params))
-    if unknown:
-        raise ParameterError(unknown[0], overrides[unknown[0]],
-                             f"is not a parameter of scene {name!r}; valid names: "
-                             f"{', '.join(params)}")
-    p = {k: v.default for k, v in params.items()}
-    for k, v in overrides.items():
-        try:
-            p[k] = float(v)
-        except (TypeError, ValueError):
-            raise ParameterError(k, v, "must be a number") from None
-        if not math.isfinite(p[k]):
-            raise ParameterError(k, p[k], "must be finite (no NaN or infinity)")
+    from ...scenes import resolve_params
+    p = resolve_params(name, mod.params(), overrides)
     sc = mod.build(p)
     sc.params = p
     sc.outputs = mod.outputs
