@@ -15,16 +15,19 @@ number to read.
 """
 
 import importlib.util
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
-from numba import njit
 
 import multifric as mf
-from multifric import _kernel as K
 from multifric.laws import Phase
 from multifric.system import UnifiedSystem
+
+# the same compiled RHS loop as benchmarks/rhs_cost.py (one copy)
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from rhs_cost import loop  # noqa: E402
 
 _EX = Path(__file__).resolve().parents[1] / "examples"
 
@@ -34,15 +37,6 @@ def _example(name):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
-
-
-@njit(cache=True)
-def loop(n, y, bp, lp, sp, g, beta, qg, form, dy, kin, x):
-    acc = 0.0
-    for _ in range(n):
-        K.rhs(y, bp, lp, sp, g, beta, qg, form, dy, kin, x)
-        acc += dy[4]
-    return acc
 
 
 def _args(body, q123=(0.0, 0.5, -0.5), omega=(5.0, 0.0, 0.0), law=None, velocity=None):
