@@ -45,6 +45,8 @@ STIFF = ("Radau5c", "LSODAc")
 STIFF_LADDER = (1e-5, 1e-6, 1e-7, 1e-8)   # the continuous law at eps_v = 1e-5: 0.3-2 s a run
 QUICK_LADDER = (1e-5, 1e-7, 1e-9)
 REF_TOL = 1e-12
+#: pseudo-scene name of the contact engine's tables (multifric.contact.bench, issue 9)
+CONTACTS = "contacts"
 
 
 def _quantity(scene, res):
@@ -162,7 +164,12 @@ def plot(recs, path):
 
 
 def main_bench(scenes, quick=False, out=None, repeats=3, stream=None) -> list:
-    """Run, write ``DIR/bench.md``, ``bench.json``, ``bench.png``; print the Pareto front."""
+    """Run, write ``DIR/bench.md``, ``bench.json``, ``bench.png``; print the Pareto front.
+
+    ``"contacts"`` among ``scenes`` adds the contact engine's tables
+    (:mod:`multifric.contact.bench`: cost per RHS against islands and feet, and
+    every contact scene's cost), written to ``bench_contacts.md`` / ``.json``.
+    """
     import sys
     stream = stream or sys.stdout
     t0 = time.perf_counter()
@@ -172,20 +179,41 @@ def main_bench(scenes, quick=False, out=None, repeats=3, stream=None) -> list:
               f"{r['error_unit']}  nfev {r['nfev']:,}  {1e3 * r['wall_s']:.2f} ms",
               file=sys.stderr, flush=True)
 
-    recs = run_bench(scenes, quick=quick, repeats=repeats, progress=prog)
-    md = markdown(recs)
-    print(md, file=stream)
-    print("Pareto front (no other run has both smaller error and less wall time):", file=stream)
-    for r in pareto(recs):
-        print(f"  {r['scene']:<10} {_label(r):<45} tol {r['tol']:.0e}  err {r['error']:.3g} "
-              f"{r['error_unit']}  {1e3 * r['wall_s']:.2f} ms", file=stream)
+    paper = [s for s in scenes if s != CONTACTS]
+    recs = run_bench(paper, quick=quick, repeats=repeats, progress=prog) if paper else []
+    md = markdown(recs) if recs else ""
+    if recs:
+        print(md, file=stream)
+        print("Pareto front (no other run has both smaller error and less wall time):",
+              file=stream)
+        for r in pareto(recs):
+            print(f"  {r['scene']:<10} {_label(r):<45} tol {r['tol']:.0e}  err {r['error']:.3g} "
+                  f"{r['error_unit']}  {1e3 * r['wall_s']:.2f} ms", file=stream)
+    crecs = []
+    if CONTACTS in scenes:   # issue 9: the contact engine's cost tables (contact/bench.py)
+        from .contact.bench import markdown as cmarkdown, run_contact_bench
+
+        def cprog(r):
+            print(f"  contacts {r['table']:<8} " + "  ".join(
+                f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+                for k, v in r.items() if k not in ("table", "event_kinds")),
+                file=sys.stderr, flush=True)
+        crecs = run_contact_bench(quick=quick, repeats=repeats, progress=cprog)
+        cmd = cmarkdown(crecs)
+        print(cmd, file=stream)
     if out:
         os.makedirs(out, exist_ok=True)
-        atomic_write_text(os.path.join(out, "bench.md"), md)
-        atomic_write_text(os.path.join(out, "bench.json"), json.dumps(recs, indent=2) + "\n")
-        try:
-            print(f"wrote {plot(recs, os.path.join(out, 'bench.png'))}", file=stream)
-        except ImportError:
-            print("matplotlib not installed: no plot", file=stream)
+        if recs:
+            atomic_write_text(os.path.join(out, "bench.md"), md)
+            atomic_write_text(os.path.join(out, "bench.json"), json.dumps(recs, indent=2) + "\n")
+            try:
+                print(f"wrote {plot(recs, os.path.join(out, 'bench.png'))}", file=stream)
+            except ImportError:
+                print("matplotlib not installed: no plot", file=stream)
+        if crecs:
+            atomic_write_text(os.path.join(out, "bench_contacts.md"), cmd)
+            atomic_write_text(os.path.join(out, "bench_contacts.json"),
+                              json.dumps(crecs, indent=2) + "\n")
+            print(f"wrote {os.path.join(out, 'bench_contacts.md')}", file=stream)
     print(f"bench wall time {time.perf_counter() - t0:.1f} s", file=stream)
-    return recs
+    return recs + crecs

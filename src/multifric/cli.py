@@ -325,18 +325,19 @@ def _snapshot(args) -> int:
 
 # ---- bench --------------------------------------------------------------
 def _bench_args(p):
-    p.add_argument("scenes", nargs="*", default=["rattleback", "sphere"], metavar="SCENE",
-                   help="rattleback and/or sphere (default both)")
+    p.add_argument("scenes", nargs="*", default=["rattleback", "sphere", "contacts"],
+                   metavar="SCENE", help="rattleback, sphere and/or contacts (the contact "
+                   "engine's cost tables; default all three)")
     p.add_argument("--quick", action="store_true", help="a short ladder (under a minute)")
     p.add_argument("--out", metavar="DIR", default=None, help="write bench.md/.json/.png here")
     p.add_argument("--repeats", type=int, default=3, help="timed runs per point (median)")
 
 
 def _bench(args) -> int:
-    from .bench import CONFIGS, main_bench
+    from .bench import CONFIGS, CONTACTS, main_bench
     for s in args.scenes:
-        if s not in CONFIGS:
-            raise ParameterError("scene", s, f"must be one of {', '.join(CONFIGS)}")
+        if s not in CONFIGS and s != CONTACTS:
+            raise ParameterError("scene", s, f"must be one of {', '.join(CONFIGS)}, {CONTACTS}")
     if args.repeats < 1:
         raise ParameterError("--repeats", args.repeats, "must be >= 1")
     main_bench(args.scenes, quick=args.quick, out=args.out, repeats=args.repeats)
