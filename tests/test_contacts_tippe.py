@@ -44,7 +44,9 @@ def test_tippe_top_exact_coulomb_upright_for_10s():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("eps_v, T", [(1e-1, 2.5), (1e-2, 2.0)])
+# all three rows of the README's table; the peg touches at 1.85, 1.42 and 2.77 s.
+# 1e-3 is the stiffest (~155k RHS at rtol 1e-10, ~1.5 min idle)
+@pytest.mark.parametrize("eps_v, T", [(1e-1, 2.5), (1e-2, 2.0), (1e-3, 3.0)])
 def test_tippe_top_regularised_turns_over_onto_peg_converged(eps_v, T):
     outs = []
     for rtol in (1e-8, 1e-10):
@@ -56,6 +58,7 @@ def test_tippe_top_regularised_turns_over_onto_peg_converged(eps_v, T):
     for o in outs:
         assert o["t_theta_90"] is not None and o["t_peg_touch"] is not None
         assert o["t_theta_90"] < o["t_peg_touch"]
-    # converged in tolerance: the two tolerances agree to 1e-5 relative
+    # converged in tolerance: the two tolerances agree to 1e-5 relative (measured: at most
+    # 3e-8 relative over the three rows; 1e-5 is the README table's stated agreement)
     for key in ("t_theta_90", "t_peg_touch"):
         assert outs[0][key] == pytest.approx(outs[1][key], rel=1e-5)

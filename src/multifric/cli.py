@@ -169,7 +169,7 @@ def _run_contact(args) -> int:
     import json as _json
     from .contact import simulate as csimulate
     from .contact.scenes import build as cbuild
-    for opt, bad in (("law", args.law), ("rrd", args.rrd), ("switch_step", args.switch_step),
+    for opt, bad in (("law", args.law), ("switch_step", args.switch_step),
                      ("eps_v", args.eps_v), ("eps1", args.eps1), ("eps2", args.eps2)):
         if bad is not None:
             raise ParameterError(f"--{opt.replace('_', '-')}", bad,
@@ -196,9 +196,13 @@ def _run_contact(args) -> int:
     if args.json:
         summ = res.summary()
         summ["outputs"] = {k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in out.items()}
-        with open(args.json, "w") as f:
-            _json.dump(summ, f, indent=1, default=float)
+        from .io import atomic_write_text
+        atomic_write_text(args.json, _json.dumps(summ, indent=1, default=float) + "\n")
         print(f"wrote {args.json}")
+    if args.rrd:   # issue 9: planes, contact points and forces, impulses (contact/recording.py)
+        from .contact.recording import record_contact
+        record_contact(res, args.rrd)
+        print(f"wrote {args.rrd}")
     return 0 if res.status == "completed" else 1
 
 
