@@ -152,7 +152,7 @@ def _draw_body(rec, path, body, color):
             rec.log(pp, rr.Mesh3D(vertex_positions=pos, vertex_normals=nrm, vertex_colors=cols,
                                   triangle_indices=tri), static=True)
     L = _reach(body)
-    rec.log(f"{path}/axes", rr.Arrows3D(origins=np.zeros((3, 3)), vectors=np.eye(3) * 1.2 * L,
+    rec.log(f"{path}/axes", rr.Arrows3D(origins=np.zeros((3, 3)), vectors=np.eye(3) * 0.3 * L,
                                         radii=[0.01 * L] * 3, colors=[(220, 40, 40), (40, 180, 40),
                                                                       (40, 80, 230)],
                                         labels=["b1", "b2", "b3"]), static=True)
@@ -281,7 +281,7 @@ def log_contact_result(rec, res, root: str = "", rate: float = 240.0) -> dict:
     rec.log(f"{root}/info", rr.TextDocument("\n".join(lines), media_type="text/markdown"),
             static=True)
     S["t"] = ts
-    S["eye"], S["target"] = _eye(to_rr(mid), half)
+    S["eye"], S["target"] = _eye(to_rr(mid), half, [to_rr(p.normal) for p in sc.planes])
     return S
 
 
@@ -292,10 +292,15 @@ def _event_text(e) -> str:
     return s
 
 
-def _eye(target, half):
+def _eye(target, half, normals=()):
+    """Eye and target: the paper recorder's fixed direction, mirrored in every plane the
+    eye would be behind (a wall between the eye and the bodies would hide them)."""
     from ..recording import EYE_AZIMUTH_DEG, EYE_ELEVATION_DEG, VIEWER_FOV_Y_DEG
     az, el = np.radians(EYE_AZIMUTH_DEG), np.radians(EYE_ELEVATION_DEG)
     u = np.array([-np.sin(az) * np.cos(el), -np.cos(az) * np.cos(el), np.sin(el)])
+    for n in normals:
+        if u @ n < 0.0:
+            u = u - 2.0 * (u @ n) * n
     dist = 0.8 * half / math.tan(math.radians(VIEWER_FOV_Y_DEG) / 2.0)
     return target + dist * u, target
 
