@@ -367,6 +367,9 @@ def _compare_args(p):
 
 def _compare(args) -> int:
     from .compare import DEFAULT_LAWS, compare, markdown, write
+    from .contact.scenes import SCENES as CONTACT_SCENES
+    if args.scene in CONTACT_SCENES:   # issue 9: the contact engine's scenes
+        return _compare_contact(args)
     ov = parse_sets(args.set)
     for opt in ("mu_s", "mu_k", "eps1", "eps2"):
         if getattr(args, opt) is not None:
@@ -390,6 +393,44 @@ def _compare(args) -> int:
         print(f"wrote {args.rrd}")
     failed = [r for r in recs if r["status"] not in ("completed", "exact", "not run")]
     return 1 if failed else 0
+
+
+def _compare_contact(args) -> int:
+    """``compare`` for a contact scene: one law for every pair per run (contact/compare.py)."""
+    from .contact.compare import DEFAULT_LAWS, compare_contact, markdown, write
+    for opt in ("eps1", "eps2"):
+        if getattr(args, opt) is not None:
+            raise ParameterError(f"--{opt}", getattr(args, opt),
+                                 f"is not a parameter of contact scene {args.scene!r}")
+    if args.reference not in (None, "none"):
+        raise ParameterError("--reference", args.reference,
+                             f"contact scene {args.scene!r} compares with its own closed form "
+                             f"(its outputs); use --reference none or leave it out")
+    if args.method not in ("auto", "DOP853"):
+        raise ParameterError("--method", args.method,
+                             f"contact scene {args.scene!r} integrates with DOP853 only")
+    ov = parse_sets(args.set)
+    for opt in ("mu_s", "mu_k"):
+        if getattr(args, opt) is not None:
+            ov[opt] = getattr(args, opt)
+    laws = args.laws.split(",") if args.laws else list(DEFAULT_LAWS)
+
+    def prog(rec):
+        print(f"  {rec['law']:<24} {rec['status']}  nfev {rec['nfev']:,}  wall "
+              f"{rec['wall_s']:.3f} s", file=sys.stderr, flush=True)
+
+    results = {} if args.rrd else None
+    recs = compare_contact(args.scene, laws=laws, eps_v=args.eps_v, t_end=args.t_end,
+                           rtol=args.rtol, atol=args.atol, overrides=ov, progress=prog,
+                           results=results)
+    print(markdown(recs))
+    for path in write(recs, json_path=args.json, md_path=args.md):
+        print(f"wrote {path}")
+    if args.rrd:
+        from .contact.recording import record_contact_results
+        record_contact_results(results, args.rrd)
+        print(f"wrote {args.rrd}")
+    return 0 if all(r["status"] == "completed" for r in recs) else 1
 
 
 # ---- sweep --------------------------------------------------------------
