@@ -42,6 +42,16 @@ class Scene:
     name : str
         Used in summaries and recordings.
 
+    planes : sequence, optional
+        Route to the general contact engine (issue 9, "model only what a scene
+        needs"): ``mf.Scene(planes=[...], gravity=..., name=...)`` returns a
+        :class:`multifric.contact.ContactScene` with those planes (each a
+        ``mf.bodies.Plane`` or ``(name, point, normal)``), for scenes the
+        paper's path cannot model (planes of any pose, several contacts,
+        flight, composite bodies).  Without ``planes`` it is the paper's scene:
+        one horizontal ground plane, each body on it at one point, the Sec. VI
+        reductions and the compiled kernel.
+
     Examples
     --------
     >>> import multifric as mf
@@ -60,11 +70,21 @@ class Scene:
     #: the parameters a built-in scene was made from (symbol -> value)
     params: dict = field(default_factory=dict)
 
+    def __new__(cls, *args, planes=None, **kwargs):
+        if planes is not None:   # issue 9: the contact engine models what this cannot
+            from .contact import ContactScene
+            if args:
+                raise ParameterError("Scene(planes=...)", args,
+                                     "takes keyword arguments only (gravity, g, name)")
+            return ContactScene(planes=planes, **kwargs)
+        return super().__new__(cls)
+
     def __post_init__(self):
         self.g = check_positive("g", self.g)
 
     def add(self, body: Body, law: FrictionLaw, q123_deg=(0.0, 0.0, 0.0), omega=(0.0, 0.0, 0.0),
-            velocity=None, position=(0.0, 0.0), quaternion=None, name: str = "") -> int:
+            velocity=None, position=(0.0, 0.0), quaternion=None, name: str = "",
+            resting_on: str = None, project: bool = False) -> int:
         """Put ``body`` on the plane; returns its index.
 
         Parameters
@@ -80,10 +100,19 @@ class Scene:
             u4, u5, u6: ground-frame velocity of the mass centre, m/s.  Each
             ``None`` entry (or all, with ``velocity=None``) is computed from
             the rolling constraints (25)-(27).
-        position : 2 floats
-            Horizontal position (n2, n3) of the mass centre, m.
+        position : 2 or 3 floats
+            Horizontal position (n2, n3) of the mass centre, m; or the full
+            position (n1, n2, n3), whose height n1 must be the one at which the
+            body rests on the ground for its orientation (the paper's scene
+            keeps every body on its plane; a body above it is in flight, which
+            needs the contact engine, ``mf.Scene(planes=...)``).
         quaternion : 4 floats, optional
             Orientation (w, x, y, z) instead of ``q123_deg``.
+        resting_on : str, optional
+            ``"ground"`` (the only plane of this scene, and the default).
+        project : bool
+            With a 3-vector position inside the ground: lift the body onto it
+            instead of raising :class:`ParameterError`.
         """
         if not isinstance(body, Body):
             raise ParameterError("body", body, "must be a multifric.bodies.Body")
@@ -103,10 +132,28 @@ class Scene:
         if w.shape != (3,):
             raise ParameterError("omega", w, "must be 3 numbers (u1, u2, u3 in rad/s)")
         pos = check_finite("position", position)
-        if pos.shape != (2,):
-            raise ParameterError("position", pos, "must be 2 numbers (n2, n3 in m)")
+        if pos.shape not in ((2,), (3,)):
+            raise ParameterError("position", pos, "must be 2 numbers (n2, n3 in m) or 3 "
+                                 "(n1, n2, n3 in m)")
+        if resting_on not in (None, "ground"):
+            raise ParameterError("resting_on", resting_on, "this scene's only plane is 'ground' "
+                                 "(other planes: mf.Scene(planes=...), the contact engine)")
         C = quat_to_C(qt)
         body.check_pose(C[0])
+        if pos.shape == (3,):   # issue 9: a full position; its height must rest on the ground
+            bname = name or f"body{len(self.placements)}"
+            h = float(contact_kinematics(body, C, w, np.zeros(3)).height)
+            tol = 1e-9 * max(1.0, body.support_extent())
+            if pos[0] < h - tol and not project:
+                raise ParameterError(f"body {bname!r} position", pos.tolist(),
+                                     f"puts it inside surface 'ground' by depth {h - pos[0]:.6g} m "
+                                     f"(project=True lifts it onto the surface)")
+            if pos[0] > h + tol:
+                raise ParameterError(f"body {bname!r} position", pos.tolist(),
+                                     f"is {pos[0] - h:.6g} m above surface 'ground': the paper's "
+                                     f"scene keeps each body on its plane; a body in flight needs "
+                                     f"the contact engine, mf.Scene(planes=[('ground',)])")
+            pos = pos[1:]
         roll = rolling_velocity(body, C, w)
         if velocity is None:
             velocity = (None, None, None)

@@ -15,4 +15,17 @@ from .torus import Torus
 #: name -> built-in Body subclass (a name table; not an extension point)
 REGISTRY = {"ellipsoid": Ellipsoid, "sphere": Sphere, "torus": Torus}
 
-__all__ = ["Body", "Ellipsoid", "Sphere", "Torus", "REGISTRY"]
+#: the contact engine's geometry (issue 9), reachable here too; loaded on first use
+#: (multifric.contact imports scipy.integrate)
+_CONTACT = {"Plane": "geometry", "SpherePart": "geometry", "EllipsoidPart": "geometry",
+            "CapsulePart": "geometry", "CompositeBody": "body"}
+
+
+def __getattr__(name):
+    if name in _CONTACT:
+        import importlib
+        return getattr(importlib.import_module(f"..contact.{_CONTACT[name]}", __name__), name)
+    raise AttributeError(f"module 'multifric.bodies' has no attribute {name!r}")
+
+
+__all__ = ["Body", "Ellipsoid", "Sphere", "Torus", "REGISTRY", *_CONTACT]

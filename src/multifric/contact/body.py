@@ -94,3 +94,25 @@ class CompositeBody:
     def __repr__(self):
         return (f"CompositeBody({self.name!r}, {len(self.parts)} parts, "
                 f"{len(self.features)} candidate contacts, mass {self.mass:g} kg)")
+
+
+def from_paper_body(body, name: str = "body") -> CompositeBody:
+    """A body of the paper's API as a one-part :class:`CompositeBody` (same mass, inertia, pose).
+
+    ``Sphere(radius, h)`` -> a :class:`SpherePart` and ``Ellipsoid(a, b, c, h)`` -> an
+    :class:`EllipsoidPart`, each centred at ``(h, 0, 0)`` from the mass centre (the
+    paper's h: the mass centre lies ``h`` along ``-b1`` from the surface's centre).
+    Other bodies (a torus, user bodies with their own contact formula) have no
+    part type here: :class:`ParameterError`.
+    """
+    from ..bodies import Ellipsoid, Sphere
+    from .geometry import EllipsoidPart, SpherePart
+    if isinstance(body, Sphere):
+        part = SpherePart(body.radius, (body.h, 0.0, 0.0), name="sphere")
+    elif isinstance(body, Ellipsoid):
+        part = EllipsoidPart((body.a, body.b, body.c), (body.h, 0.0, 0.0), name="ellipsoid")
+    else:
+        raise ParameterError("body", body, "must be a multifric.contact.CompositeBody, or a "
+                             "multifric.bodies.Sphere / Ellipsoid (made a one-part composite)")
+    return CompositeBody([part], mass=body.mass, inertia=np.asarray(body.inertia, float),
+                         com=np.zeros(3), name=name)

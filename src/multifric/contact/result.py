@@ -131,9 +131,18 @@ class ContactResult:
 
     @property
     def energy_drift(self) -> float:
-        """max |E + E_diss - (E + E_diss)(0)| / max(|E(0)|, kinetic+potential scale), -."""
+        """max |E + E_diss - (E + E_diss)(0)| / max(|E(0)|, max |E|, max kinetic energy), -."""
         tot = self.E + self.E_diss
-        ref = max(abs(self.E[0]), float(np.max(np.abs(self.E))), 1e-300)
+        # the largest kinetic energy too: a body falling from the origin has E = 0 throughout
+        # (potential and kinetic cancel), and a drift relative to |E| alone would be round-off
+        # over round-off
+        ke = 0.0
+        for b, body in enumerate(self.scene.bodies):
+            o = BODY_STATES * b
+            v, w = self.y[:, o + 7:o + 10], self.y[:, o + 10:o + 13]
+            ke = ke + (0.5 * body.mass * np.einsum("ij,ij->i", v, v)
+                       + 0.5 * np.einsum("ij,jk,ik->i", w, body.inertia, w))
+        ref = max(abs(self.E[0]), float(np.max(np.abs(self.E))), float(np.max(ke)), 1e-300)
         return float(np.max(np.abs(tot - tot[0])) / ref)
 
     def summary(self) -> dict:

@@ -66,9 +66,12 @@ class ContactScene:
     g : float
         Used only for the default gravity.
     name : str
+    planes : sequence, optional
+        Planes to add at once: each a :class:`Plane`, or a ``(name, point, normal)``
+        tuple (what ``mf.Scene(planes=...)`` passes on).
     """
 
-    def __init__(self, gravity=None, g: float = 9.81, name: str = "contact-scene"):
+    def __init__(self, gravity=None, g: float = 9.81, name: str = "contact-scene", planes=None):
         self.name = name
         self.gravity = (np.array([-float(g), 0.0, 0.0]) if gravity is None
                         else check_finite("gravity", gravity).astype(float))
@@ -78,6 +81,13 @@ class ContactScene:
         self.bodies: list[CompositeBody] = []
         self._init: list[np.ndarray] = []
         self.pairs: list[Pair] = []
+        for pl in planes or ():
+            if isinstance(pl, Plane):
+                self.add_plane(pl)
+            elif isinstance(pl, (tuple, list)) and 1 <= len(pl) <= 3:
+                self.add_plane(*pl)
+            else:
+                raise ParameterError("planes", pl, "each must be a Plane or (name, point, normal)")
         self.default_law = Coulomb(0.5, 0.5)
         self.params: dict = {}
         self.outputs = None
@@ -85,8 +95,9 @@ class ContactScene:
     # ---- building ---------------------------------------------------------
     def add_plane(self, name: str, point=(0.0, 0.0, 0.0), normal=(1.0, 0.0, 0.0)) -> Plane:
         """Add a fixed plane (a point and a normal, normalised); returns it."""
-        if any(p.name == name for p in self.planes):
-            raise ParameterError("plane", name, "a plane of this name already exists")
+        pname = name.name if isinstance(name, Plane) else name
+        if any(p.name == pname for p in self.planes):
+            raise ParameterError("plane", pname, "a plane of this name already exists")
         pl = name if isinstance(name, Plane) else Plane(str(name), point, normal)
         self.planes.append(pl)
         self._rebuild_pairs()
@@ -98,7 +109,8 @@ class ContactScene:
 
         Parameters
         ----------
-        body : CompositeBody
+        body : CompositeBody, or a body of the paper's API (``mf.bodies.Sphere``,
+            ``mf.bodies.Ellipsoid``: made a one-part composite, :func:`body.from_paper_body`)
         position : array_like (3,)
             Mass-centre position, world, m.  With ``resting_on`` its component
             along that plane's normal is replaced so that the body's lowest
@@ -118,7 +130,8 @@ class ContactScene:
             Law of every pair of this body (default: the scene's default law).
         """
         if not isinstance(body, CompositeBody):
-            raise ParameterError("body", body, "must be a multifric.contact.CompositeBody")
+            from .body import from_paper_body
+            body = from_paper_body(body, f"body{len(self.bodies)}")
         if any(b.name == body.name for b in self.bodies):
             raise ParameterError("body", body.name, "a body of this name already exists")
         if orientation is None:
