@@ -43,7 +43,8 @@ from .conic import max_margin
 from .world import BODY_STATES, ContactScene, Pair
 
 __all__ = ["OPEN", "STICK", "SLIP", "REG", "PHASE_NAMES", "body_kin", "contact_kin",
-           "solve_body", "find_mode", "Tolerances"]
+           "solve_body", "find_mode", "active_set_mode", "exhaustive_mode", "mode_violations",
+           "Tolerances"]
 
 OPEN, STICK, SLIP, REG = 0, 1, 2, 3
 PHASE_NAMES = {OPEN: "open", STICK: "stick", SLIP: "slip", REG: "slip"}
@@ -380,9 +381,193 @@ def _refine_directions(scene, b, bk, cks, phases, tol, level, atol):
     return "dirs", {k: (SLIP, e) for k, e in dirs(th).items()}
 
 
+#: candidate contacts up to which a failed active-set search falls back on the
+#: exhaustive one (3^n modes at most: 729 solves for 6 contacts)
+EXHAUSTIVE_MAX = 6
+
+
 def find_mode(scene: ContactScene, b: int, bk: BodyKin, cks: dict, cand: list, phases: dict,
               tol: Tolerances, level: str = "acc", prefer_open=()):
     """A consistent contact mode for body ``b`` at one instant (issue 9, point 7).
+
+    First the bounded active-set search (:func:`active_set_mode`, fast, in
+    the spirit of Pfeiffer & Glocker); its answer is verified by
+    :func:`mode_violations` (every condition of a consistent mode, checked
+    independently of how the mode was found).  If it finds no mode, or a
+    mode that fails the check, and the body has at most
+    :data:`EXHAUSTIVE_MAX` candidate contacts, :func:`exhaustive_mode`
+    enumerates every assignment open / stick / slip of the candidates (the
+    complementarity problem solved by enumeration, exact for the small
+    contact counts of one body) and returns the first consistent one in a
+    fixed order (fewest closed contacts changed from ``phases``, then most
+    sticking).  No consistent mode at all raises
+    ``SimulationError("no consistent mode")``; a Painleve case
+    (a slipping contact with ``A_nn <= 0``) stays ``SimulationError("painleve")``.
+    """
+    try:
+        ph, sol = active_set_mode(scene, b, bk, cks, cand, phases, tol, level, prefer_open)
+        if not mode_violations(scene, b, bk, cks, cand, ph, sol, tol, level):
+            return ph, sol
+        failure = SimulationError("no consistent mode", f"body {scene.bodies[b].name!r}: the "
+                                  f"active-set mode fails the consistency check")
+    except SimulationError as e:
+        if e.status != "no consistent mode":
+            raise
+        failure = e
+    if len(cand) > EXHAUSTIVE_MAX:
+        raise failure
+    return exhaustive_mode(scene, b, bk, cks, cand, phases, tol, level, prefer_open)
+
+
+def mode_violations(scene, b, bk, cks, cand, phases, sol, tol, level="acc") -> list:
+    """Every way the mode ``phases`` (k -> (phase, e)) with its solve ``sol`` is inconsistent.
+
+    Conditions (forces at ``level="acc"``, impulses and post-impact speeds at
+    ``"vel"``; tolerances ``tol.force`` x scale, ``tol.acc`` x |g| or ``tol.v``):
+
+    * a closed contact pulls: ``tau1 < 0`` (for redundant contacts, over every
+      admissible distribution: the conic margin ``sol.margin``);
+    * a sticking contact's force leaves its ``mu_s`` cone (likewise);
+    * an open candidate accelerates (moves, at an impact) into its plane;
+    * a sticking contact slips (its tangential acceleration / post-impact slip is
+      not zero: the rows say it is, checked on the solve's accelerations);
+    * a slipping contact at slip onset slides against its friction direction.
+
+    Returns a list of ``(k, reason)``; empty when the mode is consistent.
+    """
+    out = []
+    sc = sol.scale
+    ftol = tol.force
+    atol = tol.acc * max(float(np.linalg.norm(scene.gravity)), 1.0) if level == "acc" else tol.v
+    redundant_ok = sol.redundant and sol.margin >= -ftol
+    marg = _margins(scene, sol, sol.tau)
+    for k, ph, e in sol.closed:
+        t = sol.tau[k]
+        if not redundant_ok:
+            if t[0] < -ftol * sc:
+                out.append((k, "pulls"))
+            elif ph == STICK and marg[k] < -ftol * sc:
+                out.append((k, "outside its cone"))
+        a = contact_acc(sol, cks[k], level)
+        an = float(cks[k].n @ a)
+        if abs(an) > 1e3 * atol + 1e-9 * float(np.linalg.norm(a)):
+            out.append((k, "closed but leaves or enters its plane"))
+        at = a - cks[k].n * an
+        if ph == STICK and float(np.linalg.norm(at)) > 1e3 * atol:
+            out.append((k, "sticks but slips"))
+        if ph == SLIP and e is not None and (level == "vel" or float(np.linalg.norm(cks[k].vt))
+                                             <= tol.v):
+            if float(np.linalg.norm(at)) > atol and float(at @ e) < 0.0:
+                out.append((k, "slides against its friction"))
+    for k in cand:
+        if phases.get(k, (OPEN, None))[0] == OPEN:
+            an = float(cks[k].n @ contact_acc(sol, cks[k], level))
+            if an < -atol:
+                out.append((k, "open but moves into its plane"))
+    return out
+
+
+def _closed_options(pair, ck, tol, level):
+    """Closed phases a candidate may take: [(phase, e)] (e None: to be found at onset)."""
+    law = pair.law
+    if law.kind == "regularised":
+        return [(REG, None)]
+    if law.frictionless:
+        return [(SLIP, None)]
+    sp = float(np.linalg.norm(ck.vt))
+    opts = []
+    if level == "vel" or sp <= tol.v:
+        opts.append((STICK, None))
+    if math.isfinite(law.mu_s) or level == "vel" and math.isfinite(law.mu_k):
+        opts.append((SLIP, ck.vt / sp if (level == "acc" and sp > tol.v) else None))
+    return opts
+
+
+def exhaustive_mode(scene, b, bk, cks, cand, phases, tol, level="acc", prefer_open=()):
+    """The consistent mode by enumeration over every candidate's open / stick / slip.
+
+    Each assignment is solved (eq. 28 at ``level``); slip onset directions
+    start opposite to the force the contact needs while sticking and are then
+    solved for together (:func:`_refine_directions`); the assignment is kept
+    when :func:`mode_violations` finds nothing.  Order: fewest changes from
+    ``phases`` (contacts named in ``prefer_open`` counted as open), then most
+    contacts closed, then most sticking - the same preferences as the
+    active-set search.  Cost: at most ``3^n`` solves, ``n <= EXHAUSTIVE_MAX``.
+    """
+    import itertools
+    cand = sorted(cand)
+    prev = {k: (OPEN if k in prefer_open else phases.get(k, (OPEN, None))[0]) for k in cand}
+    options = []
+    for k in cand:
+        options.append([(OPEN, None)] + _closed_options(scene.pairs[k], cks[k], tol, level))
+    combos = list(itertools.product(*options))
+
+    def key(combo):
+        changed = sum(1 for k, (ph, _) in zip(cand, combo)
+                      if (ph == OPEN) != (prev[k] == OPEN) or (ph != OPEN and ph != prev[k]
+                                                              and prev[k] != OPEN))
+        nclosed = sum(1 for ph, _ in combo if ph != OPEN)
+        nstick = sum(1 for ph, _ in combo if ph == STICK)
+        return (changed, -nclosed, -nstick)
+
+    painleve = None
+    for combo in sorted(combos, key=key):
+        ph = {k: c for k, c in zip(cand, combo)}
+        try:
+            onset = [k for k, (p_, e) in ph.items() if p_ == SLIP and e is None
+                     and scene.pairs[k].law.mu_k > 0]
+            if onset:
+                # start each onset direction opposite to the force it needs when sticking
+                ph_st = dict(ph)
+                for k in onset:
+                    ph_st[k] = (STICK, None)
+                closed = [(k, p_, e) for k, (p_, e) in sorted(ph_st.items()) if p_ != OPEN]
+                s0 = solve_body(scene, b, bk, cks, closed, level, want_margin=False)
+                for k in onset:
+                    t_ = s0.tau[k]
+                    Ft = scene.pairs[k].plane.t1 * t_[1] + scene.pairs[k].plane.t2 * t_[2]
+                    nf = float(np.linalg.norm(Ft))
+                    ph[k] = (SLIP, -Ft / nf if nf > 0 else scene.pairs[k].plane.t1.copy())
+                atol = (tol.acc * max(float(np.linalg.norm(scene.gravity)), 1.0)
+                        if level == "acc" else tol.v)
+                r = _refine_directions(scene, b, bk, cks, ph, tol, level, atol)
+                if r is not None:
+                    if r[0] == "stick":
+                        continue
+                    ph.update(r[1])
+            closed = [(k, p_, e) for k, (p_, e) in sorted(ph.items()) if p_ != OPEN]
+            sol = solve_body(scene, b, bk, cks, closed, level, want_margin=True)
+        except SimulationError as e:
+            if e.status == "painleve":
+                painleve = painleve or e
+            continue
+        if mode_violations(scene, b, bk, cks, cand, ph, sol, tol, level):
+            continue
+        # marginal at the instant is not enough where the event says the margin is falling:
+        # a contact whose tau1 just fell to 0 (prefer_open) stays closed only with tau1 > 0,
+        # one whose stick force just reached its cone (given SLIP at onset) sticks only
+        # strictly inside it - else the next segment would stop at once on the same event
+        marg = _margins(scene, sol, sol.tau)
+        if not sol.redundant and any(
+                (k in prefer_open and ph[k][0] != OPEN and sol.tau[k][0] <= tol.force * sol.scale)
+                or (ph[k][0] == STICK and phases.get(k, (OPEN, None))[0] == SLIP
+                    and marg[k] <= tol.force * sol.scale) for k in cand):
+            continue
+        if sol.redundant and sol.margin <= tol.force and any(
+                k in prefer_open and ph[k][0] != OPEN for k in cand):
+            continue
+        return ph, sol
+    if painleve is not None:
+        raise painleve
+    raise SimulationError("no consistent mode",
+                          f"body {scene.bodies[b].name!r}: no consistent contact mode among all "
+                          f"{len(combos)} open/stick/slip assignments of its {len(cand)} "
+                          f"candidate contacts at level {level!r} (exhaustive search)")
+
+
+def active_set_mode(scene: ContactScene, b: int, bk: BodyKin, cks: dict, cand: list,
+                    phases: dict, tol: Tolerances, level: str = "acc", prefer_open=()):
+    """A consistent contact mode by a bounded active-set search (the fast path of find_mode).
 
     A bounded active-set search over the candidate contacts ``cand`` (each a
     closed contact or an open one touching with no separating speed), in the
