@@ -149,3 +149,41 @@ def test_cli_run_contact_scene_rrd(tmp_path, capsys):
     for ep in imps:
         n = [len(r) for r in temporal[ep]["Arrows3D:vectors"]]
         assert n[0] == 1 and n[-1] == 0
+
+
+def test_rendered_hop_shows_force_only_while_closed_and_impulse_briefly(tmp_path):
+    """The hop's recording played in rerun's real viewer (headless, as
+    tests/test_playback_render.py): the normal-force arrow's cyan is in the picture while
+    the contact is closed and absent in flight; the impulse's magenta appears just after
+    the impact and is gone once IMPULSE_SHOW has passed."""
+    import io
+    import shutil
+    from multifric.contact.recording import IMPULSE_COLOR, NORMAL_COLOR
+    from multifric.snapshot import HeadlessViewer, vulkan_driver_present
+    if shutil.which("rerun") is None or not vulkan_driver_present():
+        pytest.skip("rerun's viewer or a Vulkan driver is not available")
+    from PIL import Image
+    res = mf.contact.simulate(cs.build("hopping-sphere"), 0.5)
+    path = tmp_path / "hop.rrd"
+    record_contact(res, path)
+    t_lift, t_imp = res.events_of("lift-off")[0].t, res.events_of("impact")[0].t
+
+    def count(png, rgb):
+        img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+        return int(np.sum(np.all(np.abs(img - np.array(rgb)) < 40, axis=-1)))
+    with HeadlessViewer() as v:
+        st = v.open(path)
+        (v3,) = [x for x in st.views if x.view_class == "3D"]
+        shots = {}
+        # t = 0: the largest normal force of the run (the spinning eccentric sphere presses
+        # 11x its weight), drawn 2x the body's reach long
+        for t in (0.0, 0.5 * (t_lift + t_imp), t_imp + 0.4 * IMPULSE_SHOW,
+                  t_imp + 3 * IMPULSE_SHOW):
+            v.set_time(t)
+            shots[t] = v.shot(v3.view_id)
+    ground, flight, just_after, later = shots.values()
+    # thresholds: an arrow drawn is hundreds of pixels at the default 1280 x 800 window;
+    # shading moves colours by less than 40 per channel near the arrow's lit side
+    assert count(ground, NORMAL_COLOR) > 50 and count(flight, NORMAL_COLOR) == 0
+    assert count(just_after, IMPULSE_COLOR) > 20 and count(later, IMPULSE_COLOR) == 0
+    assert count(ground, IMPULSE_COLOR) == 0

@@ -31,9 +31,10 @@ Entity tree (``ROOT`` is ``""``, or ``/law/<label>`` per result of
     ROOT/info                               TextDocument: scene, status, cost, scales
 
 ``<pair>`` is the pair's name ``body/part@plane`` escaped as one entity-path
-part.  Force arrows: the largest normal force of the run (at least the
-heaviest body's weight) is ``L`` long, ``L`` the largest body's reach;
-friction on the same scale; impulses so that the largest is ``L``.
+part.  Force arrows: per body, its largest normal force of the run (at least
+its weight) is ``ARROW_REACH`` x its reach long (so it shows outside the body),
+friction on the same scale; impulses so that the largest is ``ARROW_REACH`` x
+the largest reach.
 """
 
 from __future__ import annotations
@@ -53,10 +54,14 @@ __all__ = ["record_contact", "record_contact_results", "log_contact_result", "IM
 TIMELINE = "sim_time"
 #: s: how long an impact's impulse arrow stays drawn
 IMPULSE_SHOW = 0.05
+#: a body's largest normal force is this many times its reach long (out of the body)
+ARROW_REACH = 2.0
 _P = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])   # (n1,n2,n3) -> (X,Y,Z)
 _COLORS = [(214, 160, 60), (70, 130, 200), (90, 170, 90), (200, 90, 160), (150, 110, 220)]
-NORMAL_COLOR, FRICTION_COLOR, POINT_COLOR = (40, 80, 230), (220, 40, 40), (230, 30, 30)
-IMPULSE_COLOR = (250, 190, 0)
+#: colours kept apart in hue from each other, the bodies (orange) and the body axes
+#: (red, green, blue) so a picture tells them apart
+NORMAL_COLOR, FRICTION_COLOR, POINT_COLOR = (0, 200, 255), (255, 120, 0), (230, 30, 30)
+IMPULSE_COLOR = (230, 0, 230)
 
 
 def to_rr(v):
@@ -198,10 +203,17 @@ def log_contact_result(rec, res, root: str = "", rate: float = 240.0) -> dict:
         draw_plane(rec, f"{w}/plane/{esc(pl.name)}", to_rr(c), to_rr(pl.normal), (half, half),
                    _nice_step(half / 3.0), 0.005 * half)
     # contacts: drawn only while closed ------------------------------------
-    wmax = max([b.mass * float(np.linalg.norm(sc.gravity)) for b in sc.bodies] or [1.0])
-    tmax = max(wmax, float(np.max(S["tau"][..., 0])) if S["tau"].size else 0.0)
-    fs = L / tmax if tmax > 0 else 0.0
+    # per body: its largest normal force (at least its weight) is ARROW_REACH x its reach
+    # long, so the arrow from a contact point pokes out of the body it pushes
+    gn = float(np.linalg.norm(sc.gravity))
+    fsb = []
+    for b, body in enumerate(sc.bodies):
+        ks = [p.index for p in sc.pairs if p.body == b]
+        tm = max([body.mass * gn] + [float(np.max(S["tau"][:, k, 0])) for k in ks if S["tau"].size])
+        fsb.append(ARROW_REACH * _reach(body) / tm if tm > 0 else 0.0)
+    fs = min(fsb) if fsb else 0.0
     for k, pair in enumerate(sc.pairs):
+        fs_k = fsb[pair.body]
         cp = f"{w}/contact/{esc(pair.name)}"
         on = S["closed"][:, k]
         lengths = on.astype(int)
@@ -217,12 +229,12 @@ def log_contact_result(rec, res, root: str = "", rate: float = 240.0) -> dict:
             rec.log(f"{cp}/{sub}", rr.Arrows3D.from_fields(colors=[col], radii=[0.015 * L]),
                     static=True)
             rec.send_columns(f"{cp}/{sub}", indexes=_tcol(ts), columns=rr.Arrows3D.columns(
-                origins=P.astype(np.float32), vectors=(F * fs).astype(np.float32)
+                origins=P.astype(np.float32), vectors=(F * fs_k).astype(np.float32)
             ).partition(lengths))
     # impacts: short-lived impulse arrows ---------------------------------
     imps = [e for e in res.events if e.kind in ("impact", "touch-down") and e.info.get("impulse")]
     pmax = max([float(np.linalg.norm(e.info["impulse"])) for e in imps] or [0.0])
-    ps = L / pmax if pmax > 0 else 0.0
+    ps = ARROW_REACH * L / pmax if pmax > 0 else 0.0
     names = {p.name: p for p in sc.pairs}
     bpairs = {p.name: p for p in getattr(sc, "body_pairs", ())}
     for e in imps:
@@ -275,9 +287,10 @@ def log_contact_result(rec, res, root: str = "", rate: float = 240.0) -> dict:
              f"nfev {res.nfev:,}, steps {res.steps:,}, events {res.n_events}, wall "
              f"{res.wall_s:.3f} s; E + E_diss drift {res.energy_drift:.2e}", "",
              "World (X, Y, Z) = (n2, n3, n1), Z up.  Closed contacts: point red, normal force "
-             "blue, friction red; open contacts are not drawn.  Impulses yellow, shown "
+             "cyan, friction orange-red; open contacts are not drawn.  Impulses magenta, shown "
              f"{IMPULSE_SHOW:g} s from the impact.", "",
-             f"force arrows {fs:.4g} m/N; impulse arrows {ps:.4g} m/(N s)"]
+             "force arrows, m/N: " + ", ".join(f"{b.name} {f:.4g}" for b, f in zip(sc.bodies, fsb))
+             + f"; impulse arrows {ps:.4g} m/(N s)"]
     rec.log(f"{root}/info", rr.TextDocument("\n".join(lines), media_type="text/markdown"),
             static=True)
     S["t"] = ts
