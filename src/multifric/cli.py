@@ -169,7 +169,7 @@ def _run_contact(args) -> int:
     import json as _json
     from .contact import simulate as csimulate
     from .contact.scenes import build as cbuild
-    for opt, bad in (("law", args.law), ("rrd", args.rrd), ("switch_step", args.switch_step),
+    for opt, bad in (("law", args.law), ("switch_step", args.switch_step),
                      ("eps_v", args.eps_v), ("eps1", args.eps1), ("eps2", args.eps2)):
         if bad is not None:
             raise ParameterError(f"--{opt.replace('_', '-')}", bad,
@@ -196,9 +196,13 @@ def _run_contact(args) -> int:
     if args.json:
         summ = res.summary()
         summ["outputs"] = {k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in out.items()}
-        with open(args.json, "w") as f:
-            _json.dump(summ, f, indent=1, default=float)
+        from .io import atomic_write_text
+        atomic_write_text(args.json, _json.dumps(summ, indent=1, default=float) + "\n")
         print(f"wrote {args.json}")
+    if args.rrd:   # issue 9: planes, contact points and forces, impulses (contact/recording.py)
+        from .contact.recording import record_contact
+        record_contact(res, args.rrd)
+        print(f"wrote {args.rrd}")
     return 0 if res.status == "completed" else 1
 
 
@@ -325,18 +329,19 @@ def _snapshot(args) -> int:
 
 # ---- bench --------------------------------------------------------------
 def _bench_args(p):
-    p.add_argument("scenes", nargs="*", default=["rattleback", "sphere"], metavar="SCENE",
-                   help="rattleback and/or sphere (default both)")
+    p.add_argument("scenes", nargs="*", default=["rattleback", "sphere", "contacts"],
+                   metavar="SCENE", help="rattleback, sphere and/or contacts (the contact "
+                   "engine's cost tables; default all three)")
     p.add_argument("--quick", action="store_true", help="a short ladder (under a minute)")
     p.add_argument("--out", metavar="DIR", default=None, help="write bench.md/.json/.png here")
     p.add_argument("--repeats", type=int, default=3, help="timed runs per point (median)")
 
 
 def _bench(args) -> int:
-    from .bench import CONFIGS, main_bench
+    from .bench import CONFIGS, CONTACTS, main_bench
     for s in args.scenes:
-        if s not in CONFIGS:
-            raise ParameterError("scene", s, f"must be one of {', '.join(CONFIGS)}")
+        if s not in CONFIGS and s != CONTACTS:
+            raise ParameterError("scene", s, f"must be one of {', '.join(CONFIGS)}, {CONTACTS}")
     if args.repeats < 1:
         raise ParameterError("--repeats", args.repeats, "must be >= 1")
     main_bench(args.scenes, quick=args.quick, out=args.out, repeats=args.repeats)
@@ -362,6 +367,9 @@ def _compare_args(p):
 
 def _compare(args) -> int:
     from .compare import DEFAULT_LAWS, compare, markdown, write
+    from .contact.scenes import SCENES as CONTACT_SCENES
+    if args.scene in CONTACT_SCENES:   # issue 9: the contact engine's scenes
+        return _compare_contact(args)
     ov = parse_sets(args.set)
     for opt in ("mu_s", "mu_k", "eps1", "eps2"):
         if getattr(args, opt) is not None:
@@ -385,6 +393,44 @@ def _compare(args) -> int:
         print(f"wrote {args.rrd}")
     failed = [r for r in recs if r["status"] not in ("completed", "exact", "not run")]
     return 1 if failed else 0
+
+
+def _compare_contact(args) -> int:
+    """``compare`` for a contact scene: one law for every pair per run (contact/compare.py)."""
+    from .contact.compare import DEFAULT_LAWS, compare_contact, markdown, write
+    for opt in ("eps1", "eps2"):
+        if getattr(args, opt) is not None:
+            raise ParameterError(f"--{opt}", getattr(args, opt),
+                                 f"is not a parameter of contact scene {args.scene!r}")
+    if args.reference not in (None, "none"):
+        raise ParameterError("--reference", args.reference,
+                             f"contact scene {args.scene!r} compares with its own closed form "
+                             f"(its outputs); use --reference none or leave it out")
+    if args.method not in ("auto", "DOP853"):
+        raise ParameterError("--method", args.method,
+                             f"contact scene {args.scene!r} integrates with DOP853 only")
+    ov = parse_sets(args.set)
+    for opt in ("mu_s", "mu_k"):
+        if getattr(args, opt) is not None:
+            ov[opt] = getattr(args, opt)
+    laws = args.laws.split(",") if args.laws else list(DEFAULT_LAWS)
+
+    def prog(rec):
+        print(f"  {rec['law']:<24} {rec['status']}  nfev {rec['nfev']:,}  wall "
+              f"{rec['wall_s']:.3f} s", file=sys.stderr, flush=True)
+
+    results = {} if args.rrd else None
+    recs = compare_contact(args.scene, laws=laws, eps_v=args.eps_v, t_end=args.t_end,
+                           rtol=args.rtol, atol=args.atol, overrides=ov, progress=prog,
+                           results=results)
+    print(markdown(recs))
+    for path in write(recs, json_path=args.json, md_path=args.md):
+        print(f"wrote {path}")
+    if args.rrd:
+        from .contact.recording import record_contact_results
+        record_contact_results(results, args.rrd)
+        print(f"wrote {args.rrd}")
+    return 0 if all(r["status"] == "completed" for r in recs) else 1
 
 
 # ---- sweep --------------------------------------------------------------
