@@ -94,6 +94,7 @@ def test_scene_with_planes_routes_to_contact_engine_free_fall_closed_form():
     (["run", "ladder", "--set", "rho=-1"], ("radius",)),
     (["run", "stool", "--set", "nfeet=0"], ("nfeet",)),                           # no feet
     (["compare", "stool", "--set", "nfeet=0"], ("nfeet",)),
+    (["run", "hopping-sphere", "--set", "e=0.2"], ("e=0.2", "0 <= e < r")),      # mass centre outside
 ])
 def test_cli_bad_input_one_line_exit_2_nothing_written(tmp_path, capsys, argv, words):
     js, rrd = tmp_path / "x.json", tmp_path / "x.rrd"

@@ -47,6 +47,10 @@ def build(p):
     sc = ContactScene(g=p["g"], name=NAME)
     sc.add_plane("ground", (0.0, 0.0, 0.0), (1.0, 0.0, 0.0))
     r, e = p["r"], p["e"]
+    if not 0.0 <= e < r:
+        # the mass centre of a body bounded by this sphere lies inside it
+        from ...errors import ParameterError
+        raise ParameterError("e", e, f"must satisfy 0 <= e < r = {r:g} (mass centre inside the sphere)")
     body = CompositeBody([SpherePart(r, (e, 0.0, 0.0), name="ball")], mass=p["M"],
                          inertia=(p["I"],) * 3, name="sphere")
     law = Coulomb(math.inf, math.inf) if p["rolling"] else Coulomb(p["mu_s"], p["mu_k"])
