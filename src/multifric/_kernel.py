@@ -140,7 +140,7 @@ def contact_point_eval(bpi, n0, n1, n2, d0, d1, d2, out):
     _call_formula(bpi, n0, n1, n2, d0, d1, d2, out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def quat_C(y, o, C):
     """Direction cosines (eq. 7) of the (normalised) quaternion y[o:o+4]."""
     w, x, yy, z = y[o], y[o + 1], y[o + 2], y[o + 3]
@@ -173,14 +173,14 @@ def normal_rate(y, o, out):
     out[5] = n0 * w1 - n1 * w0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def contact_kin(y, o, bpi, beta, sp, kin):
     """Position and velocity stages of the contact of the body at y[o:o+12] (eqs 10-27)."""
     quat_C(y, o, kin)
     contact_kin_C(y, o + 4, bpi, beta, sp, kin)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def contact_kin_C(y, o, bpi, beta, sp, kin):
     """As :func:`contact_kin` with C already in kin[0:9] and (omega, v) at y[o:o+6]."""
     C = kin
@@ -258,7 +258,7 @@ def _gauss(A, b, n):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def body_Q(y, o, bpi, g, Q):
     """Q of eq. (32): (-omega x I omega, -M g, 0, 0)."""
     w0, w1, w2 = y[o + 4], y[o + 5], y[o + 6]
@@ -282,7 +282,7 @@ def _mass_block(A, bpi):
         A[3 + r, 3 + r] = bpi[5]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def assemble_body(y, o, bpi, lpk, kin, g, A, b):
     """The 9 x 9 block of eq. (28) of one body and its contact (into A, b)."""
     for r in range(9):
@@ -390,7 +390,7 @@ def solve_body(y, o, bpi, lpk, kin, g, form, x, A):
     return _gauss(A, x, np.int64(9))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def quat_rate(y, o, gain, dy):
     """qdot = q (x) (0, omega) / 2 + gain (1 - |q|^2) q into dy[o:o+4]."""
     w, x, yy, z = y[o], y[o + 1], y[o + 2], y[o + 3]
@@ -402,14 +402,14 @@ def quat_rate(y, o, gain, dy):
     dy[o + 3] = 0.5 * (w * s + x * r - yy * p) + k * z
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def kin_all(y, bp, sp, beta, kin):
     """Kinematics of every contact (kin, nb x KIN_SIZE)."""
     for i in range(bp.shape[0]):
         contact_kin(y, BODY_STATES * i, bp[i], beta, sp[i], kin[i])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def solve_all(y, bp, lp, kin, g, form, x):
     """[udot; tau] (x, nb x 9) of every body from its kinematics.
 
@@ -441,7 +441,7 @@ def rhs(y, bp, lp, sp, g, beta, qgain, form, dy, kin, x):
     return finish_rhs(y, kin, x, qgain, dy)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def finish_rhs(y, kin, x, qgain, dy):
     """dy from the solved x (see :func:`rhs`)."""
     nb = kin.shape[0]

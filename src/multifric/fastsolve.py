@@ -36,8 +36,6 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.integrate import DOP853
-from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from . import _kernel as _K
 from .errors import SimulationError
@@ -45,6 +43,27 @@ from .errors import SimulationError
 __all__ = ["CompiledDOP853", "MacroStepSolver", "event_descriptor", "EV_TAU1", "EV_CONE",
            "EV_SPEED", "EV_STICK"]
 
+
+def _scipy_dop853_coefficients():
+    """scipy's ``scipy.integrate._ivp.dop853_coefficients`` module, read from its file
+    without importing the ``scipy.integrate`` package (whose import costs ~0.5 s of a
+    run's start-up, issue 13, and which a run of the compiled solvers does not need);
+    the ordinary import if the file is not where scipy keeps it."""
+    import importlib.util
+    import os
+    spec = importlib.util.find_spec("scipy")        # scipy itself only: cheap
+    for d in spec.submodule_search_locations or ():
+        path = os.path.join(d, "integrate", "_ivp", "dop853_coefficients.py")
+        if os.path.isfile(path):
+            fspec = importlib.util.spec_from_file_location("_multifric_dop853_coefficients", path)
+            mod = importlib.util.module_from_spec(fspec)
+            fspec.loader.exec_module(mod)
+            return mod
+    from scipy.integrate._ivp import dop853_coefficients
+    return dop853_coefficients
+
+
+_dc = _scipy_dop853_coefficients()
 _A = np.ascontiguousarray(_dc.A, dtype=np.float64)
 _C = np.ascontiguousarray(_dc.C, dtype=np.float64)
 _B = np.ascontiguousarray(_dc.B, dtype=np.float64)
@@ -151,7 +170,7 @@ def turn_toward_zero(v2, t2, v1, t1, v0, t0):
     return vert <= 0.5 * a1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _any_turn(pv2, pt2, pv1, pt1, vals, tc):
     """turn_toward_zero for every event; shifts the history (pv2 <- pv1 <- vals)."""
     hit = False
@@ -173,7 +192,7 @@ def _stage_state(s, y0, h, Ki, ys):
         ys[r] = y0[r] + h * acc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta, qg, form,
                  kin, x, order):
     """scipy's select_initial_step for an error estimator of ``order`` (DOP853: 7,
@@ -209,6 +228,27 @@ def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta,
     else:
         h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1))
     return min(100.0 * h0, h1, interval, max_step), 0
+
+
+@njit(cache=True)
+def start(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta, qg, form, kin, x,
+          order, ev, evsign, signs):
+    """The start of a compiled solver in one compiled call (one entry point to compile
+    and load instead of three): ``f0`` = the slope at ``y0`` (:func:`_f`), the first
+    step (:func:`initial_step`, skipped if the slope failed) and, with ``signs``, the
+    event signs at ``y0`` (:func:`init_signs`, skipped if either failed).
+
+    Returns ``(err_f, h, err_h, signs_ok)``: the kernel status of the slope and of the
+    first step's trial evaluation (0 = fine), the step, and whether the signs were set.
+    """
+    err_f = _f(t0, y0, bp, lp, sp, g, beta, qg, form, f0, kin, x)
+    if err_f:
+        return err_f, 0.0, 0, False
+    h, err_h = initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta,
+                            qg, form, kin, x, order)
+    if err_h or not signs:
+        return 0, h, err_h, False
+    return 0, h, 0, init_signs(y0, bp, lp, sp, g, beta, form, ev, evsign, kin, x)
 
 
 @njit(cache=True)
@@ -370,7 +410,7 @@ def dop_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form
     return (ST_END if t >= t_end else ST_FULL), nsteps
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def init_signs(y, bp, lp, sp, g, beta, form, ev, evsign, kin, x):
     """Signs of the event functions at y; False if the system is singular there."""
     if _K.evaluate(y, bp, lp, sp, g, beta, form, kin, x):
@@ -483,7 +523,7 @@ class MacroStepSolver:
 
     Attributes
     ----------
-    _fallback : type
+    _fallback : callable
         scipy's solver class, used (on the Python ``fun``) where the scene has
         a body or law without compiled descriptors.
 
@@ -549,7 +589,10 @@ class MacroStepSolver:
         self.yl = self.y.copy()            # the live state of the compiled loop
         self.fl = np.empty_like(self.y)
         self.cnt = np.zeros(2, dtype=np.int64)
-        err = _f(self.t, self.yl, *self._kargs, self.fl, self.kin, self.x)
+        signs = self.guard and len(self.ev) > 0
+        err, self._h0, self._h0_err, signs_ok = start(
+            self.t, self.yl, self.fl, self.t_bound, self.max_step, self.rtol, self.atol,
+            *self._kargs, self.kin, self.x, self._ORDER, self.ev, self.evsign, signs)
         system.nfev += 1
         if err:
             system._raise(err, phases)
@@ -560,9 +603,8 @@ class MacroStepSolver:
         self._pending = None
         self._dense = None
         self._cap = self.CAP0 if self.guard else 1
-        if self.guard and len(self.ev):
-            if not init_signs(self.y, self.bp, self.lp, self.sp, self.g, self.beta, self.form,
-                              self.ev, self.evsign, self.kin, self.x):
+        if signs:
+            if not signs_ok:      # init_signs at y0 (in start): singular there
                 system._raise(1, phases)
             self.event_evals_last = 1
 
@@ -630,13 +672,17 @@ class CompiledDOP853(MacroStepSolver):
     ``event_evals_last``.
     """
 
-    _fallback = DOP853
+    _ORDER = 7      # of the error estimator, for initial_step
+
+    @staticmethod
+    def _fallback(*args, **kwargs):
+        from scipy.integrate import DOP853   # only where needed (start-up, issue 13)
+        return DOP853(*args, **kwargs)
 
     def _setup(self):
         # slip-speed events need the 7th-order interpolant (see dop_run)
         self.dense_guard = bool(np.any(self.ev[:, 1] >= EV_SPEED)) if len(self.ev) else False
-        h, err = initial_step(self.t, self.yl, self.fl, self.t_bound, self.max_step, self.rtol,
-                              self.atol, *self._kargs, self.kin, self.x, 7)
+        h, err = self._h0, self._h0_err      # initial_step, computed in start()
         self.system.nfev += 1
         if err:
             self.system._raise(err, self.phases)

@@ -46,12 +46,10 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.integrate import Radau
 
 from . import _kernel as _K
 from .fastsolve import (ST_END, ST_EVENT, ST_FULL, ST_NAN, ST_SINGULAR, ST_SMALL,
-                        MacroStepSolver, _any_turn, _event_values, _update_signs,
-                        initial_step)
+                        MacroStepSolver, _any_turn, _event_values, _update_signs)
 
 __all__ = ["CompiledRadau", "radau_run", "radau_dense"]
 
@@ -87,7 +85,7 @@ ST_LEN = 10
 
 
 # ---------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lu(A, piv):
     """In-place LU with partial pivoting of the square A; False if singular."""
     n = A.shape[0]
@@ -172,7 +170,7 @@ def radau_dense(tq, i, T, Y, Q, out):
         out[r] = y0[r] + s * (Qi[r, 0] + s * (Qi[r, 1] + s * Qi[r, 2]))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
     """scipy's radau.predict_factor (h_abs_old, error_norm_old < 0: unknown)."""
     if error_norm_old < 0.0 or h_abs_old < 0.0 or error_norm == 0.0:
@@ -184,7 +182,7 @@ def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
     return min(1.0, multiplier) * error_norm ** -0.25
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _newton(t, y, h, Z0, scale, tol, LUr, pr, LUc, pc, bp, lp, sp, g, beta, qg, form,
             Z, F, W, dW, fr, fc, ys, kin, x, cnt):
     """scipy's radau.solve_collocation_system; returns (converged, n_iter, rate, rhs_err).
@@ -245,7 +243,7 @@ def _newton(t, y, h, Z0, scale, tol, LUr, pr, LUc, pc, bp, lp, sp, g, beta, qg, 
     return converged, k + 1, rate, 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _factor(J, h, LUr, pr, LUc, pc):
     """LU factors of MU_REAL / h - J and MU_COMPLEX / h - J; False if singular."""
     n = J.shape[0]
@@ -478,7 +476,7 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
     return status, nsteps
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _extrap(tq, t0, h, y0, Q, out):
     """The previous step's collocation polynomial at tq (extrapolated)."""
     s = (tq - t0) / h
@@ -486,7 +484,7 @@ def _extrap(tq, t0, h, y0, Q, out):
         out[r] = y0[r] + s * (Q[r, 0] + s * (Q[r, 1] + s * Q[r, 2]))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _wrms(e, y, yn, rtol, atol):
     acc = 0.0
     for r in range(e.shape[0]):
@@ -505,12 +503,16 @@ class CompiledRadau(MacroStepSolver):
     in the last macro step) and ``event_evals_last``.
     """
 
-    _fallback = Radau
+    _ORDER = 3      # of the error estimator, for initial_step
+
+    @staticmethod
+    def _fallback(*args, **kwargs):
+        from scipy.integrate import Radau    # only where needed (start-up, issue 13)
+        return Radau(*args, **kwargs)
 
     def _setup(self):
         n = self.y.size
-        h, err = initial_step(self.t, self.yl, self.fl, self.t_bound, self.max_step,
-                              self.rtol, self.atol, *self._kargs, self.kin, self.x, 3)
+        h, err = self._h0, self._h0_err      # initial_step, computed in fastsolve.start()
         self.system.nfev += 1
         if err:
             self.system._raise(err, self.phases)

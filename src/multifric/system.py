@@ -263,7 +263,11 @@ class UnifiedSystem:
         kin = np.empty((self.nb, _K.KIN_SIZE))
         if self._py_bodies:
             self._python_contact_points(y)
-        _K.kin_all(np.asarray(y, dtype=float), self._bp, self._sp, self.beta, kin)
+        # the kinematics stage of the kernel's evaluate (its solve, with sticking rows, is
+        # not used: kin does not depend on lp): one compiled entry point shared with
+        # evaluate_raw instead of a second one to compile and load (issue 13)
+        _K.evaluate(np.asarray(y, dtype=float), self._bp, np.zeros((self.nb, _K.LP_SIZE)),
+                    self._sp, self.g, self.beta, self.form, kin, np.empty((self.nb, 9)))
         return [kin_from_row(kin[i]) for i in self.contact_body]
 
     def assemble(self, y, kins, phases):
