@@ -138,9 +138,10 @@ def _run_args(p):
 def _run(args) -> int:
     from .integrator import simulate
     from .scenes import SCENES, build
-    from .contact.scenes import SCENES as CONTACT_SCENES
-    if args.scene in CONTACT_SCENES:   # issue 9: the general contact engine
-        return _run_contact(args)
+    if args.scene not in SCENES:   # the contact engine is imported only for its scenes
+        from .contact.scenes import SCENES as CONTACT_SCENES
+        if args.scene in CONTACT_SCENES:   # issue 9: the general contact engine
+            return _run_contact(args)
     if getattr(args, "impact", None) is not None:
         raise ParameterError("--impact", args.impact, f"is for contact scenes only (the paper's "
                              f"scene {args.scene!r} has no impacts)")

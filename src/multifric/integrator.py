@@ -30,9 +30,9 @@ import os
 import sys
 import time
 import warnings
+from collections.abc import Mapping
 
 import numpy as np
-from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 
 from .errors import (ParameterError, SimulationError, check_finite, check_nonnegative,
                      check_positive)
@@ -47,9 +47,36 @@ from .system import BODY_STATES, UnifiedSystem
 
 __all__ = ["simulate", "METHODS"]
 
-METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": BDF,
-           "LSODA": LSODA, "DOP853c": CompiledDOP853, "LSODAc": _guarded(LSODA),
-           "Radauc": _guarded(Radau), "BDFc": _guarded(BDF), "Radau5c": CompiledRadau}
+class _Methods(Mapping):
+    """:data:`METHODS`: name -> solver class.  scipy's classes (and the guarded ones
+    built on them) are imported on first look-up, so a run of the compiled solvers
+    does not import ``scipy.integrate`` (~0.5 s of start-up, issue 13)."""
+
+    _NAMES = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA", "DOP853c", "LSODAc",
+              "Radauc", "BDFc", "Radau5c")
+
+    def __init__(self):
+        self._cls = {"DOP853c": CompiledDOP853, "Radau5c": CompiledRadau}
+
+    def __getitem__(self, name):
+        if name not in self._cls:
+            if name not in self._NAMES:
+                raise KeyError(name)
+            import scipy.integrate
+            if name.endswith("c"):      # LSODAc, Radauc, BDFc: scipy's, event-guarded
+                self._cls[name] = _guarded(getattr(scipy.integrate, name[:-1]))
+            else:
+                self._cls[name] = getattr(scipy.integrate, name)
+        return self._cls[name]
+
+    def __iter__(self):
+        return iter(self._NAMES)
+
+    def __len__(self):
+        return len(self._NAMES)
+
+
+METHODS = _Methods()
 
 _STATUS_OK = "completed"
 
@@ -334,15 +361,14 @@ class _Engine:
         Returns the located bracket (a, b) if the function crosses to its post side
         inside, else None (and the closest approach is kept in ``near_misses``).
         """
-        from scipy.optimize import minimize_scalar
+        from ._minscalar import minimize_bounded   # scipy's bounded Brent, bit for bit
 
         def g(t):  # > 0 on the pre side
             v, _ = self._values(t, dense(t), phases, [(k, sp)])
             return -v[0] if sp.direction > 0 else v[0]
 
-        opt = minimize_scalar(g, bounds=(a, b), method="bounded",
-                              options={"xatol": max(self.event_tol, 1e-12 * abs(b))})
-        tm, gm = float(opt.x), float(opt.fun)
+        xm, fm, _ = minimize_bounded(g, a, b, xatol=max(self.event_tol, 1e-12 * abs(b)))
+        tm, gm = float(xm), float(fm)
         if gm <= 0.0:
             return self._locate(dense, phases, k, sp, a, tm)
         self.near_misses.append((tm, k, sp.name, gm))
@@ -784,12 +810,12 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase):
             hi = min(seg.t1, tk[min(j + 1, len(tk) - 1)])
             if hi <= lo:
                 continue
-            from scipy.optimize import minimize_scalar
             peak = None
             if system.nc == system.nb and not system._py_bodies:
                 # compiled: same search, same value (a piece of a compiled solver)
                 peak = _batch.cone_peak_on(seg, lo, hi, k, mus[k])
             if peak is None:
+                from scipy.optimize import minimize_scalar   # only here (start-up, issue 13)
                 opt = minimize_scalar(lambda t: -ratio(seg, t, k), bounds=(lo, hi),
                                       method="bounded", options={"xatol": 1e-9})
                 peak = -float(opt.fun)
