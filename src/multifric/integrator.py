@@ -541,7 +541,10 @@ class _Engine:
                     located.append((b, e))
                 elif len(hist) >= 2:
                     (t2, v2), (t1, v1) = hist[-2], hist[-1]
-                    if turn_toward_zero(v2[e], t2, v1[e], t1, cur[e], tj):
+                    # the compiled test's Python source: the same float arithmetic, and
+                    # no compiled entry point to build and load for a few calls a run
+                    if turn_toward_zero.py_func(float(v2[e]), t2, float(v1[e]), t1,
+                                                float(cur[e]), tj):
                         ab = self._refine_turn(dense, phases, k, sp, t2, tj)
                         if ab is not None:
                             located.append((ab[1], e))
