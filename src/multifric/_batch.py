@@ -23,7 +23,8 @@ from .errors import SimulationError
 from .fastsolve import CompiledDOP853, _MacroDense, _PiecewiseDense, dense_eval
 from .stiff import CompiledRadau, radau_dense
 
-__all__ = ["dense_states", "segment_index", "sample_outputs", "outputs_kernel", "cone_peak_on"]
+__all__ = ["dense_states", "segment_index", "sample_outputs", "sample_run", "outputs_kernel",
+           "cone_peak_on", "spin_reversal_on", "piece_at"]
 
 _DEG = 180.0 / math.pi
 
@@ -134,7 +135,7 @@ def dense_states(segments, ts):
 # optimises the kernel (dense_eval, evaluate) into one library, not one per
 # function (each compiled caller re-optimises its callees' code: that is most of
 # the first-run compile time).
-OP_DENSE, OP_SAMPLE, OP_CONE = 0, 1, 2
+OP_DENSE, OP_SAMPLE, OP_CONE, OP_PIECE, OP_Q1DOT = 0, 1, 2, 3, 4
 _SQRT_EPS = math.sqrt(2.2e-16)
 _GOLDEN = 0.5 * (3.0 - math.sqrt(5.0))
 
@@ -146,6 +147,36 @@ def _dense_into(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x
         radau_dense(t, i, T, Y, K, out)
         return 0
     return dense_eval(t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out)
+
+
+@njit(cache=True, inline="always")
+def _step_of(T, i0, i1, tq):
+    """Internal step of time tq among steps [i0, i1): as ``_MacroDense._one``
+    (searchsorted "left" on T[i0:i1+1], minus one, clipped), by bisection."""
+    lo_i, hi_i = i0, i1 + 1
+    while lo_i < hi_i:
+        mid = (lo_i + hi_i) // 2
+        if T[mid] < tq:
+            lo_i = mid + 1
+        else:
+            hi_i = mid
+    return min(max(lo_i - 1, i0), i1 - 1)
+
+
+@njit(cache=True, inline="always")
+def _q1dot_of(y):
+    """Spin rate q1-dot (eq. 18), rad/s, of body 0 at state y: the operations of
+    :func:`multifric.scenes._q1dot`."""
+    w, x, yy, z = y[0], y[1], y[2], y[3]
+    n = 1.0 / math.sqrt(w * w + x * x + yy * yy + z * z)
+    w *= n
+    x *= n
+    yy *= n
+    z *= n
+    c00, c01, c02 = 1 - 2 * (yy * yy + z * z), 2 * (x * yy - w * z), 2 * (x * z + w * yy)
+    q2 = math.asin(min(1.0, max(-1.0, c02)))
+    q3 = math.atan2(-c01, c00)
+    return (y[4] * math.cos(q3) - y[5] * math.sin(q3)) / math.cos(q2)
 
 
 @njit(cache=True, inline="always")
@@ -208,6 +239,17 @@ def outputs_kernel(op, kind, tq, idx, i0, i1, T, Y, K, have, bp, lp, sp, g, beta
         point on the plane, m; ``tau`` (m, nc, 3) the contact forces of eq.
         (22), N, NaN where eq. (28) is singular or not finite; ``vs`` (m, nc)
         the slip speed, m/s; ``energy`` (m,) kinetic + gravitational, J.
+    OP_PIECE
+        OP_DENSE and OP_SAMPLE in one pass over the sorted times ``tq`` of one
+        dense piece (internal steps [i0, i1)): ``out[j]`` the state at ``tq[j]``
+        and row j of the output arrays its outputs of eq. (28).  Returns the rhs
+        evaluations of the dense output (negative on failure).
+    OP_Q1DOT
+        The spin reversal of body 0: the bisection of
+        :func:`multifric.scenes._rattleback_outputs` (60 halvings of
+        ``[lo, hi]`` = ``cone[:2]``, on the sign of q1-dot, eq. 18) on the dense
+        output of steps [i0, i1); returns the midpoint of the last bracket.
+        ``cnt[0]`` += rhs evaluations of the dense output.
     OP_CONE
         The largest ``|F_t| / (mu tau1)`` of contact ``k`` on ``[lo, hi]``
         (``cone = [lo, hi, xatol, k, mu]``) on the dense output of steps
@@ -231,6 +273,39 @@ def outputs_kernel(op, kind, tq, idx, i0, i1, T, Y, K, have, bp, lp, sp, g, beta
             _sample_one(j, out[j], bp, lp, sp, g, beta, form, kin, x, q123, delta, xc, tau,
                         vs, energy)
         return 0.0
+    if op == OP_PIECE:
+        nev = 0
+        for j in range(tq.shape[0]):
+            r = _dense_into(kind, tq[j], _step_of(T, i0, i1, tq[j]), T, Y, K, have, bp, lp, sp,
+                            g, beta, qg, form, kin, x, out[j])
+            if r < 0:
+                return float(r - nev)
+            nev += r
+            _sample_one(j, out[j], bp, lp, sp, g, beta, form, kin, x, q123, delta, xc, tau,
+                        vs, energy)
+        return float(nev)
+    if op == OP_Q1DOT:
+        ys = np.empty(Y.shape[1])
+        a, b = cone[0], cone[1]
+        nev = _dense_into(kind, a, _step_of(T, i0, i1, a), T, Y, K, have, bp, lp, sp, g, beta,
+                          qg, form, kin, x, ys)
+        cnt[0] += abs(nev)
+        if nev < 0:
+            return np.nan
+        fa = _q1dot_of(ys)
+        for _ in range(60):
+            m = 0.5 * (a + b)
+            nev = _dense_into(kind, m, _step_of(T, i0, i1, m), T, Y, K, have, bp, lp, sp, g,
+                              beta, qg, form, kin, x, ys)
+            cnt[0] += abs(nev)
+            if nev < 0:
+                return np.nan
+            fm = _q1dot_of(ys)
+            if fm * fa > 0:
+                a, fa = m, fm
+            else:
+                b = m
+        return 0.5 * (a + b)
     # OP_CONE
     lo, hi, xatol, k, mu = cone[0], cone[1], cone[2], int(cone[3]), cone[4]
     ys = np.empty(Y.shape[1])
@@ -249,16 +324,7 @@ def outputs_kernel(op, kind, tq, idx, i0, i1, T, Y, K, have, bp, lp, sp, g, beta
     num = 0
     while True:
         # the objective -|F_t| / (mu tau1) at xx (one call site: inlined once)
-        # the step of xx: as _MacroDense._one (searchsorted "left" on T[i0:i1+1],
-        # minus one, clipped), by bisection: the first r with T[r] >= xx
-        lo_i, hi_i = i0, i1 + 1
-        while lo_i < hi_i:
-            mid = (lo_i + hi_i) // 2
-            if T[mid] < xx:
-                lo_i = mid + 1
-            else:
-                hi_i = mid
-        i = min(max(lo_i - 1, i0), i1 - 1)
+        i = _step_of(T, i0, i1, xx)
         fval = -0.0
         nev = _dense_into(kind, xx, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x,
                           ys)
@@ -355,26 +421,169 @@ def sample_outputs(Y, bp, lp, sp, g, beta, form, q123, delta, xc, tau, vs, energ
                    _NO_CONE, _NO_CNT)
 
 
+def _compiled_piece(dense):
+    """(kind, T, Y, K, have) buffers of a compiled solver's dense piece, or None."""
+    if not isinstance(dense, _MacroDense):
+        return None
+    return _kind_buffers(dense.solver, dense.buf)
+
+
+def sample_run(system, segs, ts, out):
+    """The output samples of a run at the sorted times ``ts`` into ``out``.
+
+    ``out`` = (y (m, ny), q123, delta, xc, tau, vs, energy) as in
+    :func:`outputs_kernel` (OP_SAMPLE); returns each time's segment index (m,).
+    Each time is evaluated on the interpolant :meth:`Result._segment` and
+    :meth:`Result._piece_in` choose (as :func:`dense_states`), with the phases
+    of its segment: one compiled call (OP_PIECE: dense output and eq. 28) per
+    compiled dense piece, a batched dense call and one OP_SAMPLE call for any
+    other piece.  One body per contact.
+    """
+    Ys, q123, delta, xc, tau, vs, energy = out
+    si = segment_index(segs, ts)
+    r = _runs(si)
+    for a, b in zip(r[:-1], r[1:]):
+        seg = segs[si[a]]
+        lp = system.law_rows_array(seg.phases)[0]
+        tt = ts[a:b]
+        pcs = seg.pieces
+        if len(pcs) == 1:
+            rr = np.array([0, b - a])
+            pi = np.zeros(1, dtype=np.int64)
+        else:
+            ends = np.array([pc[1] for pc in pcs], dtype=float)
+            pi = np.minimum(np.searchsorted(ends, tt, side="left"), len(pcs) - 1)
+            rr = _runs(pi)
+        for c, d in zip(rr[:-1], rr[1:]):
+            dense = pcs[pi[c]][2]
+            lo, hi = a + c, a + d
+            kb = _compiled_piece(dense)
+            if kb is not None:
+                solver = dense.solver
+                nev = int(outputs_kernel(
+                    OP_PIECE, kb[0], tt[c:d], _NO_IDX, dense.i0, dense.i1, *kb[1:],
+                    *solver._kargs, solver.kin, solver.x, Ys[lo:hi], q123[lo:hi], delta[lo:hi],
+                    xc[lo:hi], tau[lo:hi], vs[lo:hi], energy[lo:hi], _NO_CONE, _NO_CNT))
+                if nev:
+                    system.nfev += abs(nev)
+                    if nev < 0:
+                        raise SimulationError("nan", "the dense output's extra stages failed")
+            else:
+                Ys[lo:hi] = dense_at(dense, tt[c:d])
+                sample_outputs(Ys[lo:hi], system._bp, lp, system._sp, system.g, system.beta,
+                               system.form, q123[lo:hi], delta[lo:hi], xc[lo:hi], tau[lo:hi],
+                               vs[lo:hi], energy[lo:hi])
+    return si
+
+
+def piece_at(segs, t):
+    """(segment, dense piece) of time t: :meth:`Result._segment`, :meth:`Result._piece_in`."""
+    seg = next((s for s in segs if t < s.t1), segs[-1])
+    dense = next((pc[2] for pc in seg.pieces if t <= pc[1]), seg.pieces[-1][2])
+    return seg, dense
+
+
+def spin_reversal_on(res, a, b):
+    """The spin-reversal bisection of :func:`multifric.scenes._rattleback_outputs` on
+    [a, b] in compiled code (OP_Q1DOT), if [a, b] lies in one compiled dense piece;
+    else None (the caller then bisects in Python).  Same operations, same value."""
+    segs = res.segments
+    if not segs or not segs[0].pieces:
+        return None
+    seg, dense = piece_at(segs, a)
+    if piece_at(segs, b)[1] is not dense:
+        return None   # the rule is monotone in t: one piece at both ends, one for all
+    kb = _compiled_piece(dense)
+    if kb is None:
+        return None
+    solver = dense.solver
+    cnt = np.zeros(1, dtype=np.int64)
+    cone = np.array([a, b, 0.0, 0.0, 0.0])
+    val = outputs_kernel(OP_Q1DOT, kb[0], _NO_T, _NO_IDX, dense.i0, dense.i1, *kb[1:],
+                         *solver._kargs, solver.kin, solver.x, _NO_Y, *_NO_OUT, cone, cnt)
+    solver.system.nfev += int(cnt[0])
+    return None if math.isnan(val) else float(val)
+
+
+def _steps_of_pieces(dense_list, lo=-math.inf, hi=math.inf):
+    """One step range over consecutive compiled dense pieces of one solver.
+
+    Returns ``(kind, T, Y, K, have, i0, i1, solver, write_back)`` such that the
+    steps [i0, i1) of (T, Y, K, have) are the pieces' steps in order and a time
+    finds the same step as :meth:`Result._piece_in` and ``_MacroDense._one``
+    would (the first piece with ``t <= t_end``, in it the step bisection): the
+    pieces' own buffers if they share one and are adjacent, else copies joined
+    where one piece ends at the time and state the next starts from
+    (``write_back()`` then stores the extra DOP853 stages computed on the copy in
+    the pieces' buffers, as an evaluation on them would have).  None if the
+    pieces are not compiled or not so joined.  A copy holds only the steps that
+    times in [lo, hi] can fall in.
+    """
+    d0 = dense_list[0]
+    kb = _compiled_piece(d0)
+    if kb is None:
+        return None
+    solver = d0.solver
+    for d in dense_list[1:]:
+        if not isinstance(d, _MacroDense) or d.solver is not solver:
+            return None
+    if all(d.buf is d0.buf for d in dense_list) and all(
+            a.i1 == b.i0 for a, b in zip(dense_list[:-1], dense_list[1:])):
+        return (*kb, d0.i0, dense_list[-1].i1, solver, lambda: None)
+    for a, b in zip(dense_list[:-1], dense_list[1:]):
+        if not (a.buf[0][a.i1] == b.buf[0][b.i0]
+                and np.array_equal(a.buf[1][a.i1], b.buf[1][b.i0])):
+            return None
+    kind = kb[0]
+    # steps [s0, s1) of each piece: a time t in [lo, hi] falls in one of them, and in
+    # the same one as in the whole piece (T[s0] < lo unless s0 = i0; T[s1] >= hi
+    # unless s1 = i1)
+    rng = []
+    for d in dense_list:
+        Td = d.buf[0]
+        s0 = max(d.i0, int(np.searchsorted(Td[d.i0:d.i1 + 1], lo, side="left")) + d.i0 - 1)
+        s1 = min(d.i1, int(np.searchsorted(Td[d.i0:d.i1 + 1], hi, side="left")) + d.i0)
+        rng.append((d, s0, max(s1, s0 + 1)))
+    # the steps of the first and last pieces outside [lo, hi] are cut; a piece in
+    # between is whole (its times all lie in [lo, hi])
+    T = np.concatenate([rng[0][0].buf[0][rng[0][1]:rng[0][1] + 1]]
+                       + [d.buf[0][a + 1:b + 1] for d, a, b in rng])
+    Y = np.concatenate([rng[0][0].buf[1][rng[0][1]:rng[0][1] + 1]]
+                       + [d.buf[1][a + 1:b + 1] for d, a, b in rng])
+    K = np.concatenate([d.buf[2][a:b] for d, a, b in rng])
+    if kind == KIND_DOP:
+        have = np.concatenate([d.buf[3][a:b] for d, a, b in rng])
+    else:
+        have = _NO_HAVE
+
+    def write_back():
+        if kind != KIND_DOP:
+            return
+        o = 0
+        for d, a, b in rng:
+            d.buf[2][a:b] = K[o:o + b - a]
+            d.buf[3][a:b] = have[o:o + b - a]
+            o += b - a
+    return kind, T, Y, K, have, 0, T.size - 1, solver, write_back
+
+
 def cone_peak_on(seg, lo, hi, k, mu, xatol=1e-9):
-    """:func:`cone_peak` on segment ``seg`` if [lo, hi] lies in one compiled dense piece,
-    else None (the caller then uses scipy on the Python objective)."""
+    """:func:`cone_peak` on segment ``seg`` if [lo, hi] lies in compiled dense pieces of
+    one solver (see :func:`_steps_of_pieces`), else None (the caller then uses scipy on
+    the Python objective)."""
     if not seg.pieces:
         return None
     ends = [pc[1] for pc in seg.pieces]
     pa = min(int(np.searchsorted(ends, lo, side="left")), len(ends) - 1)
     pb = min(int(np.searchsorted(ends, hi, side="left")), len(ends) - 1)
-    if pa != pb:
+    st = _steps_of_pieces([pc[2] for pc in seg.pieces[pa:pb + 1]], lo, hi)
+    if st is None:
         return None
-    dense = seg.pieces[pa][2]
-    if not isinstance(dense, _MacroDense):
-        return None
-    solver = dense.solver
-    kb = _kind_buffers(solver, dense.buf)
-    if kb is None:
-        return None
+    kind, T, Y, K, have, i0, i1, solver, write_back = st
     cnt = np.zeros(1, dtype=np.int64)
     cone = np.array([lo, hi, xatol, k, mu], dtype=float)
-    val = outputs_kernel(OP_CONE, kb[0], _NO_T, _NO_IDX, dense.i0, dense.i1, *kb[1:],
+    val = outputs_kernel(OP_CONE, kind, _NO_T, _NO_IDX, i0, i1, T, Y, K, have,
                          *solver._kargs, solver.kin, solver.x, _NO_Y, *_NO_OUT, cone, cnt)
+    write_back()
     solver.system.nfev += int(cnt[0])
     return float(val)

@@ -669,27 +669,25 @@ def _compiled_outputs(system, segs) -> bool:
 
 
 def _outputs_batch(system, segs, ts):
-    """The output arrays at times ``ts`` in compiled batch code: one dense-output call per
-    macro step, one kernel call per segment (see :mod:`multifric._batch`)."""
+    """The output arrays at times ``ts`` in compiled batch code: one compiled call per
+    dense piece of a compiled solver (its dense output and eq. 28 together), see
+    :func:`multifric._batch.sample_run`."""
     nb, nc = system.nb, system.nc
     m = ts.size
-    res_y, si = _batch.dense_states(segs, ts)
+    res_y = np.empty((m, system.ny))
     q123 = np.empty((m, nb, 3))
     delta = np.empty((m, nb))
     xc = np.empty((m, nc, 2))
     tau = np.empty((m, nc, 3))
-    phase = np.empty((m, nc), dtype=object)
     vs = np.empty((m, nc))
     energy = np.empty(m)
-    runs = _batch._runs(si)
-    for a, b in zip(runs[:-1], runs[1:]):
-        phs = segs[si[a]].phases
-        lp, _ = system.law_rows_array(phs)
-        _batch.sample_outputs(res_y[a:b], system._bp, lp, system._sp, system.g, system.beta,
-                              system.form, q123[a:b], delta[a:b], xc[a:b], tau[a:b], vs[a:b],
-                              energy[a:b])
-        for k in range(nc):
-            phase[a:b, k] = phs[k].name
+    si = _batch.sample_run(system, segs, np.ascontiguousarray(ts, dtype=float),
+                           (res_y, q123, delta, xc, tau, vs, energy))
+    # phase names: one object row per segment, repeated over its samples
+    names = np.empty((len(segs), nc), dtype=object)
+    for i, seg in enumerate(segs):
+        names[i] = [ph.name for ph in seg.phases]
+    phase = names[si]
     return res_y, q123, delta, xc, tau, phase, vs, energy
 
 
@@ -774,8 +772,11 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase):
             continue
         # refine the five highest sampled local maxima on the dense output
         inner = np.nonzero((r[1:-1] >= r[:-2]) & (r[1:-1] >= r[2:]))[0] + 1
-        ends = [j for j in (0, len(r) - 1) if r[j] == r.max()]
-        peaks = sorted(set(inner.tolist() + ends), key=lambda j: -r[j])[:5]
+        rmax = r.max()
+        ends = [j for j in (0, len(r) - 1) if r[j] == rmax]
+        cand = np.union1d(inner, np.array(ends, dtype=np.int64))   # sorted, unique
+        # the five highest (a stable sort: among equal values the earliest first)
+        peaks = cand[np.argsort(-r[cand], kind="stable")[:5]].tolist()
         for j in peaks:
             seg = stub._segment(tk[j])
             if not seg.phases[k].sticking:

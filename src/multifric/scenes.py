@@ -317,15 +317,19 @@ def _rattleback_outputs(res) -> dict:
     idx = np.nonzero(s[1:] * s[:-1] < 0)[0]
     if idx.size:
         a, b = res.t[max(idx[0] - 1, 0)], res.t[min(idx[0] + 2, res.t.size - 1)]
-        fa = _q1dot(res, a)
-        for _ in range(60):
-            m = 0.5 * (a + b)
-            fm = _q1dot(res, m)
-            if fm * fa > 0:
-                a, fa = m, fm
-            else:
-                b = m
-        out["spin_reversal_t"] = 0.5 * (a + b)
+        from ._batch import spin_reversal_on
+        tr = spin_reversal_on(res, float(a), float(b))   # the same bisection, compiled
+        if tr is None:   # [a, b] not in one compiled dense piece: in Python
+            fa = _q1dot(res, a)
+            for _ in range(60):
+                m = 0.5 * (a + b)
+                fm = _q1dot(res, m)
+                if fm * fa > 0:
+                    a, fa = m, fm
+                else:
+                    b = m
+            tr = 0.5 * (a + b)
+        out["spin_reversal_t"] = tr
     else:
         out["spin_reversal_t"] = None
     law = res.system.laws[0]

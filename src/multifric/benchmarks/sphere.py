@@ -16,6 +16,7 @@ parabola ``x0 + v0 t - mu_k g e t^2 / 2`` followed by that line.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -55,20 +56,30 @@ class SphereSlipToRoll:
     omega0: tuple
     x0: tuple = (0.0, 0.0)
 
+    # computed once per instance (the fields are frozen): contact_path and the scene
+    # outputs use them several times per run
+    @cached_property
+    def _slip_velocity0(self) -> np.ndarray:
+        a0, a1, a2 = (float(c) for c in self.omega0)
+        b0, b1, b2 = -float(self.radius), 0.0, 0.0  # centre -> contact, ground frame
+        # omega x p, as numpy.cross computes it (a1 b2 - a2 b1, ...): the same floats
+        wxp = (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+        v = np.array([0.0, *self.v0], dtype=float) + np.array(wxp)
+        v = v[1:]
+        v.setflags(write=False)
+        return v
+
     @property
     def slip_velocity0(self) -> np.ndarray:
         """Initial slip velocity of the contact point (n2, n3), m/s."""
-        w = np.asarray(self.omega0, float)
-        p = np.array([-self.radius, 0.0, 0.0])  # centre -> contact, ground frame
-        v = np.array([0.0, *self.v0]) + np.cross(w, p)
-        return v[1:]
+        return self._slip_velocity0.copy()
 
     @property
     def direction(self) -> np.ndarray:
-        v = self.slip_velocity0
+        v = self._slip_velocity0
         return v / np.linalg.norm(v)
 
-    @property
+    @cached_property
     def slip_duration(self) -> float:
         """t*, s."""
         k = self.mu_k * self.g * (1.0 + self.mass * self.radius**2 / self.inertia)

@@ -1,0 +1,90 @@
+"""Issue 13 item 1: the compiled result building (fused samples, the spin-reversal
+bisection, the cone peak over several dense pieces, the closed-form comparison)
+gives the values of the Python path it replaces."""
+
+import numpy as np
+import pytest
+
+import multifric as mf
+from multifric import _batch, integrator, scenes
+from multifric.benchmarks.sphere import SphereSlipToRoll
+
+
+@pytest.fixture(scope="module")
+def rolling():
+    # 811 steps in 4 dense pieces: cone-peak brackets fall across a piece boundary
+    return mf.simulate(scenes.build("rattleback", law="rolling"), 5.0, rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("scene,ov,t_end,kw", [
+    ("rattleback", {"law": "rolling"}, 5.0, {"rtol": 1e-5, "atol": 1e-5}),
+    ("sphere", {"eps_v": 1e-5}, 1.0, {"rtol": 1e-10, "atol": 1e-10}),
+    ("rattleback", {"law": "continuous", "eps_v": 1e-3}, 0.5, {"rtol": 1e-6, "atol": 1e-6,
+                                                               "method": "Radau5c"}),
+    ("sphere", {"eps_v": 1e-5}, 1.0, {"rtol": 1e-8, "atol": 1e-8, "method": "DOP853"}),
+])
+def test_fused_samples_equal_the_two_pass_compiled_path(scene, ov, t_end, kw):
+    """One compiled pass per piece (dense output, then eq. 28 at the sample) equals
+    the dense states of all samples first, then eq. 28 on them: exactly (the same
+    floating-point operations on the same inputs)."""
+    res = mf.simulate(scenes.build(scene, **ov), t_end, **kw)
+    sysm, segs, ts = res.system, res.segments, res.t
+    Y, si = _batch.dense_states(segs, ts)
+    m, nb = ts.size, sysm.nb
+    ref = [np.empty((m, nb, 3)), np.empty((m, nb)), np.empty((m, nb, 2)), np.empty((m, nb, 3)),
+           np.empty((m, nb)), np.empty(m)]
+    r = _batch._runs(si)
+    for a, b in zip(r[:-1], r[1:]):
+        lp = sysm.law_rows_array(segs[si[a]].phases)[0]
+        _batch.sample_outputs(Y[a:b], sysm._bp, lp, sysm._sp, sysm.g, sysm.beta, sysm.form,
+                              *(x[a:b] for x in ref))
+    got = integrator._outputs_batch(sysm, segs, ts)
+    np.testing.assert_array_equal(got[0], Y)
+    for a, b in zip((got[1], got[2], got[3], got[4], got[6], got[7]), ref):
+        np.testing.assert_array_equal(a, b)
+    assert got[5].tolist() == [[ph.name for ph in segs[i].phases] for i in si]
+
+
+def test_compiled_spin_reversal_equals_python_bisection(rolling, monkeypatch):
+    fast = rolling.outputs["spin_reversal_t"]
+    monkeypatch.setattr(_batch, "spin_reversal_on", lambda *a: None)
+    slow = scenes._rattleback_outputs(rolling)["spin_reversal_t"]
+    # 60 halvings of the same bracket on the same q1-dot values: the same float
+    # (a libm difference in one ulp of asin/atan2 could move it by ~1e-16 s)
+    assert fast == pytest.approx(slow, rel=0, abs=1e-15)
+    # and it is a root of q1-dot (eq. 18) on the dense output: the sign changes
+    # across it
+    assert scenes._q1dot(rolling, fast - 1e-9) * scenes._q1dot(rolling, fast + 1e-9) < 0
+
+
+def test_cone_peak_across_dense_pieces_equals_scipy(rolling, monkeypatch):
+    """The compiled bounded search on steps joined from two dense pieces equals
+    scipy's minimize_scalar on the Python objective, with the same rhs count."""
+    seg = rolling.segments[0]
+    assert len(seg.pieces) > 1
+    b = seg.pieces[0][1]                       # a piece boundary
+    mu = rolling.system.laws[0].mu_s if np.isfinite(rolling.system.laws[0].mu_s) else 1.0
+    assert _batch.cone_peak_on(seg, b - 4e-3, b + 4e-3, 0, mu) is not None
+    res = mf.simulate(scenes.build("rattleback", law="rolling"), 5.0, rtol=1e-5, atol=1e-5)
+    monkeypatch.setattr(_batch, "cone_peak_on", lambda *a, **k: None)
+    ref = mf.simulate(scenes.build("rattleback", law="rolling"), 5.0, rtol=1e-5, atol=1e-5)
+    # Brent's search operation for operation (the existing single-piece test's bound)
+    assert res.max_cone_ratio == pytest.approx(ref.max_cone_ratio, rel=1e-12, abs=1e-15)
+    assert res.nfev == ref.nfev
+
+
+def test_sphere_closed_form_cached_equals_numpy_cross():
+    cf = scenes.sphere_closed_form(scenes.build("sphere", u5=3.0, u1=0.5, u3=-1.0))
+    w = np.asarray(cf.omega0, float)
+    v = (np.array([0.0, *cf.v0]) + np.cross(w, np.array([-cf.radius, 0.0, 0.0])))[1:]
+    np.testing.assert_array_equal(cf.slip_velocity0, v)
+    k = cf.mu_k * cf.g * (1.0 + cf.mass * cf.radius**2 / cf.inertia)
+    assert cf.slip_duration == float(np.linalg.norm(v) / k)
+    # the cached value cannot be changed through the public property
+    cf.slip_velocity0[0] = 99.0
+    np.testing.assert_array_equal(cf.slip_velocity0, v)
+    # closed form (sec. V): the path is continuous at t* and a line after it
+    ts = cf.slip_duration
+    x = cf.contact_path(np.array([ts - 1e-9, ts, ts + 1e-9]))
+    assert np.allclose(x[0], x[1], atol=1e-8) and np.allclose(x[2], x[1], atol=1e-8)
+    assert isinstance(cf, SphereSlipToRoll)
