@@ -37,6 +37,9 @@ def __getattr__(name):
     if name in ("simulate", "METHODS"):
         from . import integrator
         return getattr(integrator, name)
+    if name == "simulate_many":   # issue 13: many runs of one scene (multifric.many)
+        from .many import simulate_many
+        return simulate_many
     if name == "contact":
         # issue 9's general contact engine (beside the paper's path); it imports
         # scipy.integrate, so it too is loaded on first use
@@ -51,6 +54,7 @@ def __getattr__(name):
 
 __all__ = [
     "bodies", "laws", "scenes", "contact", "Scene", "simulate", "Result", "Event", "METHODS",
+    "simulate_many",
     "rolling_velocity", "MultifricError", "ParameterError", "SimulationError",
     "sweep", "latin_hypercube",
 ]

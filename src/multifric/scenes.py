@@ -21,7 +21,7 @@ from .errors import ParameterError
 from .laws import REGISTRY as LAWS
 from .scene import Scene
 
-__all__ = ["build", "SCENES", "make_law", "ParamSpec", "describe"]
+__all__ = ["build", "Builder", "SCENES", "make_law", "ParamSpec", "describe"]
 
 
 @dataclass(frozen=True)
@@ -264,6 +264,11 @@ def build(name: str, law: str = None, law_options: dict = None, **overrides) -> 
                              + (" (contact scenes take no law)" if name in _contact.SCENES else ""))
     spec = SCENES[name]
     p = _resolve(spec, overrides)
+    return _assemble(spec, p, *_parts(spec, p, law, law_options))
+
+
+def _parts(spec, p, law, law_options):
+    """(law object, body or None) of a paper scene with the resolved parameters ``p``."""
     law_name = law or spec.default_law
     if law_options and law_name in LAWS:
         accepted = inspect.signature(LAWS[law_name].__init__).parameters
@@ -273,20 +278,76 @@ def build(name: str, law: str = None, law_options: dict = None, **overrides) -> 
     lawobj = make_law(law_name, mu_s=p["mu_s"], mu_k=p["mu_k"], eps_v=p["eps_v"],
                       eps1=p["eps1"], eps2=p["eps2"], **(law_options or {}))
     if spec.body == "torus":
-        sc = _rolling_disk(p, lawobj)
-        sc.outputs = _OUTPUTS[name]
-        return sc
+        return lawobj, None
     I = np.array([[p["I11"], 0.0, 0.0], [0.0, p["I22"], p["I23"]], [0.0, p["I23"], p["I33"]]])
     if spec.body == "ellipsoid":
         body = Ellipsoid(a=p["a"], b=p["b"], c=p["c"], h=p["h"], mass=p["M"], inertia=I)
     else:
         body = Sphere(radius=p["r"], h=p["h"], mass=p["M"], inertia=I)
+    return lawobj, body
+
+
+#: a paper scene's parameters that set only the initial state (:meth:`Scene.add`)
+STATE_PARAMS = ("q1", "q2", "q3", "u1", "u2", "u3", "u4", "u5", "u6")
+
+
+def _assemble(spec, p, lawobj, body) -> Scene:
+    """The Scene of ``build`` from its resolved parameters, law and body."""
+    name = spec.name
+    if spec.body == "torus":
+        sc = _rolling_disk(p, lawobj)
+        sc.outputs = _OUTPUTS[name]
+        return sc
     sc = Scene(g=p["g"], name=name)
     sc.params = {k: v for k, v in p.items()}
     sc.add(body, law=lawobj, q123_deg=(p["q1"], p["q2"], p["q3"]),
            omega=(p["u1"], p["u2"], p["u3"]), velocity=(p["u4"], p["u5"], p["u6"]), name=name)
     sc.outputs = _OUTPUTS[name]
     return sc
+
+
+class Builder:
+    """Many scenes of one built-in kind: ``Builder(name, law, law_options)(**overrides)``
+    is ``build(name, law, law_options, **overrides)``.
+
+    The body and law objects are made once for each set of the parameters that
+    are not initial-state ones (:data:`STATE_PARAMS`: q1..q3, u1..u6) and shared
+    by the scenes that differ only in their initial state (bodies and laws hold
+    no state of a run), so a batch of runs over initial conditions does not
+    rebuild them (:func:`multifric.simulate_many`, the sweep's workers).  The
+    scenes are equal to ``build``'s: the same ``Scene.add`` with the same values.
+
+    Examples
+    --------
+    >>> make = Builder("sphere")
+    >>> a, b = make(u5=2.0), make(u5=3.0)
+    >>> a.placements[0].body is b.placements[0].body, b.placements[0].velocity[1]
+    (True, 3.0)
+    """
+
+    #: entries kept (a sweep over physical parameters makes one per run)
+    MAX_CACHED = 64
+
+    def __init__(self, name: str, law: str = None, law_options: dict = None):
+        self.name, self.law = name, law
+        self.law_options = dict(law_options) if law_options else None
+        self._spec = SCENES.get(name)
+        self._cache = {}
+
+    def __call__(self, **overrides) -> Scene:
+        spec = self._spec
+        if spec is None:   # a contact scene (or a bad name): build says which
+            return build(self.name, law=self.law, law_options=self.law_options, **overrides)
+        p = _resolve(spec, overrides)
+        state = STATE_PARAMS if spec.body != "torus" else ()
+        key = tuple((k, p[k]) for k in p if k not in state)
+        parts = self._cache.get(key)
+        if parts is None:
+            parts = _parts(spec, p, self.law, self.law_options)
+            if len(self._cache) >= self.MAX_CACHED:
+                self._cache.clear()
+            self._cache[key] = parts
+        return _assemble(spec, p, *parts)
 
 
 # ---- scene outputs ---------------------------------------------------------

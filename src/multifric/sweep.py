@@ -299,16 +299,24 @@ def _law_parts(law):
     return name, base, opts
 
 
+_BUILDERS = {}   # (scene, law, law options) -> scenes.Builder, per process
+
+
 def _make_scene(spec, params):
     """Build the Scene of one run; returns (scene, t_end, rtol, atol)."""
-    from .scenes import SCENES, build
+    from .scenes import SCENES, Builder
     p = dict(params)
     opt = {k: p.pop(k) for k in RUN_OPTIONS if k in p}
     t_end = opt.get("t_end", spec.t_end)
     if isinstance(spec.scene, str):
         name, law_base, law_opts = _law_parts(spec.law)
-        sc = build(spec.scene, law=name, law_options=law_opts or None,
-                   **{**spec.fixed, **law_base, **p})
+        # one scenes.Builder per scene and law in this process: the body and law
+        # objects are shared by runs that differ only in their initial state
+        key = (spec.scene, name, repr(sorted((law_opts or {}).items())))
+        make = _BUILDERS.get(key)
+        if make is None:
+            make = _BUILDERS[key] = Builder(spec.scene, law=name, law_options=law_opts or None)
+        sc = make(**{**spec.fixed, **law_base, **p})
         if t_end is None:
             t_end = SCENES[spec.scene].t_end
     else:
