@@ -78,9 +78,20 @@ def check_finite(name: str, value) -> np.ndarray:
     return arr
 
 
+def _scalar(name: str, value) -> float:
+    """``float(check_finite(name, value))``, without the array for a plain float or int
+    (the checks of every ``simulate`` call)."""
+    if type(value) is float or type(value) is int:
+        v = float(value)
+        if not math.isfinite(v):
+            raise ParameterError(name, value, "must be finite (no NaN or infinity)")
+        return v
+    return float(check_finite(name, value))
+
+
 def check_positive(name: str, value) -> float:
     """Return ``float(value)``, raising unless it is finite and > 0."""
-    v = float(check_finite(name, value))
+    v = _scalar(name, value)
     if not v > 0.0:
         raise ParameterError(name, v, "must be > 0")
     return v
@@ -88,7 +99,7 @@ def check_positive(name: str, value) -> float:
 
 def check_nonnegative(name: str, value) -> float:
     """Return ``float(value)``, raising unless it is finite and >= 0."""
-    v = float(check_finite(name, value))
+    v = _scalar(name, value)
     if not v >= 0.0 or math.isnan(v):
         raise ParameterError(name, v, "must be >= 0")
     return v

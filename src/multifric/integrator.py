@@ -638,7 +638,7 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
             scene, system, engine, stub, ts, have)
     # q1 continuous in time (no wrapping jumps)
     if ts.size > 1:
-        q123[:, :, 0] = np.degrees(np.unwrap(np.radians(q123[:, :, 0]), axis=0))
+        q123[:, :, 0] = _unwrap_deg(q123[:, :, 0])
     u = np.stack([res_y[:, BODY_STATES * i + 4:BODY_STATES * i + 10] for i in range(nb)], axis=1)
     xcm = np.stack([res_y[:, BODY_STATES * i + 10:BODY_STATES * i + 12] for i in range(nb)], axis=1)
     E_diss = res_y[:, BODY_STATES * nb:].sum(axis=1) + E0_extra
@@ -657,6 +657,19 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     if check:
         _debug_checks(res, system)
     return res
+
+
+def _unwrap_deg(q):
+    """``np.degrees(np.unwrap(np.radians(q), axis=0))`` for q (m, nb), degrees.
+
+    Where no step between samples reaches pi, np.unwrap adds a correction of exactly
+    +0.0 to every sample after the first; that is done directly (the same floats,
+    the sign of a zero included), else np.unwrap itself."""
+    p = np.radians(q)
+    if np.all(np.abs(np.diff(p, axis=0)) < math.pi):
+        p[1:] += 0.0
+        return np.degrees(p, out=p)
+    return np.degrees(np.unwrap(p, axis=0))
 
 
 def _compiled_outputs(system, segs) -> bool:
