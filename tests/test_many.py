@@ -81,7 +81,7 @@ def test_builder_scenes_equal_build_and_share_parts():
 def test_keep_summary_is_the_summary():
     s = mf.simulate_many("sphere", [{"u5": 4.0}], keep="summary")[0]
     ref = mf.simulate(scenes.build("sphere", u5=4.0), scenes.SCENES["sphere"].t_end).summary()
-    for k in ("wall_s", "timing"):   # the cost of each call, not a result
+    for k in ("wall_s", "timing", "deferred_s"):   # the cost of each call, not a result
         s.pop(k), ref.pop(k)
     assert s == ref
 

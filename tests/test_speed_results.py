@@ -88,3 +88,46 @@ def test_sphere_closed_form_cached_equals_numpy_cross():
     x = cf.contact_path(np.array([ts - 1e-9, ts, ts + 1e-9]))
     assert np.allclose(x[0], x[1], atol=1e-8) and np.allclose(x[2], x[1], atol=1e-8)
     assert isinstance(cf, SphereSlipToRoll)
+
+
+# ---- the derived quantities left until first read ---------------------------------
+def _run_rolling():
+    # Table 1's rolling row: its cone-peak refinement adds dense-output evaluations
+    return mf.simulate(scenes.build("rattleback", law="rolling"), 5.0, rtol=1e-10, atol=1e-10)
+
+
+def test_deferred_values_equal_eager_whatever_is_read_first(monkeypatch):
+    lazy_nfev_first = _run_rolling()
+    before = lazy_nfev_first.__dict__["_nfev"]       # the call's count, refinement not run
+    assert lazy_nfev_first.deferred_s is None
+    n1 = lazy_nfev_first.nfev
+    assert lazy_nfev_first.deferred_s > 0
+    lazy_sol_first = _run_rolling()
+    lazy_sol_first.sol(2.5)                          # a dense evaluation before anything
+    lazy_cone_first = _run_rolling()
+    cone = lazy_cone_first.max_cone_ratio
+    # eager: the deferred work run inside the call, in the same order (as before issue 13)
+    monkeypatch.setattr(mf.Result, "_defer", lambda self, work: work(self))
+    eager = _run_rolling()
+    assert n1 > before                               # the refinement's evaluations count
+    assert n1 == lazy_sol_first.nfev == lazy_cone_first.nfev == eager.nfev
+    assert cone == lazy_nfev_first.max_cone_ratio == lazy_sol_first.max_cone_ratio \
+        == eager.max_cone_ratio
+    for r in (lazy_nfev_first, lazy_sol_first, lazy_cone_first):
+        assert r.outputs == eager.outputs
+        assert r.summary()["outputs"] == eager.summary()["outputs"]
+    # and the peak is the refined one: at least every sampled ratio (1e-12: round-off)
+    r = np.hypot(eager.tau[:, 0, 1], eager.tau[:, 0, 2]) / eager.tau[:, 0, 0]
+    assert eager.max_cone_ratio >= r.max() * (1 - 1e-12)
+
+
+def test_deferred_time_is_reported_apart_from_the_call(tmp_path):
+    res = mf.simulate(scenes.build("sphere", eps_v=1e-5), 1.0)
+    wall, tm = res.wall_s, dict(res.timing)
+    d = res.summary()                          # reads the outputs: finishes the work
+    assert res.deferred_s is not None and d["deferred_s"] == res.deferred_s
+    assert res.wall_s == wall and res.timing == tm      # the call's own split unchanged
+    assert "after the call" in res.report()
+    # a recording reads everything: then nothing is left for later
+    rec = mf.simulate(scenes.build("sphere", eps_v=1e-5), 1.0, record=str(tmp_path / "r.rrd"))
+    assert rec.deferred_s == 0.0 and rec.__dict__["_deferred"] is None

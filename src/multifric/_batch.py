@@ -20,7 +20,7 @@ from numba import njit
 
 from . import _kernel as _K
 from .errors import SimulationError
-from .fastsolve import CompiledDOP853, _MacroDense, _PiecewiseDense, dense_eval
+from .fastsolve import NS, NX, _D, CompiledDOP853, _MacroDense, _PiecewiseDense, dense_eval
 from .stiff import CompiledRadau, radau_dense
 
 __all__ = ["dense_states", "segment_index", "sample_outputs", "sample_run", "outputs_kernel",
@@ -150,6 +150,73 @@ def _dense_into(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x
 
 
 @njit(cache=True, inline="always")
+def _dop_coeffs(i, T, Y, K, F):
+    """F (7, n): the coefficients of DOP853's interpolant of step i (its extra stages
+    already in K), computed as :func:`multifric.fastsolve.dense_eval` computes them."""
+    h = T[i + 1] - T[i]
+    Ki = K[i]
+    y0 = Y[i]
+    y1 = Y[i + 1]
+    for r in range(y0.shape[0]):
+        dlt = y1[r] - y0[r]
+        F3 = 0.0
+        F4 = 0.0
+        F5 = 0.0
+        F6 = 0.0
+        for j in range(NX):
+            kj = Ki[j, r]
+            F3 += _D[0, j] * kj
+            F4 += _D[1, j] * kj
+            F5 += _D[2, j] * kj
+            F6 += _D[3, j] * kj
+        F[0, r] = dlt
+        F[1, r] = h * Ki[0, r] - dlt
+        F[2, r] = 2 * dlt - h * (Ki[NS, r] + Ki[0, r])
+        F[3, r] = F3 * h
+        F[4, r] = F4 * h
+        F[5, r] = F5 * h
+        F[6, r] = F6 * h
+
+
+@njit(cache=True, inline="always")
+def _dop_horner(tq, i, T, Y, F, out):
+    """DOP853's interpolant of step i at tq from its coefficients F: the operations of
+    :func:`multifric.fastsolve.dense_eval` after its coefficients (the same floats)."""
+    t0 = T[i]
+    h = T[i + 1] - t0
+    y0 = Y[i]
+    xx = (tq - t0) / h if h != 0.0 else 0.0
+    for r in range(out.shape[0]):
+        v = F[6, r] * xx
+        v = (v + F[5, r]) * (1 - xx)
+        v = (v + F[4, r]) * xx
+        v = (v + F[3, r]) * (1 - xx)
+        v = (v + F[2, r]) * xx
+        v = (v + F[1, r]) * (1 - xx)
+        v = (v + F[0, r]) * xx
+        out[r] = v + y0[r]
+
+
+@njit(cache=True, inline="always")
+def _dense_cached(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out,
+                  F, memo):
+    """:func:`_dense_into`, with the interpolant's coefficients of a DOP853 step kept in
+    F for the next time in the same step (``memo`` = [step of the last call, whether
+    F holds its coefficients]): the first time in a step costs what _dense_into
+    does, later ones only the Horner sum.  The same values as _dense_into."""
+    if kind == KIND_DOP and i == memo[0]:
+        if memo[1] == 0:
+            _dop_coeffs(i, T, Y, K, F)
+            memo[1] = 1
+        _dop_horner(t, i, T, Y, F, out)
+        return 0
+    r = _dense_into(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out)
+    memo[0] = i
+    memo[1] = 0
+    return r
+
+
+@njit(cache=True, inline="always")
 def _step_of(T, i0, i1, tq):
     """Internal step of time tq among steps [i0, i1): as ``_MacroDense._one``
     (searchsorted "left" on T[i0:i1+1], minus one, clipped), by bisection."""
@@ -275,9 +342,11 @@ def outputs_kernel(op, kind, tq, idx, i0, i1, T, Y, K, have, bp, lp, sp, g, beta
         return 0.0
     if op == OP_PIECE:
         nev = 0
+        F = np.empty((7, Y.shape[1]))
+        memo = np.array([-1, 0])
         for j in range(tq.shape[0]):
-            r = _dense_into(kind, tq[j], _step_of(T, i0, i1, tq[j]), T, Y, K, have, bp, lp, sp,
-                            g, beta, qg, form, kin, x, out[j])
+            r = _dense_cached(kind, tq[j], _step_of(T, i0, i1, tq[j]), T, Y, K, have, bp, lp,
+                              sp, g, beta, qg, form, kin, x, out[j], F, memo)
             if r < 0:
                 return float(r - nev)
             nev += r
@@ -286,17 +355,19 @@ def outputs_kernel(op, kind, tq, idx, i0, i1, T, Y, K, have, bp, lp, sp, g, beta
         return float(nev)
     if op == OP_Q1DOT:
         ys = np.empty(Y.shape[1])
+        F = np.empty((7, Y.shape[1]))
+        memo = np.array([-1, 0])
         a, b = cone[0], cone[1]
-        nev = _dense_into(kind, a, _step_of(T, i0, i1, a), T, Y, K, have, bp, lp, sp, g, beta,
-                          qg, form, kin, x, ys)
+        nev = _dense_cached(kind, a, _step_of(T, i0, i1, a), T, Y, K, have, bp, lp, sp, g,
+                            beta, qg, form, kin, x, ys, F, memo)
         cnt[0] += abs(nev)
         if nev < 0:
             return np.nan
         fa = _q1dot_of(ys)
         for _ in range(60):
             m = 0.5 * (a + b)
-            nev = _dense_into(kind, m, _step_of(T, i0, i1, m), T, Y, K, have, bp, lp, sp, g,
-                              beta, qg, form, kin, x, ys)
+            nev = _dense_cached(kind, m, _step_of(T, i0, i1, m), T, Y, K, have, bp, lp, sp, g,
+                                beta, qg, form, kin, x, ys, F, memo)
             cnt[0] += abs(nev)
             if nev < 0:
                 return np.nan
@@ -309,6 +380,8 @@ def outputs_kernel(op, kind, tq, idx, i0, i1, T, Y, K, have, bp, lp, sp, g, beta
     # OP_CONE
     lo, hi, xatol, k, mu = cone[0], cone[1], cone[2], int(cone[3]), cone[4]
     ys = np.empty(Y.shape[1])
+    F = np.empty((7, Y.shape[1]))
+    memo = np.array([-1, 0])
     a, b = lo, hi
     fulc = a + _GOLDEN * (b - a)
     nfc, xf = fulc, fulc
@@ -326,8 +399,8 @@ def outputs_kernel(op, kind, tq, idx, i0, i1, T, Y, K, have, bp, lp, sp, g, beta
         # the objective -|F_t| / (mu tau1) at xx (one call site: inlined once)
         i = _step_of(T, i0, i1, xx)
         fval = -0.0
-        nev = _dense_into(kind, xx, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x,
-                          ys)
+        nev = _dense_cached(kind, xx, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x,
+                            ys, F, memo)
         cnt[0] += abs(nev)
         if nev >= 0 and _K.evaluate(ys, bp, lp, sp, g, beta, form, kin, x) == 0:
             good = True

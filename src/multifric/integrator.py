@@ -203,7 +203,10 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     if check:
         _check_chatter(res)
     if scene.outputs is not None and len(res.t) > 1:
-        res.outputs = scene.outputs(res)
+        res._defer(lambda r: setattr(r, "outputs", scene.outputs(r)))
+    if record is not None:   # the recording reads them: computed in the call
+        res.finish()
+        res.deferred_s = 0.0
     res.post_s = time.perf_counter() - post0
     _set_timing(res, call0, compile0, setup_s, engine.wall_s, res.post_s, 0.0)
     if record is not None:
@@ -642,7 +645,6 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     u = np.stack([res_y[:, BODY_STATES * i + 4:BODY_STATES * i + 10] for i in range(nb)], axis=1)
     xcm = np.stack([res_y[:, BODY_STATES * i + 10:BODY_STATES * i + 12] for i in range(nb)], axis=1)
     E_diss = res_y[:, BODY_STATES * nb:].sum(axis=1) + E0_extra
-    max_cone = _max_cone_ratio(system, stub, engine, ts, tau, phase)
     res = Result(
         scene_name=scene.name, law_names=[law.name for law in system.laws],
         law_params=[law.params() for law in system.laws], method=method, rtol=rtol, atol=atol,
@@ -652,8 +654,16 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
         nfev=system.nfev, n_event_evals=engine.n_event_evals, steps=engine.steps,
         n_restarts=max(0, len(segs) - 1), wall_s=engine.wall_s, post_s=0.0,
         timing={"integration": engine.wall_s},
-        max_cone_ratio=max_cone, segments=segs, system=system, scene_params=dict(scene.params),
+        max_cone_ratio=math.nan, segments=segs, system=system, scene_params=dict(scene.params),
     )
+
+    def cone(r):
+        # the refinement's dense-output evaluations are counted in nfev, as if made
+        # here (Result.sol finishes the deferred work before any other evaluation)
+        n0 = system.nfev
+        r.max_cone_ratio = _max_cone_ratio(system, stub, engine, ts, tau, phase)
+        r.nfev = r.__dict__["_nfev"] + (system.nfev - n0)
+    res._defer(cone)
     if check:
         _debug_checks(res, system)
     return res

@@ -53,6 +53,39 @@ class Segment:
     pieces: list = field(default_factory=list)  # (ta, tb, dense_output)
 
 
+class _Deferred:
+    """A :class:`Result` field that may be computed after the ``simulate`` call.
+
+    ``simulate`` leaves the refinement of the peak cone ratio and the scene
+    outputs to :meth:`Result.finish`, which runs on the first read of any such
+    field (``max_cone_ratio``, ``outputs``, ``nfev``, whose count includes the
+    refinement's dense-output evaluations) or of :meth:`Result.sol`,
+    :meth:`Result.summary`, :meth:`Result.report`.  The values are those an
+    eager computation gives; the time is ``Result.deferred_s``.
+    """
+
+    def __init__(self, default_none=False):
+        self.default_none = default_none
+
+    def __set_name__(self, owner, name):
+        self.name, self.slot = name, "_" + name
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            if self.default_none:
+                return None      # the dataclass default (outputs: an empty dict)
+            raise AttributeError(self.name)   # a dataclass field without a default
+        d = obj.__dict__
+        if d.get("_deferred") is not None:
+            obj.finish()
+        return d[self.slot]
+
+    def __set__(self, obj, value):
+        if value is None and self.default_none:
+            value = {}
+        obj.__dict__[self.slot] = value
+
+
 @dataclass
 class Result:
     """Everything one run produced.  Arrays are sampled at ``t``.
@@ -89,7 +122,9 @@ class Result:
         system``, ``max steps``, ``nan``, ``interrupted``, ``solver failed``).
     nfev : int
         Right-hand-side evaluations (each one assembles and solves eq. 28),
-        including those of finite-difference Jacobians.
+        including those of finite-difference Jacobians, of the output samples'
+        dense output and of the peak cone ratio's refinement (reading it
+        completes the deferred work, see ``deferred_s``).
     n_event_evals : int
         Event-function evaluations (a solve each where the function needs
         forces).
@@ -101,10 +136,23 @@ class Result:
         compilation (that is ``compiled_s``).
     post_s : float
         Wall time of building the output samples (``timing["results"]``), s.
+    max_cone_ratio : float
+        Largest ``|F_t| / (mu_s tau1)`` while sticking, refined on the dense
+        output (deferred: see ``deferred_s``).
+    outputs : dict
+        The scene's outputs (``Scene.outputs``; deferred: see ``deferred_s``).
+    deferred_s : float or None
+        Wall time, s, of the derived quantities that ``simulate`` leaves until
+        they are first read: the refinement of ``max_cone_ratio`` and the
+        scene ``outputs`` (:meth:`finish`; triggered by reading
+        ``max_cone_ratio``, ``outputs``, ``nfev``, or by :meth:`sol`,
+        :meth:`summary`, :meth:`report`).  None until then; not part of
+        ``wall_s`` or ``timing`` (the call), paid by the first reader.
     timing : dict
         The split of the call, s: ``setup`` (checks, packing the scene, the
         initial state), ``integration`` (the event loop), ``results`` (the
-        output samples, cone ratio and scene outputs), ``recording`` (the
+        output samples; the cone-ratio refinement and scene outputs are in
+        ``deferred_s``, unless a recording needed them), ``recording`` (the
         ``.rrd`` file, 0 without one), ``compile`` (numba compiling the kernel
         during this call: a cold cache) and ``total`` (all of it, compile
         included).
@@ -146,22 +194,48 @@ class Result:
     events: list
     status: str
     message: str
-    nfev: int
+    nfev: int = _Deferred()
     n_event_evals: int
     steps: int
     n_restarts: int
     wall_s: float
     post_s: float
-    max_cone_ratio: float
+    max_cone_ratio: float = _Deferred()
     segments: list = field(repr=False, default_factory=list)
     system: object = field(repr=False, default=None)
-    outputs: dict = field(default_factory=dict)
+    outputs: dict = _Deferred(default_none=True)
     scene_params: dict = field(default_factory=dict)
     timing: dict = field(default_factory=dict)
     compiled_s: float = 0.0
     near_misses: list = field(repr=False, default_factory=list)
     min_event_margin: object = None
     chatter_dwells: list = field(repr=False, default_factory=list)
+    deferred_s: Optional[float] = None
+
+    def _defer(self, work):
+        """Leave ``work(result)`` to :meth:`finish` (after any work deferred before)."""
+        prev = self.__dict__.get("_deferred")
+        if prev is None:
+            self.__dict__["_deferred"] = work
+        else:
+            def both(r):
+                prev(r)
+                work(r)
+            self.__dict__["_deferred"] = both
+
+    def finish(self):
+        """Compute the deferred derived quantities now (``max_cone_ratio``, the scene
+        ``outputs`` and their rhs evaluations in ``nfev``); their time is
+        ``deferred_s``.  Runs once; later calls do nothing."""
+        work = self.__dict__.get("_deferred")
+        if work is None:
+            return self
+        self.__dict__["_deferred"] = None
+        import time
+        t0 = time.perf_counter()
+        work(self)
+        self.deferred_s = time.perf_counter() - t0
+        return self
 
     # ---- single-body conveniences ----------------------------------------
     @property
@@ -190,6 +264,7 @@ class Result:
 
         Returns ndarray (ny,) for scalar t, (ny, m) for an array.
         """
+        self.finish()   # before any dense evaluation: nfev counts as if eager
         if np.ndim(t) == 0:
             tt = float(t)
             dense = self._piece(tt)
@@ -232,6 +307,7 @@ class Result:
 
     def summary(self) -> dict:
         """A JSON-ready summary (the CLI's ``--json`` content)."""
+        self.finish()
         q = self.q123_deg[-1, 0]
         d = {
             "scene": self.scene_name,
@@ -256,6 +332,7 @@ class Result:
             "n_events": self.n_events,
             "wall_s": self.wall_s,
             "timing": dict(self.timing),
+            "deferred_s": self.deferred_s,
             "compiled_s": self.compiled_s,
             "energy_initial": float(self.energy[0]),
             "energy_final": float(self.energy[-1]),
@@ -303,7 +380,9 @@ class Result:
             lines.append(f"time        setup {tm['setup']:.4f} + integration {tm['integration']:.4f} "
                          f"+ results {tm['results']:.4f} + recording {tm['recording']:.4f} s"
                          + (f" (+ {tm['compile']:.1f} s one-time numba compile, not the run's "
-                            f"cost)" if tm.get("compile", 0.0) > 0 else ""))
+                            f"cost)" if tm.get("compile", 0.0) > 0 else "")
+                         + (f"; after the call {self.deferred_s:.4f} s cone peak and scene "
+                            f"outputs" if self.deferred_s else ""))
         for k, v in self.outputs.items():
             lines.append(f"{k:<11} {v}")
         if self.events:
