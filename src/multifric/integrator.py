@@ -642,8 +642,9 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     # q1 continuous in time (no wrapping jumps)
     if ts.size > 1:
         q123[:, :, 0] = _unwrap_deg(q123[:, :, 0])
-    u = np.stack([res_y[:, BODY_STATES * i + 4:BODY_STATES * i + 10] for i in range(nb)], axis=1)
-    xcm = np.stack([res_y[:, BODY_STATES * i + 10:BODY_STATES * i + 12] for i in range(nb)], axis=1)
+    bodies = res_y[:, :BODY_STATES * nb].reshape(ts.size, nb, BODY_STATES)   # a view
+    u = bodies[:, :, 4:10].copy()
+    xcm = bodies[:, :, 10:12].copy()
     E_diss = res_y[:, BODY_STATES * nb:].sum(axis=1) + E0_extra
     res = Result(
         scene_name=scene.name, law_names=[law.name for law in system.laws],
