@@ -131,3 +131,12 @@ def test_deferred_time_is_reported_apart_from_the_call(tmp_path):
     # a recording reads everything: then nothing is left for later
     rec = mf.simulate(scenes.build("sphere", eps_v=1e-5), 1.0, record=str(tmp_path / "r.rrd"))
     assert rec.deferred_s == 0.0 and rec.__dict__["_deferred"] is None
+
+
+def test_copy_of_a_result_carries_the_finished_values():
+    import copy
+    res = mf.simulate(scenes.build("sphere", eps_v=1e-5), 1.0)
+    c = copy.copy(res)                      # __getstate__ finishes the deferred work
+    assert res.deferred_s is not None and c.__dict__["_deferred"] is None
+    assert c.max_cone_ratio == res.max_cone_ratio and c.nfev == res.nfev
+    assert c.outputs == res.outputs

@@ -663,7 +663,7 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
         # here (Result.sol finishes the deferred work before any other evaluation)
         n0 = system.nfev
         r.max_cone_ratio = _max_cone_ratio(system, stub, engine, ts, tau, phase)
-        r.nfev = r.__dict__["_nfev"] + (system.nfev - n0)
+        r.nfev = r.nfev + (system.nfev - n0)   # (finish has already cleared the work)
     res._defer(cone)
     if check:
         _debug_checks(res, system)

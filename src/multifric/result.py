@@ -223,6 +223,11 @@ class Result:
                 work(r)
             self.__dict__["_deferred"] = both
 
+    def __getstate__(self):
+        # pickling or copying a Result carries the finished values, not the closure
+        self.finish()
+        return self.__dict__
+
     def finish(self):
         """Compute the deferred derived quantities now (``max_cone_ratio``, the scene
         ``outputs`` and their rhs evaluations in ``nfev``); their time is
