@@ -230,7 +230,10 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     if check:
         _check_chatter(res)
     if scene.outputs is not None and len(res.t) > 1:
-        res.outputs = scene.outputs(res)
+        res._defer(lambda r: setattr(r, "outputs", scene.outputs(r)))
+    if record is not None:   # the recording reads them: computed in the call
+        res.finish()
+        res.deferred_s = 0.0
     res.post_s = time.perf_counter() - post0
     _set_timing(res, call0, compile0, setup_s, engine.wall_s, res.post_s, 0.0)
     if record is not None:
@@ -667,11 +670,11 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
             scene, system, engine, stub, ts, have)
     # q1 continuous in time (no wrapping jumps)
     if ts.size > 1:
-        q123[:, :, 0] = np.degrees(np.unwrap(np.radians(q123[:, :, 0]), axis=0))
-    u = np.stack([res_y[:, BODY_STATES * i + 4:BODY_STATES * i + 10] for i in range(nb)], axis=1)
-    xcm = np.stack([res_y[:, BODY_STATES * i + 10:BODY_STATES * i + 12] for i in range(nb)], axis=1)
+        q123[:, :, 0] = _unwrap_deg(q123[:, :, 0])
+    bodies = res_y[:, :BODY_STATES * nb].reshape(ts.size, nb, BODY_STATES)   # a view
+    u = bodies[:, :, 4:10].copy()
+    xcm = bodies[:, :, 10:12].copy()
     E_diss = res_y[:, BODY_STATES * nb:].sum(axis=1) + E0_extra
-    max_cone = _max_cone_ratio(system, stub, engine, ts, tau, phase)
     res = Result(
         scene_name=scene.name, law_names=[law.name for law in system.laws],
         law_params=[law.params() for law in system.laws], method=method, rtol=rtol, atol=atol,
@@ -681,11 +684,32 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
         nfev=system.nfev, n_event_evals=engine.n_event_evals, steps=engine.steps,
         n_restarts=max(0, len(segs) - 1), wall_s=engine.wall_s, post_s=0.0,
         timing={"integration": engine.wall_s},
-        max_cone_ratio=max_cone, segments=segs, system=system, scene_params=dict(scene.params),
+        max_cone_ratio=math.nan, segments=segs, system=system, scene_params=dict(scene.params),
     )
+
+    def cone(r):
+        # the refinement's dense-output evaluations are counted in nfev, as if made
+        # here (Result.sol finishes the deferred work before any other evaluation)
+        n0 = system.nfev
+        r.max_cone_ratio = _max_cone_ratio(system, stub, engine, ts, tau, phase)
+        r.nfev = r.nfev + (system.nfev - n0)   # (finish has already cleared the work)
+    res._defer(cone)
     if check:
         _debug_checks(res, system)
     return res
+
+
+def _unwrap_deg(q):
+    """``np.degrees(np.unwrap(np.radians(q), axis=0))`` for q (m, nb), degrees.
+
+    Where no step between samples reaches pi, np.unwrap adds a correction of exactly
+    +0.0 to every sample after the first; that is done directly (the same floats,
+    the sign of a zero included), else np.unwrap itself."""
+    p = np.radians(q)
+    if np.all(np.abs(np.diff(p, axis=0)) < math.pi):
+        p[1:] += 0.0
+        return np.degrees(p, out=p)
+    return np.degrees(np.unwrap(p, axis=0))
 
 
 def _compiled_outputs(system, segs) -> bool:
@@ -698,27 +722,25 @@ def _compiled_outputs(system, segs) -> bool:
 
 
 def _outputs_batch(system, segs, ts):
-    """The output arrays at times ``ts`` in compiled batch code: one dense-output call per
-    macro step, one kernel call per segment (see :mod:`multifric._batch`)."""
+    """The output arrays at times ``ts`` in compiled batch code: one compiled call per
+    dense piece of a compiled solver (its dense output and eq. 28 together), see
+    :func:`multifric._batch.sample_run`."""
     nb, nc = system.nb, system.nc
     m = ts.size
-    res_y, si = _batch.dense_states(segs, ts)
+    res_y = np.empty((m, system.ny))
     q123 = np.empty((m, nb, 3))
     delta = np.empty((m, nb))
     xc = np.empty((m, nc, 2))
     tau = np.empty((m, nc, 3))
-    phase = np.empty((m, nc), dtype=object)
     vs = np.empty((m, nc))
     energy = np.empty(m)
-    runs = _batch._runs(si)
-    for a, b in zip(runs[:-1], runs[1:]):
-        phs = segs[si[a]].phases
-        lp, _ = system.law_rows_array(phs)
-        _batch.sample_outputs(res_y[a:b], system._bp, lp, system._sp, system.g, system.beta,
-                              system.form, q123[a:b], delta[a:b], xc[a:b], tau[a:b], vs[a:b],
-                              energy[a:b])
-        for k in range(nc):
-            phase[a:b, k] = phs[k].name
+    si = _batch.sample_run(system, segs, np.ascontiguousarray(ts, dtype=float),
+                           (res_y, q123, delta, xc, tau, vs, energy))
+    # phase names: one object row per segment, repeated over its samples
+    names = np.empty((len(segs), nc), dtype=object)
+    for i, seg in enumerate(segs):
+        names[i] = [ph.name for ph in seg.phases]
+    phase = names[si]
     return res_y, q123, delta, xc, tau, phase, vs, energy
 
 
@@ -803,8 +825,11 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase):
             continue
         # refine the five highest sampled local maxima on the dense output
         inner = np.nonzero((r[1:-1] >= r[:-2]) & (r[1:-1] >= r[2:]))[0] + 1
-        ends = [j for j in (0, len(r) - 1) if r[j] == r.max()]
-        peaks = sorted(set(inner.tolist() + ends), key=lambda j: -r[j])[:5]
+        rmax = r.max()
+        ends = [j for j in (0, len(r) - 1) if r[j] == rmax]
+        cand = np.union1d(inner, np.array(ends, dtype=np.int64))   # sorted, unique
+        # the five highest (a stable sort: among equal values the earliest first)
+        peaks = cand[np.argsort(-r[cand], kind="stable")[:5]].tolist()
         for j in peaks:
             seg = stub._segment(tk[j])
             if not seg.phases[k].sticking:
