@@ -4,7 +4,8 @@ For every configuration a ladder of tolerances (rtol = atol) is run against
 a tight reference (rtol = atol = 1e-12 for the rattleback; the closed form
 of sec. V for the sphere), recording the error, RHS evaluations, steps,
 events and the wall time of the whole :func:`~multifric.simulate` call
-(``Result.wall_s``: setup, integration and output samples; median of
+(``Result.waited_s``: setup, integration, output samples and the deferred
+cone peak and scene outputs; median of
 ``repeats`` runs, after one warm-up run that also pays any one-time compile),
 with the integration's share beside it.  Results go to a markdown
 table, a JSON file and a log-log PNG of error against wall time (one curve
@@ -91,7 +92,7 @@ def run_bench(scenes=("rattleback", "sphere"), quick=False, repeats=3, progress=
                     res = simulate(sc, SCENES[scene].t_end, rtol=tol, atol=tol, method=method,
                                    formulation=form, check=False)
                     if rep:
-                        walls.append(res.wall_s)
+                        walls.append(res.waited_s)   # the call + deferred outputs
                         integ.append(res.timing.get("integration", res.wall_s))
                 val = _quantity(scene, res)
                 err = abs(val - ref)

@@ -163,7 +163,7 @@ def _record(scene_name, label, law, res, total_s):
         "outputs": out, "n_switches": _switches(res), "n_events": res.n_events,
         "n_sticks": sum(1 for e in res.events
                         if e.to_phase == "stick" and e.from_phase != "stick"),
-        "nfev": res.nfev, "steps": res.steps, "wall_s": res.wall_s, "total_s": total_s,
+        "nfev": res.nfev, "steps": res.steps, "wall_s": res.waited_s, "total_s": total_s,
         "method": res.method, "rtol": res.rtol, "atol": res.atol,
     }
     rec["value"] = rec[key]

@@ -88,7 +88,7 @@ def run_table(table: str, progress=None) -> list:
             "diff": (ours - paper) if math.isfinite(ours) else None,
             "paper_calls": calls, "paper_minutes": minutes,
             "nfev": res.nfev, "steps": res.steps, "events": res.n_events,
-            "wall_s": res.wall_s, "total_s": total, "method": res.method, "rtol": tol,
+            "wall_s": res.waited_s, "total_s": total, "method": res.method, "rtol": tol,
             "status": res.status,
         }
         if table == "table3":

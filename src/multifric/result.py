@@ -242,6 +242,14 @@ class Result:
         self.deferred_s = time.perf_counter() - t0
         return self
 
+    @property
+    def waited_s(self):
+        """Wall time (s) a user who reads the outputs waits for: ``wall_s`` (the whole
+        ``simulate`` call) plus ``deferred_s`` (the cone peak and scene outputs computed
+        on first read).  Finishes the deferred work if it has not run yet."""
+        self.finish()
+        return self.wall_s + (self.deferred_s or 0.0)
+
     # ---- single-body conveniences ----------------------------------------
     @property
     def q1_deg(self):
