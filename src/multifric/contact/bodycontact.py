@@ -47,6 +47,7 @@ class BodyPair:
     fb: object
     e_n: float
     name: str
+    law: object = None      # friction law of the persistent contact (island.py); None: none
 
 
 @dataclass(frozen=True)
@@ -161,20 +162,34 @@ def _feature(scene, body, part):
 
 
 def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b: str = None,
-                     e_n: float = 1.0) -> BodyPair:
-    """Let a sphere or capsule part of ``body_a`` hit one of ``body_b`` (frictionless, ``e_n``).
+                     e_n: float = 1.0, law=None) -> BodyPair:
+    """Let a sphere or capsule part of ``body_a`` touch one of ``body_b``.
+
+    Parameters
+    ----------
+    e_n : float
+        Poisson restitution of the pair's (frictionless) impacts, in [0, 1].
+    law : contact.Coulomb | contact.Regularised, optional
+        Friction of the persistent contact once the pair closes (touching
+        without separating: island.py); default frictionless.
 
     Raises ParameterError (one line) for unknown bodies or parts, ``e_n`` outside
-    [0, 1], the same body twice, or bodies that start overlapping (naming both
-    and the depth).
+    [0, 1], the same body twice, a law that is not a friction law, or bodies
+    that start overlapping (naming both and the depth).
     """
+    from .friction import Coulomb, Regularised, frictionless
+    if law is None:
+        law = frictionless()
+    elif not isinstance(law, (Coulomb, Regularised)):
+        raise ParameterError("body pair law", law, "must be a contact.Coulomb or "
+                             "contact.Regularised")
     if body_a == body_b:
         raise ParameterError("body pair", (body_a, body_b), "must join two different bodies")
     a, fa = _feature(scene, body_a, part_a)
     b, fb = _feature(scene, body_b, part_b)
     e = check_coefficient("e_n", e_n)
     pairs = scene.__dict__.setdefault("body_pairs", [])
-    p = BodyPair(len(pairs), a, b, fa, fb, e, f"{body_a}/{fa.name}~{body_b}/{fb.name}")
+    p = BodyPair(len(pairs), a, b, fa, fb, e, f"{body_a}/{fa.name}~{body_b}/{fb.name}", law)
     gap = bb_kin(scene, p, scene.initial_state())[0]
     if gap < -1e-12:
         raise ParameterError("body pair", p.name, f"bodies {body_a!r} and {body_b!r} start "
@@ -237,8 +252,14 @@ def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
     u = np.concatenate(U)
     vn = G @ u
     nbb = len(bbs)
+    from .island import V_REST, island_event
     if vn[:nbb].min() >= -tol.v:
-        return y                             # a graze: nothing approaches
+        # a graze: nothing approaches; the island's mode search closes the pair if the
+        # bodies accelerate into each other (persistent contact, island.py)
+        return island_event(model, law, y, t, res, bodies=island, event_at=event_at)
+    # Zeno guard: an impact arriving slower than V_REST is perfectly inelastic (then closes)
+    if -vn[:nbb].min() < V_REST:
+        es = np.zeros_like(es)
     D = G @ Wi @ G.T
     if mode == "simultaneous":
         P, passes = poisson_simultaneous(D, vn, es, tol.v)
@@ -280,6 +301,52 @@ def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
              "energy_lost": dE, "law": f"{mode} poisson e_n={p.e_n:g} (frictionless)",
              "island": [scene.bodies[b].name for b in island], "passes": passes,
              "plane_impulses": plane_imp}))
-    for b in island:
-        y = event_at(model, law, b, y, t, res, cause=None)
+    return island_event(model, law, y, t, res, bodies=island, event_at=event_at)
+
+
+def bb_impact_island(model, y, t, res, island, keys):
+    """Frictionless simultaneous Poisson impact of an island's touching contacts (island.py).
+
+    ``keys``: plane pairs ``k`` and body pairs ``nc + j`` that are closed or
+    touching; restitution ``e_n`` at body pairs arriving faster than V_REST,
+    0 at plane contacts.  Returns the new state; logs ``impact`` events.
+    """
+    from .engine import energy
+    from .island import V_REST, IslandKin
+    scene, tol = model.scene, model.tol
+    nc = len(scene.pairs)
+    ik = IslandKin(model, island, y, set(keys))
+    ks = sorted(ik.rows)
+    G = np.array([ik.rows[k].n @ ik.rows[k].J for k in ks])
+    vn = G @ ik.u
+    es = np.array([scene.body_pairs[k - nc].e_n if k >= nc else 0.0 for k in ks])
+    if -vn.min() < V_REST:               # Zeno guard (see bb_impact)
+        es = np.zeros_like(es)
+    D = G @ ik.Winv @ G.T
+    P, passes = poisson_simultaneous(D, vn, es, tol.v)
+    E0 = energy(scene, y)
+    up = ik.u + ik.Winv @ G.T @ P
+    y = y.copy()
+    for i, b in enumerate(ik.bodies):
+        o = BODY_STATES * b
+        y[o + 7:o + 10] = up[6 * i:6 * i + 3]
+        y[o + 10:o + 13] = ik.bk[b].R.T @ up[6 * i + 3:6 * i + 6]
+    dE = E0 - energy(scene, y)
+    if dE < -1e-9 * max(abs(E0), 1.0):
+        raise SimulationError("impact", f"island impact created energy {-dE:.3g} J")
+    y[-1] += dE
+    for i, k in enumerate(ks):
+        if P[i] <= 0 or vn[i] >= -tol.v:
+            continue
+        if k >= nc:
+            p = scene.body_pairs[k - nc]
+            nm, bd, sf = p.name, scene.bodies[p.a].name, scene.bodies[p.b].name
+        else:
+            pr = scene.pairs[k]
+            nm, bd, sf = pr.name, scene.bodies[pr.body].name, pr.plane.name
+        res.events.append(ContactEvent(
+            t, "impact" if -vn[i] > tol.v_impact else "touch-down", nm, bd, sf,
+            {"approach_speed": -float(vn[i]), "impulse": [float(P[i]), 0.0, 0.0],
+             "energy_lost": dE, "law": f"island poisson e={es[i]:g} (frictionless)",
+             "island": [scene.bodies[b].name for b in island], "passes": passes}))
     return y

@@ -44,6 +44,7 @@ from ..errors import ParameterError, SimulationError
 from .impact import InelasticCoulomb  # noqa: F401
 from .impacts import law_of_scene, make as make_impact
 from .bodycontact import bb_event_gap, bb_impact, bb_kin
+from . import island as _isl    # issue 10: persistent body-body contact (islands)
 from .result import ContactEvent, ContactResult
 from .system import (cross, OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, ContactKin, Tolerances,
                      _margins, find_mode, initial_phase, solve_body)
@@ -66,7 +67,7 @@ class _Model:
         self.scene = scene
         self.tol = tol
         self.v_dir = tol.v_dir if tol is not None else Tolerances().v_dir
-        nc = len(scene.pairs)
+        nc = len(scene.pairs) + len(getattr(scene, "body_pairs", ()))   # + body pairs (island.py)
         self.phase = np.zeros(nc, int)
         self.dref = np.zeros((nc, 3))
         self.body_pairs = [[p.index for p in scene.pairs if p.body == b] for b in range(scene.nb)]
@@ -87,6 +88,8 @@ class _Model:
         return bk, {k: ContactKin(self.scene.pairs[k], bk) for k in ks}
 
     def solve(self, b, y, want_margin=False, all_pairs=False):
+        if _isl.island_of(self, b):     # joined to other bodies by closed body pairs
+            return _isl.island_view(self, b, y, all_pairs)
         bk, cks = self.kin(b, y, all_pairs)
         closed = []
         for k, ph, e in self.closed_list(b):
@@ -109,6 +112,8 @@ class _Model:
             dy[o + 10:o + 13] = bk.R.T @ sol.udot[3:]
             for k, F in sol.F.items():
                 ediss -= float(F @ cks[k].vc)
+        if _isl.islands(self):
+            ediss += _isl.island_power(self, y)
         dy[-1] = ediss
         return dy
 
@@ -208,6 +213,11 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 y = bb_impact(model, law, y, t, res, k_or_b, _event_at,
                               getattr(scene, "bb_mode", "simultaneous"))
                 continue
+            if kind.startswith("bb"):   # a closed body pair's lift-off, cone or slip stop
+                p = scene.body_pairs[k_or_b - len(scene.pairs)]
+                y = _isl.island_event(model, law, y, t, res, (kind, k_or_b), (p.a, p.b),
+                                      event_at=_event_at)
+                continue
             b = scene.pairs[k_or_b].body if kind not in ("margin", "mnmargin") else k_or_b
             y = _event_at(model, law, b, y, t, res, cause=(kind, k_or_b))
     except SimulationError as e:
@@ -280,7 +290,10 @@ def _make_events(model: _Model, y):
                         float(np.abs(ck0.P).max()) + float(np.abs(pair.plane.point).max()))
                 add(lambda t, yy, b=b, pair=pair, floor=floor:
                     ContactKin(pair, BodyKin(scene, b, yy)).gap - floor, "touch", k)
+    _isl.island_events(model, y, add)               # issue 10: closed body pairs
     for p in getattr(scene, "body_pairs", ()):      # issue 10: body-body gaps
+        if model.phase[len(scene.pairs) + p.index] != OPEN:
+            continue
         g0, n0 = bb_kin(scene, p, y)[:2]
         floor = 0.0 if g0 > 0.0 else g0 - 1e-12
         add(lambda t, yy, p=p, n0=n0, floor=floor: bb_event_gap(scene, p, yy, n0) - floor,
@@ -298,9 +311,12 @@ def _cone(sol, k, mu):
     return (mu * t[0] - math.hypot(t[1], t[2])) / sol.scale
 
 
-def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
+def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=True):
     """Resolve an event of body ``b`` at ``(t, y)``: impact, then the new mode; record events."""
     scene, tol = model.scene, model.tol
+    if island_ok and getattr(scene, "body_pairs", None) and _isl.has_island(model, b, y):
+        # issue 10: b is joined to other bodies by closed or touching body pairs
+        return _isl.island_event(model, law, y, t, res, cause, (b,), initial, _event_at)
     if cause and cause[0] == "mnmargin":
         # the minimum-norm forces left a cone: does any distribution still hold?
         _, _, s1 = model.solve(b, y, want_margin=True)

@@ -91,7 +91,7 @@ class ContactResult:
                 gaps.append(gap)
                 taus.append(tau)
                 sls.append(sl)
-                phs.append([PHASE_NAMES[int(p)] for p in phase])
+                phs.append([PHASE_NAMES[int(p)] for p in phase[:nc]])
                 Es.append(energy(sc, yi))
         self.t = np.array(ts)
         self.y = np.array(ys)
@@ -104,6 +104,10 @@ class ContactResult:
         self.E = np.array(Es)
         self.E_diss = self.y[:, -1] if self.y.size else np.zeros(0)
         self.t_final = float(t_final) if not self.t.size else float(self.t[-1])
+        # issue 10: body pairs' forces (N, on (n, t1, t2), on body A) and phases per sample
+        from .island import bb_history
+        self.bb_tau, self.bb_phase = bb_history(sc, self._segs)
+        self.bb_pairs = [p.name for p in getattr(sc, "body_pairs", ())]
         self._segs = None
 
     # ---- convenience -----------------------------------------------------

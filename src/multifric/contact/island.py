@@ -1,0 +1,643 @@
+"""Persistent body-body contact (issue 10, point 4): islands of bodies solved as one system.
+
+A body pair (:mod:`bodycontact`) that touches without separating *closes*
+like a plane contact: it carries a normal force ``tau1 >= 0`` and a friction
+force under its own law (exact Coulomb: stick with three rows, slip with the
+normal row and ``F_t = -mu_k tau1 e``), and it lifts off when ``tau1`` falls
+through 0.  The bodies joined through closed body pairs form an **island**
+whose generalised speeds ``u = (v_1, omega_1, ..., v_m, omega_m)`` (world
+measure numbers) obey eq. 28 for the whole island:
+
+    W u_dot = Q + X lam,      Y u_dot = R,
+
+``W = diag(M_i E, I_w,i)``.  Every contact ``c`` (a plane contact of an
+island body, or a body pair) has the relative contact-point velocity
+``v_c = J_c u`` (3 x 6m: ``[E, -skew(r)]`` in the body's block; for a body
+pair ``J_A`` minus ``J_B``, the force acting on A and its opposite on B) and
+the acceleration ``a_c = J_c u_dot + b_c``.  For a plane contact ``b_c`` is
+system.py's closed form; for a body pair it is the time derivative of
+``v_c(q, u)`` at fixed ``u`` - the contact points move over both parts as
+the bodies turn and the pair's normal turns - computed by a Richardson-
+extrapolated central difference along ``q_dot`` (error ``O(delta^4)``,
+displacement ``delta |q_dot| = 1e-3 (r_A + r_B)``: about 1e-12 of
+``|v|^2 / r``).  The normal row uses ``d/dt (n . v_c)`` (the gap's second
+derivative: ``n . v_c`` is the gap rate by the envelope theorem), so a
+closed pair keeps its gap at zero to the integration tolerance.
+
+The island is solved by the same SVD minimum-norm solution as one body
+(:func:`system.solve_body`), and its mode by a bounded active-set search in
+the order of :func:`system.find_mode` (negative ``tau1`` -> open; sticking
+force out of its cone -> slip opposite to it, the slip direction iterated
+until the relative tangential acceleration is along it; open candidate
+accelerating in -> close).  Redundant island forces are reported as the
+minimum-norm distribution (the conic largest-margin search of single
+bodies is not applied to islands).
+
+Impacts inside an island (a body pair or a plane contact of an island body
+arriving with speed) are the frictionless simultaneous Poisson impact of
+:func:`bodycontact.bb_impact`; an approach slower than ``v_rest`` (1e-3
+m/s) is perfectly inelastic and the pair closes (the Zeno guard of issue
+10, point 3, for body pairs).
+
+Keys: plane pair ``k`` is key ``k``; body pair ``j`` is key ``nc + j``
+(``nc = len(scene.pairs)``), the index into the engine's phase array.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import SimulationError
+from ..rotation import quat_to_C
+from .geometry import tangent_basis
+from .result import ContactEvent
+from .system import (OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, BodySolution, ContactKin,
+                     cross, jac)
+from .world import BODY_STATES
+
+__all__ = ["islands", "island_of", "island_view", "island_power", "island_events",
+           "island_event", "bb_history", "V_REST"]
+
+V_REST = 1e-3      # m/s: a body-pair approach below this closes the pair (Zeno guard)
+
+
+def _nc(model):
+    return len(model.scene.pairs)
+
+
+def _bbs(scene):
+    return getattr(scene, "body_pairs", ())
+
+
+def islands(model) -> dict:
+    """{body: tuple of the island's bodies} for bodies joined by closed body pairs."""
+    key = model.phase.tobytes()
+    if getattr(model, "_isl_key", None) == key:
+        return model._isl
+    nc = _nc(model)
+    parent = list(range(model.scene.nb))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+    for p in _bbs(model.scene):
+        if model.phase[nc + p.index] != OPEN:
+            parent[find(p.a)] = find(p.b)
+    groups = {}
+    for b in range(model.scene.nb):
+        groups.setdefault(find(b), []).append(b)
+    out = {b: tuple(g) for g in groups.values() if len(g) > 1 for b in g}
+    model._isl_key, model._isl = key, out
+    return out
+
+
+def island_of(model, b):
+    return islands(model).get(b)
+
+
+# ---------------------------------------------------------------- kinematics
+class Row:
+    """One contact of an island: Jacobian, frame, bias, velocity, law."""
+
+    __slots__ = ("key", "J", "n", "t1", "t2", "B", "bias", "bias_n", "vc", "vt", "law", "name",
+                 "gap", "F_on")
+
+    def __init__(self, key, J, n, t1, t2, bias, bias_n, vc, law, name, gap):
+        self.key, self.J, self.n, self.t1, self.t2 = key, J, n, t1, t2
+        self.B = np.column_stack([n, t1, t2])
+        self.bias, self.bias_n, self.vc = bias, bias_n, vc
+        self.vt = vc - n * (n @ vc)
+        self.law, self.name, self.gap = law, name, gap
+
+
+def _bb_vrel(scene, p, y, wa, wb):
+    """(gap, n, r_A, r_B, relative contact velocity) at state y with world spins wa, wb."""
+    from .bodycontact import bb_kin
+    gap, n, ra, rb = bb_kin(scene, p, y)
+    oa, ob = BODY_STATES * p.a, BODY_STATES * p.b
+    v = (y[oa + 7:oa + 10] + cross(wa, ra)) - (y[ob + 7:ob + 10] + cross(wb, rb))
+    return gap, n, ra, rb, v
+
+
+def _advance(scene, y, bodies, w, dt):
+    """Positions and orientations moved by dt along their rates (world spins held)."""
+    from .engine import _quat_rate
+    y2 = y.copy()
+    for b in bodies:
+        o = BODY_STATES * b
+        q = y[o + 3:o + 7]
+        wB = quat_to_C(q).T @ w[b]
+        y2[o:o + 3] = y[o:o + 3] + dt * y[o + 7:o + 10]
+        q2 = q + dt * _quat_rate(q, wB)
+        y2[o + 3:o + 7] = q2 / np.linalg.norm(q2)
+    return y2
+
+
+def bb_row(model, j, y, col):
+    """The :class:`Row` of body pair ``j`` at state ``y`` (``col``: body -> column block)."""
+    scene = model.scene
+    p = _bbs(scene)[j]
+    Ra = quat_to_C(y[BODY_STATES * p.a + 3:BODY_STATES * p.a + 7])
+    Rb = quat_to_C(y[BODY_STATES * p.b + 3:BODY_STATES * p.b + 7])
+    wa = Ra @ y[BODY_STATES * p.a + 10:BODY_STATES * p.a + 13]
+    wb = Rb @ y[BODY_STATES * p.b + 10:BODY_STATES * p.b + 13]
+    gap, n, ra, rb, v = _bb_vrel(scene, p, y, wa, wb)
+    # bias: d/dt v_c(q, u) at fixed u, Richardson on central differences along q_dot
+    w = {p.a: wa, p.b: wb}
+    L = p.fa.radius + p.fb.radius
+    sp = max(float(np.linalg.norm(y[BODY_STATES * b + 7:BODY_STATES * b + 10]))
+             + float(np.linalg.norm(w[b])) * (L + float(np.linalg.norm(ra if b == p.a else rb)))
+             for b in (p.a, p.b))
+    bias = np.zeros(3)
+    bias_n = 0.0
+    if sp > 0.0:
+        h = 1e-3 * L / sp
+
+        def f(dt):
+            _, n2, _, _, v2 = _bb_vrel(scene, p, _advance(scene, y, (p.a, p.b), w, dt), wa, wb)
+            return np.concatenate([v2, [n2 @ v2]])
+        d1 = (f(h) - f(-h)) / (2 * h)
+        d2 = (f(2 * h) - f(-2 * h)) / (4 * h)
+        d = (4.0 * d1 - d2) / 3.0
+        bias, bias_n = d[:3], float(d[3])
+    J = np.zeros((3, 6 * len(col)))
+    J[:, 6 * col[p.a]:6 * col[p.a] + 6] = jac(ra)
+    J[:, 6 * col[p.b]:6 * col[p.b] + 6] = -jac(rb)
+    t1, t2 = tangent_basis(n)
+    return Row(_nc(model) + j, J, n, t1, t2, bias, bias_n, v, p.law, p.name, gap), (ra, rb)
+
+
+def plane_row(model, k, ck, col, b):
+    pair = model.scene.pairs[k]
+    J = np.zeros((3, 6 * len(col)))
+    J[:, 6 * col[b]:6 * col[b] + 6] = jac(ck.r)
+    return Row(k, J, ck.n, pair.plane.t1, pair.plane.t2, ck.bias, float(ck.n @ ck.bias), ck.vc,
+               pair.law, pair.name, ck.gap)
+
+
+class IslandKin:
+    """The bodies of an island at one state and the rows of its contacts."""
+
+    def __init__(self, model, bodies, y, keys=None):
+        scene = model.scene
+        self.bodies = tuple(bodies)
+        self.col = {b: i for i, b in enumerate(self.bodies)}
+        self.bk = {b: BodyKin(scene, b, y) for b in self.bodies}
+        self.cks = {}
+        self.rows = {}
+        self.levers = {}
+        nc = _nc(model)
+        for b in self.bodies:
+            for k in model.body_pairs[b]:
+                ck = ContactKin(scene.pairs[k], self.bk[b])
+                self.cks[k] = ck
+                if keys is None or k in keys:
+                    self.rows[k] = plane_row(model, k, ck, self.col, b)
+        for p in _bbs(scene):
+            if p.a in self.col and p.b in self.col and (keys is None or nc + p.index in keys):
+                self.rows[nc + p.index], self.levers[nc + p.index] = bb_row(model, p.index, y,
+                                                                            self.col)
+        m = len(self.bodies)
+        self.u = np.concatenate([self.bk[b].u for b in self.bodies])
+        self.Winv = np.zeros((6 * m, 6 * m))
+        self.wQ = np.zeros(6 * m)
+        g = scene.gravity
+        self.M = 0.0
+        for b, i in self.col.items():
+            bk = self.bk[b]
+            self.Winv[6 * i:6 * i + 3, 6 * i:6 * i + 3] = np.eye(3) / bk.M
+            self.Winv[6 * i + 3:6 * i + 6, 6 * i + 3:6 * i + 6] = bk.Iwinv
+            self.wQ[6 * i:6 * i + 3] = g
+            self.wQ[6 * i + 3:6 * i + 6] = bk.Iwinv @ -cross(bk.w, bk.Iw @ bk.w)
+            self.M += bk.M
+        self.scale = self.M * max(float(np.linalg.norm(g)), 1e-12)
+
+
+class IslandSolution:
+    __slots__ = ("udot", "closed", "tau", "F", "scale", "A", "lam", "offsets")
+
+
+def _fdir(row, phase, e):
+    if phase == REG:
+        sp = float(np.linalg.norm(row.vt))
+        return row.n - row.law.mu_k * row.vt / (sp + row.law.eps_v)
+    if row.law.mu_k == 0.0 or e is None:
+        return row.n
+    return row.n - row.law.mu_k * e
+
+
+def solve_island(ik: IslandKin, closed) -> IslandSolution:
+    """Eq. 28 for the whole island with the closed contacts ``[(key, phase, e)]`` (acc level)."""
+    sol = IslandSolution()
+    sol.closed, sol.scale, sol.tau, sol.F = list(closed), ik.scale, {}, {}
+    if not closed:
+        sol.udot, sol.lam, sol.offsets, sol.A = ik.wQ.copy(), np.zeros(0), [], np.zeros((0, 0))
+        return sol
+    cols, rows, rhs, offsets, off = [], [], [], [], 0
+    for key, phase, e in closed:
+        r = ik.rows[key]
+        if phase == STICK:
+            cols.append(r.J.T @ r.B)
+            rows.append(r.B.T @ r.J)
+            rhs.append(-np.array([r.bias_n, r.t1 @ r.bias, r.t2 @ r.bias]))
+            offsets.append(off)
+            off += 3
+        else:
+            f = _fdir(r, phase, e)
+            cols.append((r.J.T @ f)[:, None])
+            rows.append((r.n @ r.J)[None, :])
+            rhs.append(np.array([-r.bias_n]))
+            offsets.append(off)
+            off += 1
+    X, Y, R = np.hstack(cols), np.vstack(rows), np.concatenate(rhs)
+    WX = ik.Winv @ X
+    A = Y @ WX
+    rhsA = R - Y @ ik.wQ
+    for (key, phase, e), o in zip(closed, offsets):
+        if phase in (SLIP, REG) and A[o, o] <= 0.0:
+            raise SimulationError("painleve", f"Painleve case at contact {ik.rows[key].name}: "
+                                  f"A_nn = {A[o, o]:.3g} <= 0 (no consistent normal force)")
+    Uu, s, Vt = np.linalg.svd(A)
+    rank = int(np.sum(s > s[0] * 1e-12)) if s.size else 0
+    lam = Vt[:rank].T @ ((Uu.T @ rhsA)[:rank] / s[:rank])
+    # one step of iterative refinement (as system.solve_body)
+    lam -= Vt[:rank].T @ ((Uu.T @ (A @ lam - rhsA))[:rank] / s[:rank])
+    res = A @ lam - rhsA
+    if np.linalg.norm(res) > 1e-8 * (np.linalg.norm(rhsA) + ik.scale / ik.M):
+        raise SimulationError("inconsistent", f"island {ik.bodies}: the closed contacts' "
+                              f"constraints are inconsistent (residual {np.linalg.norm(res):.3g})")
+    sol.udot = ik.wQ + WX @ lam
+    sol.lam, sol.offsets, sol.A = lam, offsets, A
+    for (key, phase, e), o in zip(closed, offsets):
+        r = ik.rows[key]
+        if phase == STICK:
+            t = lam[o:o + 3].copy()
+        else:
+            Fw = lam[o] * _fdir(r, phase, e)
+            t = np.array([lam[o], Fw @ r.t1, Fw @ r.t2])
+        sol.tau[key] = t
+        sol.F[key] = r.B @ t
+    return sol
+
+
+def contact_acc(ik, sol, key):
+    r = ik.rows[key]
+    return r.J @ sol.udot + r.bias
+
+
+def normal_acc(ik, sol, key) -> float:
+    """The gap's second derivative d/dt (n . v_c), m/s^2 (``n . a_c`` misses ``n_dot . v_c``)."""
+    r = ik.rows[key]
+    return float(r.n @ (r.J @ sol.udot)) + r.bias_n
+
+
+def _margin(ik, sol, key):
+    t = sol.tau[key]
+    ph = dict((k, p) for k, p, e in sol.closed)[key]
+    mu = ik.rows[key].law.mu_s
+    if ph == STICK and math.isfinite(mu):
+        return mu * t[0] - math.hypot(t[1], t[2])
+    return t[0]
+
+
+def initial_phase(row, tol):
+    law = row.law
+    if law.kind == "regularised":
+        return REG, None
+    if law.frictionless:
+        return SLIP, None
+    sp = float(np.linalg.norm(row.vt))
+    if sp <= tol.v:
+        return STICK, None
+    return SLIP, row.vt / sp
+
+
+def find_island_mode(model, ik, cand, phases, prefer_open=()):
+    """A consistent mode of the island (see the module doc); returns (phases, solution)."""
+    tol = model.tol
+    phases = dict(phases)
+    for k in prefer_open:
+        if k in phases:
+            phases[k] = (OPEN, None)
+    ftol = tol.force
+    atol = tol.acc * max(float(np.linalg.norm(model.scene.gravity)), 1.0)
+    seen = {}
+    max_pass = 6 * len(cand) + 10
+    for _ in range(max_pass):
+        closed = [(k, ph, e) for k, (ph, e) in sorted(phases.items()) if ph != OPEN]
+        sol = solve_island(ik, closed)
+        sc = sol.scale
+        viol = None
+        marg = {k: _margin(ik, sol, k) for k, ph, e in closed}
+        if marg:
+            kmin = min(marg, key=marg.get)
+            if marg[kmin] < -ftol * sc:
+                if sol.tau[kmin][0] < -ftol * sc:
+                    viol = (min(marg, key=lambda k: sol.tau[k][0]), (OPEN, None))
+                else:
+                    t = sol.tau[kmin]
+                    r = ik.rows[kmin]
+                    Ft = r.t1 * t[1] + r.t2 * t[2]
+                    viol = (kmin, (SLIP, -Ft / np.linalg.norm(Ft)))
+        if viol is None:
+            worst, wk = -atol, None
+            for k in cand:
+                if phases[k][0] == OPEN:
+                    an = normal_acc(ik, sol, k)
+                    if an < worst:
+                        worst, wk = an, k
+            if wk is not None:
+                viol = (wk, initial_phase(ik.rows[wk], tol))
+        if viol is None:
+            # slip onset: the direction must be that of the relative tangential acceleration
+            for k, ph, e in closed:
+                if ph != SLIP or e is None or float(np.linalg.norm(ik.rows[k].vt)) > tol.v:
+                    continue
+                for _ in range(200):
+                    a = contact_acc(ik, sol, k)
+                    at = a - ik.rows[k].n * (ik.rows[k].n @ a)
+                    na = float(np.linalg.norm(at))
+                    if na <= atol:
+                        break
+                    if float(at @ e) < 0.0 and na > atol:
+                        viol = (k, (STICK, None))
+                        break
+                    if float(np.linalg.norm(cross(e, at / na))) <= 1e-13:
+                        break
+                    e = at / na
+                    phases[k] = (SLIP, e)
+                    closed = [(kk, p, ee) for kk, (p, ee) in sorted(phases.items()) if p != OPEN]
+                    sol = solve_island(ik, closed)
+                if viol is not None:
+                    break
+        if viol is None:
+            for k in prefer_open:
+                if phases.get(k, (OPEN,))[0] != OPEN and abs(sol.tau[k][0]) <= ftol * sc:
+                    viol = (k, (OPEN, None))
+                    break
+        if viol is None:
+            return phases, sol
+        k, new = viol
+        if new[0] != phases[k][0]:
+            key = (k, new[0], tuple(sorted((kk, p[0]) for kk, p in phases.items())))
+            seen[key] = seen.get(key, 0) + 1
+            if seen[key] > 2:
+                break
+        phases[k] = new
+    raise SimulationError("no consistent mode", f"island {ik.bodies}: no consistent contact "
+                          f"mode found in {max_pass} passes")
+
+
+# ---------------------------------------------------------------- the engine's hooks
+def _closed_of(model, ik, keys):
+    out = []
+    for k in keys:
+        ph = model.phase[k]
+        if ph == OPEN:
+            continue
+        e = None
+        if ph == SLIP and ik.rows[k].law.mu_k > 0 and np.any(model.dref[k]):
+            e = model.dref[k]
+            vt = ik.rows[k].vt
+            m = (vt if vt @ e >= 0.0 else -vt) + model.v_dir * e
+            e = m / np.linalg.norm(m)
+        out.append((k, int(ph), e))
+    return out
+
+
+def island_solve(model, bodies, y):
+    """(IslandKin, IslandSolution) of an island in the current mode (cached per state)."""
+    key = (bodies, y.tobytes(), model.phase.tobytes())
+    c = getattr(model, "_isl_cache", None)
+    if c is not None and c[0] == key:
+        return c[1]
+    nc = _nc(model)
+    keys = [k for b in bodies for k in model.body_pairs[b] if model.phase[k] != OPEN]
+    keys += [nc + p.index for p in _bbs(model.scene)
+             if model.phase[nc + p.index] != OPEN and p.a in bodies]
+    ik = IslandKin(model, bodies, y, set(keys))
+    out = (ik, solve_island(ik, _closed_of(model, ik, sorted(keys))))
+    model._isl_cache = (key, out)
+    return out
+
+
+def island_view(model, b, y, all_pairs=False):
+    """``Model.solve``'s (bk, cks, BodySolution) for body ``b`` of an island."""
+    bodies = island_of(model, b)
+    ik, sol = island_solve(model, bodies, y)
+    bk = ik.bk[b]
+    ks = model.body_pairs[b] if all_pairs else [k for k in model.body_pairs[b]
+                                               if model.phase[k] != OPEN]
+    cks = {k: ik.cks[k] for k in ks}
+    i = ik.col[b]
+    closed = [(k, ph, e) for k, ph, e in sol.closed if k in model.body_pairs[b]]
+    tau = {k: sol.tau[k] for k, _, _ in closed}
+    F = {k: sol.F[k] for k, _, _ in closed}
+    return bk, cks, BodySolution(sol.udot[6 * i:6 * i + 6], closed, np.zeros(0), [],
+                                 np.zeros((0, 0)), None, sol.scale, tau, F)
+
+
+def island_power(model, y) -> float:
+    """Power dissipated at the closed body pairs, W (>= 0 for Coulomb friction)."""
+    nc = _nc(model)
+    P = 0.0
+    done = set()
+    for b, bodies in islands(model).items():
+        if bodies in done:
+            continue
+        done.add(bodies)
+        ik, sol = island_solve(model, bodies, y)
+        for k, F in sol.F.items():
+            if k >= nc:
+                P -= float(F @ ik.rows[k].vc)
+    return P
+
+
+def island_events(model, y, add):
+    """Register the closed body pairs' events (lift-off, cone, slip stop) with ``add``."""
+    nc = _nc(model)
+    done = set()
+    for b, bodies in islands(model).items():
+        if bodies in done:
+            continue
+        done.add(bodies)
+        ik0, _ = island_solve(model, bodies, y)
+        for k, ph, e in _closed_of(model, ik0, [k for k in ik0.rows if k >= nc]):
+            def sol_at(yy, bodies=bodies):
+                return island_solve(model, bodies, yy)
+            add(lambda t, yy, k=k, f=sol_at: f(yy)[1].tau[k][0] / f(yy)[1].scale, "bblift", k)
+            mu = ik0.rows[k].law.mu_s
+            if ph == STICK and math.isfinite(mu):
+                add(lambda t, yy, k=k, f=sol_at, mu=mu:
+                    (mu * f(yy)[1].tau[k][0] - math.hypot(*f(yy)[1].tau[k][1:])) / f(yy)[1].scale,
+                    "bbcone", k)
+            if ph == SLIP and e is not None:
+                d = model.dref[k].copy()
+                add(lambda t, yy, k=k, f=sol_at, d=d: float(f(yy)[0].rows[k].vt @ d),
+                    "bbslipstop", k)
+
+
+def _bb_touching(model, y, bodies=None):
+    from .bodycontact import bb_kin
+    out = []
+    for p in _bbs(model.scene):
+        if bodies is not None and p.a not in bodies and p.b not in bodies:
+            continue
+        if bb_kin(model.scene, p, y)[0] <= model.tol.gap:
+            out.append(p)
+    return out
+
+
+def has_island(model, b, y) -> bool:
+    """Is body ``b`` joined to another through a closed or touching body pair?"""
+    if island_of(model, b):
+        return True
+    return any(p.a == b or p.b == b for p in _bb_touching(model, y, {b}))
+
+
+def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, event_at=None):
+    """Resolve an event of the island around ``bodies``: impact, then the new mode; log events."""
+    from .bodycontact import bb_impact_island
+    scene, tol = model.scene, model.tol
+    nc = _nc(model)
+    bbs = _bbs(scene)
+    # the island: bodies joined through closed or touching body pairs
+    touching = {p.index for p in _bb_touching(model, y)}
+    isl = set(bodies)
+    grow = True
+    while grow:
+        grow = False
+        for p in bbs:
+            if (model.phase[nc + p.index] != OPEN or p.index in touching) and (
+                    (p.a in isl) != (p.b in isl)):
+                isl |= {p.a, p.b}
+                grow = True
+    isl = tuple(sorted(isl))
+    if initial:
+        done = model.__dict__.setdefault("_isl_initial", set())
+        if set(isl) <= done:
+            return y                    # resolved with another body of the island
+        done |= set(isl)
+    ik = IslandKin(model, isl, y)
+    # ---- impact: something in the island arrives with speed
+    appr = {k: float(r.n @ r.vc) for k, r in ik.rows.items()
+            if (model.phase[k] != OPEN or r.gap <= tol.gap)}
+    if appr and min(appr.values()) < -tol.v:
+        y = bb_impact_island(model, y, t, res, isl, [k for k in appr])
+        ik = IslandKin(model, isl, y)
+    cand = [k for k, r in ik.rows.items()
+            if (model.phase[k] != OPEN or r.gap <= tol.gap) and float(r.n @ r.vc) <= tol.v]
+    if not any(k >= nc for k in cand):
+        # no body pair holds: each body on its own (issue 9's mode search, same numbers)
+        for b in isl:
+            for p in bbs:
+                if b in (p.a, p.b) and model.phase[nc + p.index] != OPEN:
+                    model.phase[nc + p.index] = OPEN
+                    res.events.append(ContactEvent(t, "lift-off", p.name, scene.bodies[p.a].name,
+                                                   scene.bodies[p.b].name, {}))
+            y = event_at(model, law, b, y, t, res, cause=None if cause is None or (
+                cause[1] >= nc) else cause, initial=initial, island_ok=False)
+        return y
+    old = {k: int(model.phase[k]) for k in ik.rows}
+    phases = {}
+    for k in cand:
+        ph = model.phase[k]
+        r = ik.rows[k]
+        if ph == OPEN or ph == STICK:
+            phases[k] = initial_phase(r, tol)
+        elif ph == SLIP and np.any(model.dref[k]):
+            sp = float(np.linalg.norm(r.vt))
+            phases[k] = (SLIP, r.vt / sp) if sp > tol.v else initial_phase(r, tol)
+        else:
+            phases[k] = (int(ph), None)
+    prefer_open = []
+    if cause and cause[0] in ("lift", "bblift"):
+        prefer_open = [cause[1]]
+    # a body pair closes only when it must carry force (touching side by side with no
+    # force it stays open: no zero-force contact to lift off at once)
+    prefer_open += [k for k in cand if k >= nc and model.phase[k] == OPEN]
+    if cause and cause[0] in ("cone", "bbcone"):
+        # the sticking force reached its cone: start that contact slipping opposite to it
+        k = cause[1]
+        cur = next((island_of(model, b) for b in isl if island_of(model, b)), None)
+        if cur is not None:
+            _, s0 = island_solve(model, cur, y)
+            if k in s0.tau:
+                t_ = s0.tau[k]
+                r = ik.rows[k]
+                Ft = r.t1 * t_[1] + r.t2 * t_[2]
+                nf = float(np.linalg.norm(Ft))
+                if nf > 0 and t_[0] > tol.force * s0.scale:
+                    phases[k] = (SLIP, -Ft / nf)
+    if cause and cause[0] in ("slipstop", "bbslipstop"):
+        k = cause[1]
+        sp = float(np.linalg.norm(ik.rows[k].vt))
+        if sp > 100 * tol.v:
+            model.dref[k] = ik.rows[k].vt / sp
+            return y
+    new, sol = find_island_mode(model, ik, cand, phases, prefer_open)
+    for k in ik.rows:
+        ph, e = new.get(k, (OPEN, None))
+        model.phase[k] = ph
+        model.dref[k] = 0.0 if e is None else e
+        if ph == SLIP and e is None and ik.rows[k].law.mu_k > 0:
+            sp = float(np.linalg.norm(ik.rows[k].vt))
+            if sp > 0:
+                model.dref[k] = ik.rows[k].vt / sp
+    for k in ik.rows:
+        a, n = old[k], int(model.phase[k])
+        if a == n and not initial:
+            continue
+        if k < nc:
+            pair = scene.pairs[k]
+            name, body, surf = pair.name, scene.bodies[pair.body].name, pair.plane.name
+        else:
+            p = bbs[k - nc]
+            name, body, surf = p.name, scene.bodies[p.a].name, scene.bodies[p.b].name
+        info = {"tau": sol.tau[k].tolist()} if n != OPEN and k in sol.tau else {}
+        if n != OPEN:
+            info["island"] = [scene.bodies[b].name for b in isl]
+        kinds = []
+        if initial:
+            if n != OPEN:
+                kinds.append(PHASE_NAMES[n])
+        elif a == OPEN and n != OPEN:
+            kinds.append("touch-down")
+            if n == STICK or (n == SLIP and ik.rows[k].law.mu_k > 0):
+                kinds.append(PHASE_NAMES[n])
+        elif n == OPEN:
+            kinds.append("lift-off")
+        elif a == STICK and n == SLIP:
+            kinds.append("slip")
+        elif a in (SLIP, REG) and n == STICK:
+            kinds.append("stick")
+        for kind in kinds:
+            res.events.append(ContactEvent(t, kind, name, body, surf, info))
+    return y
+
+
+def bb_history(scene, segs):
+    """(tau (N, nbb, 3) N, phase (N, nbb) str) of the body pairs over the stored samples."""
+    from .engine import _Model
+    bbs = _bbs(scene)
+    nc = len(scene.pairs)
+    m = _Model(scene, None)
+    taus, phs = [], []
+    for t, Y, phase, dref, dense in segs:
+        m.phase, m.dref = phase, dref
+        for yi in Y:
+            tau = np.zeros((len(bbs), 3))
+            for p in bbs:
+                k = nc + p.index
+                if phase[k] != OPEN:
+                    _, sol = island_solve(m, island_of(m, p.a), yi)
+                    tau[p.index] = sol.tau[k]
+            taus.append(tau)
+            phs.append([PHASE_NAMES[int(phase[nc + p.index])] for p in bbs])
+    n = len(taus)
+    return (np.array(taus, float).reshape(n, len(bbs), 3),
+            np.array(phs, dtype=object).reshape(n, len(bbs)))

@@ -1,0 +1,148 @@
+"""Persistent body-body contact (issue 10, point 4): closed body pairs carrying force in one
+island with the bodies' plane contacts, against closed forms (island.py)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import multifric as mf
+from multifric.contact import (CapsulePart, CompositeBody, ContactScene, Coulomb, Plane,
+                               SpherePart, frictionless)
+from multifric.contact.bodycontact import add_body_contact, bb_kin
+
+G = 9.81
+
+
+def _ball(R, m, name):
+    return CompositeBody([SpherePart(R, mass=m, name="s")], name=name)
+
+
+def _drift(res, scale):
+    """max |E + E_diss - (E + E_diss)(0)| / scale (scale: the moving bodies' energy, J)."""
+    tot = res.E + res.E_diss
+    return float(np.max(np.abs(tot - tot[0]))) / scale
+
+
+def _closed_gap(res, sc, j=0):
+    return max((abs(bb_kin(sc, sc.body_pairs[j], y)[0])
+                for y, ph in zip(res.y, res.bb_phase[:, j]) if ph != "open"), default=0.0)
+
+
+def test_sphere_resting_on_a_resting_sphere_static_forces_are_the_weights():
+    sc = ContactScene()
+    sc.add_plane("ground")
+    R1, R2, m1, m2 = 0.1, 0.07, 2.0, 0.5
+    sc.add(_ball(R1, m1, "low"), position=(R1, 0, 0), law=Coulomb(0.5))
+    sc.add(_ball(R2, m2, "top"), position=(2 * R1 + R2, 0, 0), law=Coulomb(0.5))
+    add_body_contact(sc, "low", "top", law=Coulomb(0.4))
+    res = mf.contact.simulate(sc, 1.0)
+    assert res.status == "completed"
+    assert [(e.kind, e.contact) for e in res.events] == [("stick", "low/s@ground"),
+                                                        ("stick", "low/s~top/s")]
+    k = res.k("low/s@ground")
+    # the ground carries both weights, the pair the top ball's (round-off of 1e-12 relative)
+    assert np.allclose(res.tau[:, k, 0], (m1 + m2) * G, rtol=1e-12)
+    assert np.allclose(res.bb_tau[:, 0, 0], m2 * G, rtol=1e-12)
+    assert np.abs(res.bb_tau[:, 0, 1:]).max() <= 1e-12 and np.abs(res.tau[:, k, 1:]).max() <= 1e-12
+    assert np.abs(res.y[-1, :26] - res.y[0, :26]).max() <= 1e-12          # nothing moves
+    assert _drift(res, m2 * G * R2) <= 1e-12
+
+
+def test_two_spheres_side_by_side_pushed_together_on_an_incline_against_a_wall():
+    # frictionless incline (alpha) and wall across it: the upper ball presses on the lower
+    # with m_up g sin(alpha), the wall holds both, (m_lo + m_up) g sin(alpha); each ball on
+    # the incline m g cos(alpha)
+    a, R, m_lo, m_up = math.radians(25.0), 0.05, 1.0, 0.4
+    n = np.array([math.cos(a), math.sin(a), 0.0])
+    down = np.array([-math.sin(a), math.cos(a), 0.0])
+    sc = ContactScene()
+    sc.default_law = frictionless()
+    sc.planes.append(Plane.incline("incline", a))
+    sc.add_plane("wall", point=tuple(0.5 * down), normal=tuple(-down))
+    c_lo = 0.5 * down - R * down + R * n
+    sc.add(_ball(R, m_lo, "lo"), position=c_lo)
+    sc.add(_ball(R, m_up, "up"), position=c_lo - 2 * R * down)
+    add_body_contact(sc, "lo", "up")
+    res = mf.contact.simulate(sc, 0.5)
+    assert res.status == "completed"
+    tau = res.tau[-1]
+    assert tau[res.k("lo/s@wall"), 0] == pytest.approx((m_lo + m_up) * G * math.sin(a), rel=1e-12)
+    assert tau[res.k("lo/s@incline"), 0] == pytest.approx(m_lo * G * math.cos(a), rel=1e-12)
+    assert tau[res.k("up/s@incline"), 0] == pytest.approx(m_up * G * math.cos(a), rel=1e-12)
+    assert res.bb_tau[-1, 0, 0] == pytest.approx(m_up * G * math.sin(a), rel=1e-12)
+    assert np.abs(res.y[-1, :26] - res.y[0, :26]).max() <= 1e-12
+    assert _drift(res, m_up * G * R) <= 1e-12
+
+
+def _ball_on_heavy_ball(law, th0=0.2, M=1e8):
+    # the lower ball (1e8 kg, rolling-law on the ground) barely moves: the upper one's
+    # closed forms are those of a fixed sphere to O(m/M) = 3e-9
+    sc = ContactScene()
+    R1, R2, m = 0.1, 0.05, 0.3
+    sc.add_plane("ground", point=(-R1, 0.0, 0.0))      # heavy centre at height 0: E stays small
+    sc.add(_ball(R1, M, "low"), position=(0.0, 0.0, 0.0), law=Coulomb(math.inf))
+    L = R1 + R2
+    sc.add(_ball(R2, m, "top"), position=(L * math.cos(th0), L * math.sin(th0), 0.0))
+    add_body_contact(sc, "low", "top", law=law)
+    return sc, L, m
+
+
+@pytest.mark.parametrize("law, ratio", [(frictionless(), 2 / 3), (Coulomb(math.inf), 10 / 17)])
+def test_ball_leaves_a_stationary_ball_at_the_closed_form_angle(law, ratio):
+    # released at rest th0 from the top: frictionless it slides and leaves at
+    # cos th = 2/3 cos th0; rolling without slip (k = 2/5: T = 7/10 m v^2) at 10/17 cos th0
+    th0 = 0.2
+    sc, L, m = _ball_on_heavy_ball(law, th0)
+    res = mf.contact.simulate(sc, 0.6)
+    assert res.status == "completed"
+    lo = res.events_of("lift-off", "low/s~top/s")
+    assert len(lo) == 1
+    i = int(np.searchsorted(res.t, lo[0].t))
+    c = (res.y[i, 13] - res.y[i, 0]) / L
+    # 1e-8: O(m/M) of the heavy ball plus the lift-off event's location (measured 2e-10)
+    assert c == pytest.approx(ratio * math.cos(th0), abs=1e-8)
+    assert _closed_gap(res, sc) <= 1e-9            # the closed pair keeps its gap at 0
+    # the path on the sphere: speed^2 = 2 g L (cos th0 - cos th) / (1 or 7/5) at lift-off
+    v = res.y[i, 13 + 7:13 + 10]
+    k = 1.0 if law.frictionless else 7 / 5
+    assert v @ v == pytest.approx(2 * G * L * (math.cos(th0) - c) / k, rel=1e-8)
+    w = res.y[i, 13 + 10:13 + 13]
+    if law.frictionless:                            # no friction: no spin at all
+        assert np.abs(w).max() <= 1e-12
+    else:                                           # rolling on the ball: |omega| R2 = |v|
+        assert math.sqrt(w @ w) * 0.05 == pytest.approx(math.sqrt(v @ v), rel=1e-8)
+    # E + E_diss constant to 1e-8 of the top ball's energy scale through the whole run
+    # (the landing on the ground is an inelastic impact, booked in E_diss)
+    assert _drift(res, m * G * L) <= 1e-8
+    assert res.events_of("impact", "top/s@ground")
+
+
+def test_ball_sliding_along_a_capsule_ridge_then_rolling():
+    # a ball launched along the top of a capsule lying on the ground (held by its two
+    # sticking end contacts): kinetic friction mu_k m g brings it to rolling after
+    # t = 2 V / (7 mu g) at 5/7 V, exactly as on a plane; the capsule does not move
+    rc, Lc, R, m, V, mu = 0.05, 0.5, 0.03, 0.2, 0.5, 0.3
+    sc = ContactScene()
+    sc.add_plane("ground", point=(-rc, 0, 0))
+    sc.add(CompositeBody([CapsulePart((0, -Lc, 0), (0, Lc, 0), rc, mass=10.0, name="c")],
+                         name="cap"), position=(0, 0, 0), law=Coulomb(math.inf))
+    sc.add(_ball(R, m, "ball"), position=(rc + R, -0.3, 0), velocity=(0, V, 0))
+    add_body_contact(sc, "cap", "ball", law=Coulomb(mu))
+    res = mf.contact.simulate(sc, 0.2)
+    assert res.status == "completed"
+    st = res.events_of("stick", "cap/c~ball/s")
+    assert len(st) == 1 and st[0].t == pytest.approx(2 * V / (7 * mu * G), abs=1e-9)
+    # while sliding: v = V - mu g t; tau1 = m g; the friction mu m g
+    sl = res.bb_phase[:, 0] == "slip"
+    assert np.allclose(res.y[sl, 13 + 8], V - mu * G * res.t[sl], rtol=0, atol=1e-9)
+    assert np.allclose(res.bb_tau[sl, 0, 0], m * G, rtol=1e-9)
+    assert np.allclose(np.hypot(res.bb_tau[sl, 0, 1], res.bb_tau[sl, 0, 2]), mu * m * G,
+                       rtol=1e-9)
+    assert res.y[-1, 13 + 8] == pytest.approx(5 / 7 * V, rel=1e-9)
+    assert res.y[-1, 13 + 12] * R == pytest.approx(5 / 7 * V, rel=1e-9)   # rolls (spin n3)
+    assert np.abs(res.y[:, 7:13]).max() <= 1e-12               # the capsule stays put
+    assert _closed_gap(res, sc) <= 1e-9
+    # sliding losses: E_diss = the kinetic energy lost, 1/2 m V^2 (1 - 5/7) ... to 1e-8
+    assert _drift(res, 0.5 * m * V * V) <= 1e-8
+    assert res.E_diss[-1] == pytest.approx(0.5 * m * V * V * (1 - 5 / 7), rel=1e-8)
