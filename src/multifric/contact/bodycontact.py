@@ -1,4 +1,4 @@
-"""Body-body contact (issue 10, point 4): sphere and capsule pairs resolved as impacts.
+"""Body-body contact (issue 10, point 4): sphere, capsule and ellipsoid pairs; impacts.
 
 A :class:`BodyPair` joins a sphere or capsule part of body A and one of body
 B.  With ``c_A, c_B`` the closest points of their cores (centre or segment,
@@ -15,8 +15,14 @@ normal impulse >= 0, kinetic energy never increases), or, with
 none approaches).  After the jump each body's plane contacts get their new
 mode from the engine's mode search (e.g. a billiard ball starts sliding).
 
-Not done: persistent (force-carrying) body-body contact, friction impulses
-at body-body contacts, ellipsoid body-body pairs.
+A pair that touches without separating *closes* and carries force under
+its own friction law (``law=``): persistent contact, island.py.  A sphere
+part may also meet an ellipsoid part; the closest point is the compiled root
+search of closest.py.
+
+Not done: friction impulses at body-body impacts (the impulse is
+frictionless; the persistent contact's friction is exact Coulomb),
+ellipsoid-ellipsoid and ellipsoid-capsule pairs.
 """
 
 from __future__ import annotations
@@ -62,6 +68,13 @@ class Shape:
     q: np.ndarray
     radius: float
     name: str
+    axes: np.ndarray = None     # ellipsoid: semi-axes (m) along the columns of R (body frame)
+    R: np.ndarray = None
+
+    @property
+    def size(self) -> float:
+        """A length of the part (m): radius, or the largest semi-axis."""
+        return self.radius if self.axes is None else float(np.max(self.axes))
 
 
 def _world(scene, b, sh, y):
@@ -111,7 +124,25 @@ def bb_kin(scene, pair: BodyPair, y):
     sa, sb = pair.fa, pair.fb
     xa, Pa, Qa = _world(scene, pair.a, sa, y)
     xb, Pb, Qb = _world(scene, pair.b, sb, y)
-    if sa.kind == "sphere" and sb.kind == "sphere":
+    if sa.kind == "ellipsoid" or sb.kind == "ellipsoid":
+        # sphere-ellipsoid: the sphere centre's closest point on the ellipsoid by the
+        # compiled root search (closest.py); the ellipsoid's "core" is that surface point
+        from .closest import ellipsoid_closest
+        se, be, ce, cs = (sa, pair.a, Pa, Pb) if sa.kind == "ellipsoid" else (sb, pair.b, Pb, Pa)
+        o = BODY_STATES * be
+        Ce = quat_to_C(y[o + 3:o + 7]) @ se.R
+        x, lam, _ = ellipsoid_closest(Ce.T @ (cs - ce), se.axes)
+        xw = ce + Ce @ x
+        ne = Ce @ (x / se.axes**2)
+        ne /= np.linalg.norm(ne)                 # outward normal at the closest point
+        dist = float(ne @ (cs - xw))             # signed: < 0 with the centre inside
+        rs = sa.radius + sb.radius               # the sphere's (the ellipsoid's is 0)
+        gap = dist - rs
+        if sa.kind == "ellipsoid":               # n points from B (sphere) to A
+            n = -ne
+            return gap, n, xw - xa, cs + rs * n - xb
+        return gap, ne, cs - rs * ne - xa, xw - xb
+    elif sa.kind == "sphere" and sb.kind == "sphere":
         ca, cb = Pa, Pb
     elif sa.kind == "sphere":
         ca, cb = Pa, _closest_on_segment(Pa, Pb, Qb)
@@ -139,22 +170,24 @@ def bb_event_gap(scene, pair: BodyPair, y, n0):
     gap, n = bb_kin(scene, pair, y)[:2]
     if float(n @ n0) > 0.0:
         return gap
-    return -(gap + pair.fa.radius + pair.fb.radius)
+    return -(gap + pair.fa.size + pair.fb.size)
 
 
 def _feature(scene, body, part):
-    from .geometry import CapsulePart, SpherePart
+    from .geometry import CapsulePart, EllipsoidPart, SpherePart
     names = [b.name for b in scene.bodies]
     if body not in names:
         raise ParameterError("body", body, f"no such body; bodies: {', '.join(names)}")
     bi = names.index(body)
     bd = scene.bodies[bi]
     parts = [p for p in bd.parts if part is None or p.name == part]
-    if len(parts) != 1 or not isinstance(parts[0], (SpherePart, CapsulePart)):
+    if len(parts) != 1 or not isinstance(parts[0], (SpherePart, CapsulePart, EllipsoidPart)):
         raise ParameterError(f"body {body!r} part", part,
-                             "must name one sphere or capsule part (sphere and capsule pairs "
-                             "only)")
+                             "must name one sphere, capsule or ellipsoid part")
     pt = parts[0]
+    if isinstance(pt, EllipsoidPart):
+        c = pt.centre - bd.com
+        return bi, Shape("ellipsoid", c, c, 0.0, pt.name, pt.axes.copy(), pt.R.copy())
     if isinstance(pt, SpherePart):
         c = pt.centre - bd.com
         return bi, Shape("sphere", c, c, pt.radius, pt.name)
@@ -187,6 +220,10 @@ def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b
         raise ParameterError("body pair", (body_a, body_b), "must join two different bodies")
     a, fa = _feature(scene, body_a, part_a)
     b, fb = _feature(scene, body_b, part_b)
+    if fa.kind == "ellipsoid" and fb.kind != "sphere" or fb.kind == "ellipsoid" and fa.kind != "sphere":
+        raise ParameterError("body pair", f"{body_a}/{fa.name}~{body_b}/{fb.name}",
+                             f"cannot touch: no contact geometry for {fa.kind}-{fb.kind} "
+                             "(sphere-sphere, sphere-capsule, capsule-capsule, sphere-ellipsoid)")
     e = check_coefficient("e_n", e_n)
     pairs = scene.__dict__.setdefault("body_pairs", [])
     p = BodyPair(len(pairs), a, b, fa, fb, e, f"{body_a}/{fa.name}~{body_b}/{fb.name}", law)

@@ -148,7 +148,7 @@ def bb_row(model, j, y, col):
     gap, n, ra, rb, v = _bb_vrel(scene, p, y, wa, wb)
     # bias: d/dt v_c(q, u) at fixed u, Richardson on central differences along q_dot
     w = {p.a: wa, p.b: wb}
-    L = p.fa.radius + p.fb.radius
+    L = p.fa.size + p.fb.size
     sp = max(float(np.linalg.norm(y[BODY_STATES * b + 7:BODY_STATES * b + 10]))
              + float(np.linalg.norm(w[b])) * (L + float(np.linalg.norm(ra if b == p.a else rb)))
              for b in (p.a, p.b))
