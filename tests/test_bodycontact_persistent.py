@@ -146,3 +146,50 @@ def test_ball_sliding_along_a_capsule_ridge_then_rolling():
     # sliding losses: E_diss = the kinetic energy lost, 1/2 m V^2 (1 - 5/7) ... to 1e-8
     assert _drift(res, 0.5 * m * V * V) <= 1e-8
     assert res.E_diss[-1] == pytest.approx(0.5 * m * V * V * (1 - 5 / 7), rel=1e-8)
+
+
+def test_ball_dropped_on_a_resting_ball_bounces_then_closes_zeno_guard():
+    # e_n = 0.5 between the balls; the lower one rests on the ground (inelastic plane row in
+    # the island impulse), so the upper one rebounds at e times its approach speed: impact j
+    # at t0 + 2 (v0/g) e (1 - e^j)/(1 - e); below V_REST = 1e-3 m/s the pair's impact is
+    # inelastic and it closes: after J = ceil(ln(V_REST/v0)/ln e) + 1 impacts, then rest
+    from multifric.contact.island import V_REST
+    sc = ContactScene()
+    sc.add_plane("ground")
+    R1, R2, m1, m2, h0, e = 0.1, 0.05, 2.0, 0.5, 0.2, 0.5
+    sc.add(_ball(R1, m1, "low"), position=(R1, 0, 0))
+    sc.add(_ball(R2, m2, "top"), position=(2 * R1 + R2 + h0, 0, 0))
+    add_body_contact(sc, "low", "top", e_n=e, law=Coulomb(0.3))
+    res = mf.contact.simulate(sc, 1.0)
+    assert res.status == "completed"
+    imp = res.events_of("impact", "low/s~top/s")
+    v0 = math.sqrt(2 * G * h0)
+    J = math.ceil(math.log(V_REST / v0) / math.log(e)) + 1
+    assert len(imp) == J
+    t0 = v0 / G
+    for j, ev in enumerate(imp[:8]):
+        # event location (rtol 1e-10) accumulates over the bounces: measured <= 2.2e-10 s
+        assert ev.t == pytest.approx(t0 + 2 * (v0 / G) * e * (1 - e**j) / (1 - e), abs=1e-9)
+        assert ev.info["approach_speed"] == pytest.approx(v0 * e**j, abs=1e-9)   # m/s, likewise
+    assert res.bb_phase[-1, 0] == "stick"
+    assert res.bb_tau[-1, 0, 0] == pytest.approx(m2 * G, rel=1e-12)
+    assert res.tau[-1, res.k("low/s@ground"), 0] == pytest.approx((m1 + m2) * G, rel=1e-12)
+    # everything dissipated: E_diss = m2 g h0 (the rest position within ~1e-11 m)
+    assert res.E_diss[-1] == pytest.approx(m2 * G * h0, rel=1e-9)
+    assert _drift(res, m2 * G * h0) <= 1e-10
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["billiards", "--set", "d=-0.01"], ["'striker'", "'object'", "depth 0.01 m"]),
+    (["newtons-cradle", "--set", "d=-0.005"], ["'ball1'", "'ball2'", "depth 0.005 m"]),
+    (["billiards", "--set", "e_n=1.5"], ["e_n", "[0, 1]"]),
+    (["newtons-cradle", "--set", "e_n=-0.2"], ["e_n", "[0, 1]"]),
+    (["superball", "--set", "e_t=1.5"], ["e_t", "[-1, 1]"]),
+    (["hopping-sphere", "--impact", "superball:1,2"], ["e_t", "[-1, 1]"])])
+def test_cli_bad_impact_input_one_line_exit_2(argv, words, capsys):
+    from multifric.cli import main
+    assert main(["run", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    for w in words:
+        assert w in err
