@@ -65,7 +65,8 @@ def main(phi_deg=30.0):
     ang = math.degrees(math.acos(va @ vb / (np.linalg.norm(va) * np.linalg.norm(vb))))
     print(f"cut angle {phi_deg:g} deg: hit at t = {hit.t:.12f} s (closed form {cf['t_hit']:.12f})")
     print(f"angle between the paths after the hit = {ang:.12f} deg (90-degree rule)")
-    err_after = max(np.abs(va - cf["v_striker_after"]).max(), np.abs(vb - cf["v_object_after"]).max())
+    err_after = max(np.abs(va - cf["v_striker_after"]).max(),
+                    np.abs(vb - cf["v_object_after"]).max())
     print(f"post-impact velocity error = {err_after:.3e} m/s")
     rows = []
     for name, key in (("striker", "v_striker_final"), ("object", "v_object_final")):

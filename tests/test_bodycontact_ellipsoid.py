@@ -24,7 +24,8 @@ def _slsqp_closest(c, ax, R=np.eye(3), centre=np.zeros(3)):
         return d @ A2inv @ d - 1.0
     y0 = centre + (c - centre) / math.sqrt(con(c) + 1.0)          # radial projection
     r = minimize(lambda y: (y - c) @ (y - c), y0, jac=lambda y: 2 * (y - c), method="SLSQP",
-                 constraints=[{"type": "eq", "fun": con, "jac": lambda y: 2 * A2inv @ (y - centre)}],
+                 constraints=[{"type": "eq", "fun": con,
+                               "jac": lambda y: 2 * A2inv @ (y - centre)}],
                  options={"ftol": 1e-16, "maxiter": 500})
     nrm = A2inv @ (r.x - centre)
     return r.x, nrm / np.linalg.norm(nrm)

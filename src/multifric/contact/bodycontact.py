@@ -183,7 +183,8 @@ def _feature(scene, body, part):
     parts = [p for p in bd.parts if part is None or p.name == part]
     if len(parts) != 1 or not isinstance(parts[0], (SpherePart, CapsulePart, EllipsoidPart)):
         raise ParameterError(f"body {body!r} part", part,
-                             "must name one sphere, capsule or ellipsoid part")
+                             "must name one sphere or capsule part (or an ellipsoid part, "
+                             "against a sphere)")
     pt = parts[0]
     if isinstance(pt, EllipsoidPart):
         c = pt.centre - bd.com
@@ -220,7 +221,7 @@ def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b
         raise ParameterError("body pair", (body_a, body_b), "must join two different bodies")
     a, fa = _feature(scene, body_a, part_a)
     b, fb = _feature(scene, body_b, part_b)
-    if fa.kind == "ellipsoid" and fb.kind != "sphere" or fb.kind == "ellipsoid" and fa.kind != "sphere":
+    if "ellipsoid" in (fa.kind, fb.kind) and "sphere" not in (fa.kind, fb.kind):
         raise ParameterError("body pair", f"{body_a}/{fa.name}~{body_b}/{fb.name}",
                              f"cannot touch: no contact geometry for {fa.kind}-{fb.kind} "
                              "(sphere-sphere, sphere-capsule, capsule-capsule, sphere-ellipsoid)")

@@ -499,6 +499,18 @@ def has_island(model, b, y) -> bool:
     return any(p.a == b or p.b == b for p in _bb_touching(model, y, {b}))
 
 
+def _cause_of(scene, cause, b):
+    """The part of an event's cause that belongs to body ``b`` (None if none)."""
+    if cause is None:
+        return None
+    kind, i = cause
+    if kind in ("margin", "mnmargin"):
+        return cause if i == b else None
+    if i < len(scene.pairs) and scene.pairs[i].body == b:
+        return cause
+    return None
+
+
 def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, event_at=None):
     """Resolve an event of the island around ``bodies``: impact, then the new mode; log events."""
     from .bodycontact import bb_impact_island
@@ -539,8 +551,8 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
                     model.phase[nc + p.index] = OPEN
                     res.events.append(ContactEvent(t, "lift-off", p.name, scene.bodies[p.a].name,
                                                    scene.bodies[p.b].name, {}))
-            y = event_at(model, law, b, y, t, res, cause=None if cause is None or (
-                cause[1] >= nc) else cause, initial=initial, island_ok=False)
+            y = event_at(model, law, b, y, t, res, cause=_cause_of(scene, cause, b),
+                         initial=initial, island_ok=False)
         return y
     old = {k: int(model.phase[k]) for k in ik.rows}
     phases = {}
