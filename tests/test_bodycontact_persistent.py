@@ -193,3 +193,30 @@ def test_cli_bad_impact_input_one_line_exit_2(argv, words, capsys):
     assert err.count("\n") == 1 and "Traceback" not in err
     for w in words:
         assert w in err
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_body_pair_bias_matches_the_gap_second_derivative_of_two_spheres(seed):
+    # the island's finite-difference bias against the closed form for two spheres centred
+    # at their mass centres: at zero accelerations the gap's second derivative is
+    # (|d_dot|^2 - (n . d_dot)^2) / |d|, d = x_A - x_B (spins do not move the gap)
+    from multifric.contact.engine import _Model
+    from multifric.contact.island import bb_row
+    from multifric.contact.system import Tolerances
+    rng = np.random.default_rng(seed)
+    sc = ContactScene(gravity=(0.0, 0.0, 0.0))
+    sc.add_plane("far", point=(-10.0, 0.0, 0.0))
+    d = rng.normal(size=3)
+    d *= 0.3 / np.linalg.norm(d)
+    sc.add(_ball(0.1, 1.0, "A"), position=d, velocity=rng.normal(size=3),
+           omega=rng.normal(size=3) * 5)
+    sc.add(_ball(0.2, 2.0, "B"), position=(0, 0, 0), velocity=rng.normal(size=3),
+           omega=rng.normal(size=3) * 5)
+    add_body_contact(sc, "A", "B")
+    y = sc.initial_state()
+    row, _ = bb_row(_Model(sc, Tolerances()), 0, y, {0: 0, 1: 1})
+    dd = y[7:10] - y[13 + 7:13 + 10]
+    n = d / np.linalg.norm(d)
+    want = (dd @ dd - (n @ dd) ** 2) / np.linalg.norm(d)
+    # Richardson-extrapolated central differences: O(h^4) with h |q_dot| = 1e-3 (r_A + r_B)
+    assert row.bias_n == pytest.approx(want, rel=1e-9)
