@@ -73,6 +73,8 @@ def _bbs(scene):
 
 def islands(model) -> dict:
     """{body: tuple of the island's bodies} for bodies joined by closed body pairs."""
+    if not _bbs(model.scene):
+        return {}                       # no body pairs: every body its own (issue 9's path)
     key = model.phase.tobytes()
     if getattr(model, "_isl_key", None) == key:
         return model._isl

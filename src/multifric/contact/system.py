@@ -20,9 +20,10 @@ smooth convex part via its support map).
 * regularised: as slipping with ``e`` replaced by ``v_t/(|v_t| + eps_v)``;
 * open: no unknown, no row.
 
-Bodies touch only fixed planes, so every body is its own *island*: the RHS
-solves one small system per body and the cost is linear in the number of
-bodies.  The Schur complement ``A = Y W^-1 X`` is solved by SVD: its minimum-
+A body touching only fixed planes is its own *island*: the RHS solves one
+small system per body and the cost is linear in the number of bodies.
+Bodies joined by closed body pairs are solved together as one island
+(issue 10, island.py).  The Schur complement ``A = Y W^-1 X`` is solved by SVD: its minimum-
 norm solution gives the unique accelerations even when the contacts are
 redundant (``A`` singular; the forces then differ by ``N z``, ``N`` its null
 space, and ``X N z = 0`` whenever the rows are redundant); the reported
