@@ -220,3 +220,35 @@ def test_body_pair_bias_matches_the_gap_second_derivative_of_two_spheres(seed):
     want = (dd @ dd - (n @ dd) ** 2) / np.linalg.norm(d)
     # Richardson-extrapolated central differences: O(h^4) with h |q_dot| = 1e-3 (r_A + r_B)
     assert row.bias_n == pytest.approx(want, rel=1e-9)
+
+
+@pytest.mark.slow
+def test_ball_falling_on_a_ball_settles_rolls_slips_and_leaves_keeping_the_books():
+    # the whole life of a pair: Zeno bounces (e_n 0.5) onto a ball resting on rough ground,
+    # the pair closes, slips, sticks (rolls on the ball), slips again, lifts off at tau1 = 0,
+    # and the ball lands.  Invariants: E + E_diss constant, E_diss never decreases, the pair's
+    # normal force is >= 0 while closed and ~0 at the lift-off
+    sc = ContactScene()
+    sc.add_plane("ground")
+    R1, R2, m1, m2, th0 = 0.1, 0.07, 2.0, 0.5, 0.05
+    L = R1 + R2
+    sc.add(_ball(R1, m1, "low"), position=(R1, 0, 0), law=Coulomb(0.5))
+    sc.add(_ball(R2, m2, "top"), position=(R1 + L * math.cos(th0), L * math.sin(th0), 0.01),
+           law=Coulomb(0.5))
+    add_body_contact(sc, "low", "top", law=Coulomb(0.3), e_n=0.5)
+    res = mf.contact.simulate(sc, 1.5)
+    assert res.status == "completed"
+    kinds = [e.kind for e in res.events if e.contact == "low/s~top/s"]
+    assert "touch-down" in kinds and kinds[-3:] == ["stick", "slip", "lift-off"]
+    assert res.events_of("impact", "top/s@ground")
+    assert _drift(res, m2 * G * L) <= 1e-8                 # measured 4e-12
+    # sticking contacts' power F . v_c with v_c at the integration tolerance: measured
+    # -2.2e-12 J (2.7e-12 of m g L) over one rolling step
+    assert np.all(np.diff(res.E_diss) >= -1e-10 * m2 * G * L)
+    closed = res.bb_phase[:, 0] != "open"
+    assert res.bb_tau[closed, 0, 0].min() >= -1e-9 * m2 * G
+    lo = res.events_of("lift-off", "low/s~top/s")[0]
+    i = int(np.searchsorted(res.t, lo.t, side="left"))
+    assert res.bb_phase[i, 0] != "open" and res.t[i] == lo.t  # the last closed sample
+    assert abs(res.bb_tau[i, 0, 0]) <= 1e-6 * m2 * G       # tau1 fell through 0 there
+    assert _closed_gap(res, sc) <= 1e-9
