@@ -124,6 +124,10 @@ if ClassicalKaneLevinson is not None:
         ("eps1 = eps2", lambda: ClassicalKaneLevinson(0.3, 0.3, eps1=1e-6, eps2=1e-6), "eps1",
          "1e-06", "must be < eps2"),
         ("eps1 <= 0", lambda: ClassicalKaneLevinson(0.3, 0.3, eps1=0.0), "eps1", "0", "> 0"),
+        ("eps_t >= eps2", lambda: ClassicalKaneLevinson(0.3, 0.3, 1e-6, 2e-6, eps_t=2e-6),
+         "eps_t", "2e-06", "must be < eps2=2e-06"),
+        ("eps_t <= 0", lambda: ClassicalKaneLevinson(0.3, 0.3, eps_t=-1e-7), "eps_t", "-1e-07",
+         "> 0"),
     ]
 
 

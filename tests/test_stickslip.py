@@ -113,28 +113,65 @@ def test_new_law_agrees_with_coulomb_short(mu_s, mu_k, t_end):
 
 
 def test_compare_prints_coulomb_reference_and_errors():
-    recs = compare("rattleback", laws=["coulomb-two-phase:1e-6", "two-phase:1e-5"],
+    recs = compare("rattleback", laws=["coulomb-two-phase:1e-6", "two-phase:1e-5",
+                                       "classical:1e-5:eps_t=1e-6"],
                    reference="coulomb", t_end=0.5, rtol=1e-9, atol=1e-9, mu_s=0.25, mu_k=0.2)
     assert recs[0]["reference"] and recs[0]["law"] == "coulomb"
     assert abs(recs[0]["value"] - _ref(0.25, 0.2, 0.5).q1_deg[-1]) <= 1e-9  # same run
     assert abs(recs[1]["error"]) <= 1e-4          # the new law
     assert abs(recs[2]["error"]) >= 0.1           # the paper's law creeps (observed -0.24 deg)
     assert recs[1]["n_sticks"] == recs[0]["n_sticks"] == 6
+    # the classical law with the following transition, from a spec (eps2 = 2 eps1)
+    assert recs[3]["params"]["eps_t"] == 1e-6 and recs[3]["params"]["eps2"] == 2e-5
+    assert abs(recs[3]["error"]) <= 1e-4 and recs[3]["n_sticks"] == 6
+
+
+# ---- the classical law's transition at a grazing breakaway (mu_s = mu_k) ---------------
+def _classical_err(e1, e2, eps_t=None, t_end=0.3):
+    ref = _ref(0.2, 0.2, t_end)
+    res = _run(ClassicalKaneLevinson(0.2, 0.2, e1, e2, eps_t=eps_t), 0.2, 0.2, t_end,
+               rtol=1e-10)
+    assert _sticks(res) == ref.n_sticks
+    return res.q1_deg[-1] - ref.q1_deg[-1]
+
+
+def test_classical_fixed_v0_error_is_O_eps2_and_eps_t_removes_it():
+    # Diagnosis of the classical law's miss at mu_s = mu_k (issue 15): Ref. 6's
+    # transition keeps eq. 49's fixed v0 up to eps2 while the slip grows along another
+    # direction (the contact's inverse mass is anisotropic), and at a grazing breakaway
+    # the transition lasts ~ sqrt(eps2 / jerk).  The error is O(eps2), independent of
+    # eps1.  eps2 is amplified here (1e-4, 2e-4) so that 0.3 s shows it above the
+    # integration error (~1e-6 deg).
+    a = _classical_err(1e-5, 1e-4)
+    b = _classical_err(1e-5, 2e-4)
+    c = _classical_err(1e-6, 1e-4)
+    assert abs(a) >= 1e-4                     # observed -3.31e-4 deg
+    assert 1.8 <= b / a <= 2.6                # ~ linear in eps2 (observed 2.26)
+    assert abs(c / a - 1.0) <= 0.02           # not eps1 (observed 0.1 %)
+    # the transition friction following the slip (eps_t = 1e-6 m/s): observed -2.4e-6 deg
+    d = _classical_err(1e-5, 2e-4, eps_t=1e-6)
+    assert abs(d) <= 0.05 * abs(b)
 
 
 # ---- the acceptance runs (5 s) ----------------------------------------------------------
-_SLOW_CASES = [(law, eps, rtol) for law in ("coulomb-two-phase", "classical")
+# "classical" is Ref. 6's law (fixed v0 in the transition, eps2 = 2 eps1); "classical-t"
+# the same law with eps_t = eps1/10 (the transition friction follows the slip).  The full
+# table (q1, error, sticks, nfev for every cell and the paper's law) is
+# benchmarks/stickslip_table.py.
+_SLOW_CASES = [(law, eps, rtol) for law in ("coulomb-two-phase", "classical-t", "classical")
                for eps in (1e-5, 1e-6, 1e-7) for rtol in (1e-9, 1e-10)]
-# measured q1(5 s) errors against the Coulomb reference (127.703461 deg at mu_s = mu_k =
-# 0.2): the classical law at eps1 = 1e-5 is off by -0.0238 deg (its transition keeps the
-# fixed direction v0 of eq. 49 up to eps2 = 2e-5 m/s, which at mu_s = mu_k is not the
-# direction Coulomb's slip takes); at eps1 = 1e-6 / 1e-7 it is within -0.0022 / +0.0007.
+# measured q1(5 s) errors of Ref. 6's fixed-v0 classical law against the Coulomb
+# reference (127.703461 deg at mu_s = mu_k = 0.2): -0.0238 deg at eps1 = 1e-5 (the O(eps2)
+# transition error above: -1350 deg/(m/s) x eps2), -0.0022 / +0.0007 at 1e-6 / 1e-7.
+# With eps_t = eps1/10: -0.0032 deg at eps1 = 1e-5, <= 3e-5 deg at 1e-6 and 1e-7.
 _XFAIL = {("classical", 1e-5, 0.2)}
 
 
 def _law(name, mu_s, mu_k, eps):
     if name == "classical":
         return ClassicalKaneLevinson(mu_s, mu_k, eps, 2 * eps)
+    if name == "classical-t":
+        return ClassicalKaneLevinson(mu_s, mu_k, eps, 2 * eps, eps_t=eps / 10)
     return CoulombTwoPhase(mu_s, mu_k, eps)
 
 
@@ -143,8 +180,8 @@ def _law(name, mu_s, mu_k, eps):
 @pytest.mark.parametrize("name,eps,rtol", _SLOW_CASES)
 def test_laws_converge_to_coulomb_5s(mu_s, mu_k, name, eps, rtol, request):
     if (name, eps, mu_s) in _XFAIL:
-        request.applymarker(pytest.mark.xfail(strict=True, reason="classical eps1=1e-5 at "
-                                              "mu_s = mu_k: -0.024 deg (see _XFAIL)"))
+        request.applymarker(pytest.mark.xfail(strict=True, reason="Ref. 6's fixed v0, eps1="
+                                              "1e-5 at mu_s = mu_k: -0.024 deg (see _XFAIL)"))
     ref = _ref(mu_s, mu_k, 5.0)
     assert ref.status == "completed"
     res = _run(_law(name, mu_s, mu_k, eps), mu_s, mu_k, 5.0, rtol=rtol)
@@ -153,12 +190,15 @@ def test_laws_converge_to_coulomb_5s(mu_s, mu_k, name, eps, rtol, request):
 
 
 @pytest.mark.slow
-def test_new_law_cheaper_than_paper_law_5s():
-    new = _run(CoulombTwoPhase(0.25, 0.2, 1e-6), 0.25, 0.2, 5.0)
-    paper = _run(TwoPhase(0.25, 0.2, 1e-6), 0.25, 0.2, 5.0)
-    assert new.nfev < paper.nfev / 5          # observed 69,809 vs 1,330,151
-    ref = _ref(0.25, 0.2, 5.0)
-    assert abs(paper.q1_deg[-1] - ref.q1_deg[-1]) > 5.0   # the creep error (observed 12.9 deg)
+@pytest.mark.parametrize("mu_s,mu_k", [(0.25, 0.2), (0.2, 0.2)])
+def test_new_law_cheaper_than_paper_law_5s(mu_s, mu_k):
+    new = _run(CoulombTwoPhase(mu_s, mu_k, 1e-6), mu_s, mu_k, 5.0)
+    paper = _run(TwoPhase(mu_s, mu_k, 1e-6), mu_s, mu_k, 5.0)
+    # observed 69,818 vs 1,330,160 (mu_s = 0.25) and 290,527 vs 4,184,870 (mu_s = mu_k)
+    assert new.nfev < paper.nfev / 5
+    ref = _ref(mu_s, mu_k, 5.0)
+    # the paper's law creeps: observed -12.9 deg (mu_s = 0.25), -0.20 deg (mu_s = mu_k)
+    assert abs(paper.q1_deg[-1] - ref.q1_deg[-1]) > (5.0 if mu_s > mu_k else 0.1)
 
 
 # ---- property ---------------------------------------------------------------------------
@@ -172,7 +212,8 @@ def test_property_laws_agree_with_coulomb(mu_s, ratio, u1, eps):
     sc = _scene(mu_s, mu_k, u1=u1)
     ref = CoulombReference(sc, rtol=1e-10, atol=1e-12, v_stop=1e-9).run(t_end)
     assert ref.status == "completed"
-    for law in (CoulombTwoPhase(mu_s, mu_k, eps), ClassicalKaneLevinson(mu_s, mu_k, eps, 2 * eps)):
+    for law in (CoulombTwoPhase(mu_s, mu_k, eps), ClassicalKaneLevinson(mu_s, mu_k, eps, 2 * eps),
+                ClassicalKaneLevinson(mu_s, mu_k, eps, 2 * eps, eps_t=eps / 10)):
         res = mf.simulate(_scene(mu_s, mu_k, law, u1=u1), t_end, rtol=1e-10, atol=1e-10)
         assert res.status == "completed"
         assert _sticks(res) == ref.n_sticks

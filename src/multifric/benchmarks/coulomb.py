@@ -79,6 +79,8 @@ class CoulombResult:
         Right-hand-side evaluations.
     status : str
         ``"completed"`` or the reason the run stopped.
+    n_steps : int
+        Accepted DOP853 steps (the mean step is ``t_end / n_steps``).
     """
 
     t: np.ndarray
@@ -92,6 +94,7 @@ class CoulombResult:
     event_y: list = field(default_factory=list)
     nfev: int = 0
     status: str = "completed"
+    n_steps: int = 0
 
     @property
     def n_sticks(self) -> int:
@@ -143,6 +146,7 @@ class CoulombReference:
         self.max_switches = int(max_switches_per_instant)
         self.substeps = int(substeps)
         self.nfev = 0
+        self.n_steps = 0
         if self.sys._py_bodies:
             raise ParameterError("scene", scene.name, "the Coulomb reference needs a body with "
                                  "a compiled contact formula (ellipsoid or sphere)")
@@ -360,7 +364,7 @@ class CoulombReference:
             taus.append(self._stick(Y[j], kin)[1])
         q1 = np.degrees(np.unwrap(np.array(q1)))
         return CoulombResult(ts, Y, q1, phs, np.array(vs), np.array(tau), np.array(taus),
-                             events, event_y, self.nfev, status)
+                             events, event_y, self.nfev, status, self.n_steps)
 
     def _segment(self, phase, s, t0, y0, t_end, evs):
         """Integrate one phase until an event; (t1, pieces, hit) or a failure string.
@@ -378,6 +382,7 @@ class CoulombReference:
         m = self.substeps
         while solver.status == "running":
             msg = solver.step()
+            self.n_steps += 1
             if solver.status == "failed":
                 return f"solver failed: {msg}"
             ta, tb = solver.t_old, solver.t

@@ -12,6 +12,7 @@ import math
 from ..errors import ParameterError, check_positive
 from .base import (SLIP, STICK, TRANSITION, EventSpec, FrictionLaw, Phase, check_eps,
                    cone_margin, directed_rows, stick_rows)
+from .continuous import continuous_factor
 from .two_phase import breakaway_direction
 
 __all__ = ["ClassicalKaneLevinson", "SWITCH_POLICIES", "STEP_CHECK", "slip_direction"]
@@ -49,7 +50,8 @@ class ClassicalKaneLevinson(FrictionLaw):
         -> ``transition``.
     ``transition``
         ``F_f = -mu_k tau1 v0`` (fixed direction).  When ``|v| > eps2``
-        -> ``slip``.
+        -> ``slip``.  With ``eps_t`` given (not Ref. 6; see below):
+        ``F_f = -mu_k tau1 (v + eps_t v0)/(|v| + eps_t)``.
     ``slip``
         ``F_f = -mu_k tau1 v/|v|`` (eq. 2).  When ``|v| <= eps1``
         -> ``stick``.
@@ -68,6 +70,25 @@ class ClassicalKaneLevinson(FrictionLaw):
       before the exact rolling instant.
     * A run starting with ``|v| <= eps1`` starts sticking (or in transition
       if sticking is impossible); otherwise it starts slipping.
+
+    The transition's fixed direction and the Coulomb limit (``eps_t``):
+    a contact leaving ``v = 0`` under Coulomb's law slips in the direction
+    ``s`` its friction ``-mu_k tau1 s`` makes it accelerate in (the
+    Coulomb-consistent direction), which is not eq. (49)'s ``v0`` in general
+    (the contact's inverse mass is anisotropic).  Ref. 6's transition keeps
+    ``v0`` until ``|v| = eps2``, so for that time the friction is at a finite
+    angle to the slip: an error ``O(eps2)`` in the motion, with a large
+    constant where the breakaway is grazing (``mu_s = mu_k``: the required
+    force leaves the cone with zero excess, the slip grows like ``t^2`` and
+    the transition lasts ``~ sqrt(eps2 / jerk)``).  Measured on the
+    rattleback, ``mu_s = mu_k = 0.2``, 5 s: q1 off the exact-Coulomb
+    reference by ``-1350 deg/(m/s) x eps2``, independent of ``eps1``.
+    ``eps_t`` (m/s, ``0 < eps_t``) keeps the three phases, ``eps1 < eps2``
+    and ``v0`` at ``v = 0``, but lets the transition friction follow the
+    slip once ``|v| >> eps_t`` with the transition term of eq. (50)
+    (Fig. 4's own device), so the error is ``O(eps_t)``; ``eps_t = eps1/10``
+    meets 0.005 deg at every ``eps1`` there.  ``eps_t=None`` (the default)
+    is Ref. 6's fixed direction, so every existing result is unchanged.
 
     Switching policies (``switch_at``):
 
@@ -100,6 +121,9 @@ class ClassicalKaneLevinson(FrictionLaw):
     switch_at : {"events", "steps"}
     switch_step : float, default 0.01
         Grid step of ``switch_at="steps"``, s (> 0); ignored otherwise.
+    eps_t : float or None, default None
+        Width of the transition term, m/s, ``0 < eps_t < eps2``; None: Ref. 6's
+        fixed direction ``v0`` throughout the transition.
 
     Raises
     ------
@@ -111,7 +135,7 @@ class ClassicalKaneLevinson(FrictionLaw):
     phases = (STICK, TRANSITION, SLIP)
 
     def __init__(self, mu_s, mu_k=None, eps1=1e-6, eps2=2e-6, switch_at="events",
-                 switch_step=0.01):
+                 switch_step=0.01, eps_t=None):
         super().__init__(mu_s, mu_k)
         self.eps1 = check_eps("eps1", eps1)
         self.eps2 = check_eps("eps2", eps2)
@@ -122,6 +146,9 @@ class ClassicalKaneLevinson(FrictionLaw):
             raise ParameterError("switch_at", switch_at, f"must be one of {SWITCH_POLICIES}")
         self.switch_at = switch_at
         self.switch_step = check_positive("switch_step", switch_step)
+        self.eps_t = None if eps_t is None else check_eps("eps_t", eps_t)
+        if self.eps_t is not None and not self.eps_t < self.eps2:
+            raise ParameterError("eps_t", self.eps_t, f"must be < eps2={self.eps2:g} m/s")
 
     # -- phases ------------------------------------------------------------
     def initial_phase(self, view) -> Phase:
@@ -136,6 +163,8 @@ class ClassicalKaneLevinson(FrictionLaw):
         if phase.sticking:
             return stick_rows(kin)
         if phase.name == TRANSITION:
+            if self.eps_t is not None:
+                return directed_rows(self.mu_k, continuous_factor(kin.v_c, self.eps_t, phase.v0))
             return directed_rows(self.mu_k, phase.v0)
         return directed_rows(self.mu_k, slip_direction(kin.v_c))
 
@@ -150,6 +179,8 @@ class ClassicalKaneLevinson(FrictionLaw):
         if phase.sticking:
             return ("stick",)
         if phase.name == TRANSITION:
+            if self.eps_t is not None:
+                return ("directed", self.mu_k, 1.0, 1.0, self.eps_t, phase.v0)
             return ("directed", self.mu_k, 0.0, 0.0, 1.0, phase.v0)
         return ("directed", self.mu_k, 1.0, 1.0, _TINY, None)
 
@@ -234,6 +265,8 @@ class ClassicalKaneLevinson(FrictionLaw):
         p = {**super().params(), "eps1": self.eps1, "eps2": self.eps2}
         if self.switch_at == "steps":
             p["switch_step"] = self.switch_step
+        if self.eps_t is not None:
+            p["eps_t"] = self.eps_t
         return p
 
     def __repr__(self):
