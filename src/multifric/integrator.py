@@ -132,7 +132,10 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     check : bool, optional
         Debug checks at every output sample (no NaN, events in time order,
         friction inside the cone of its phase).  Default: the environment
-        variable ``MULTIFRIC_DEBUG`` (the test suite sets it).
+        variable ``MULTIFRIC_DEBUG`` (the test suite sets it).  The chatter
+        bound (:data:`CHATTER_MAX` switches within :data:`CHATTER_WINDOW` s)
+        is checked whenever ``MULTIFRIC_DEBUG`` is set, even with
+        ``check=False``, so no run in the suite escapes it.
     progress : bool
         Print progress lines to stderr about every 2 s of wall time.
     record : str or path, optional
@@ -200,7 +203,7 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     res.near_misses = list(engine.near_misses)
     res.min_event_margin = min(engine.near_misses, key=lambda r: r[3], default=None)
     res.chatter_dwells = list(engine.dwells)
-    if check:
+    if check or _debug_default():
         _check_chatter(res)
     if scene.outputs is not None and len(res.t) > 1:
         res.outputs = scene.outputs(res)
