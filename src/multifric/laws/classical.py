@@ -89,6 +89,14 @@ class ClassicalKaneLevinson(FrictionLaw):
     (Fig. 4's own device), so the error is ``O(eps_t)``; ``eps_t = eps1/10``
     meets 0.005 deg at every ``eps1`` there.  ``eps_t=None`` (the default)
     is Ref. 6's fixed direction, so every existing result is unchanged.
+    Limitation: like Ref. 6's, the transition has no stick test; if the
+    required force comes back inside the kinetic cone (``r mu_k tau1``,
+    ``r < 1``) before ``|v| > eps2``, eq. (50)'s friction (``|w| < 1``) lets
+    the contact creep at ``~ eps_t r/(1 - r)`` until the force leaves again
+    (the Fig. 4 creep, below ``eps2`` for ``r < eps2/(eps2 + eps_t)``), where the
+    fixed direction overshoots through ``v = 0`` to ``eps2`` and re-sticks.
+    Not met in the issue 15 scenes (every stick count equals the
+    reference's).
 
     Switching policies (``switch_at``):
 
