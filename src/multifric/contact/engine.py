@@ -46,7 +46,7 @@ from .impacts import law_of_scene, make as make_impact
 from .bodycontact import bb_event_gap, bb_impact, bb_kin
 from .result import ContactEvent, ContactResult
 from .system import (cross, OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, ContactKin, Tolerances,
-                     _margins, find_mode, initial_phase, solve_body)
+                     _margins, find_mode, initial_phase, solve_body, stick_dir, torque_elements)
 from .world import BODY_STATES, ContactScene
 
 __all__ = ["simulate"]
@@ -70,6 +70,30 @@ class _Model:
         self.phase = np.zeros(nc, int)
         self.dref = np.zeros((nc, 3))
         self.body_pairs = [[p.index for p in scene.pairs if p.body == b] for b in range(scene.nb)]
+        # issue 11: phases of each contact's rolling-resistance and spin elements (0: none),
+        # the rolling direction held at the slip onset and the spin's sign
+        self.tphase = np.zeros((nc, 2), int)
+        self.tdir = np.zeros((nc, 3))
+        self.tsign = np.zeros(nc)
+        self.has_tq = any(any(torque_elements(p.law)[:2]) for p in scene.pairs)
+
+    def tq(self, b, cks):
+        """k -> (roll_phase, roll_dir, spin_phase, spin_sign) for solve_body (issue 11)."""
+        if not self.has_tq:
+            return None
+        out = {}
+        for k in self.body_pairs[b]:
+            rph, sph = self.tphase[k]
+            if not (rph or sph) or k not in cks:
+                continue
+            d = None
+            if rph == SLIP:
+                d0 = self.tdir[k]
+                wt = cks[k].wt
+                m = (wt if wt @ d0 >= 0.0 else -wt) + self.v_dir * d0
+                d = m / np.linalg.norm(m)
+            out[k] = (int(rph), d, int(sph), float(self.tsign[k]))
+        return out
 
     def closed_list(self, b):
         out = []
@@ -91,11 +115,12 @@ class _Model:
         closed = []
         for k, ph, e in self.closed_list(b):
             if ph == SLIP and e is not None:
-                vt = cks[k].vt
+                vt = cks[k].w      # v_t (the generalised slip of a Contensou law)
                 m = (vt if vt @ e >= 0.0 else -vt) + self.v_dir * e
                 e = m / np.linalg.norm(m)
             closed.append((k, ph, e))
-        return bk, cks, solve_body(self.scene, b, bk, cks, closed, "acc", want_margin)
+        return bk, cks, solve_body(self.scene, b, bk, cks, closed, "acc", want_margin,
+                                   tq=self.tq(b, cks))
 
     def rhs(self, t, y):
         dy = np.zeros_like(y)
@@ -109,6 +134,8 @@ class _Model:
             dy[o + 10:o + 13] = bk.R.T @ sol.udot[3:]
             for k, F in sol.F.items():
                 ediss -= float(F @ cks[k].vc)
+            for k, T in (sol.T or {}).items():   # issue 11: torques at the contacts
+                ediss -= float(T @ bk.w)
         dy[-1] = ediss
         return dy
 
@@ -260,8 +287,23 @@ def _make_events(model: _Model, y):
                         "cone", k)
             if ph == SLIP and e is not None:
                 d = e.copy()
-                add(lambda t, yy, b=b, k=k, d=d: float(solved(b, t, yy)[1][k].vt @ d),
+                add(lambda t, yy, b=b, k=k, d=d: float(solved(b, t, yy)[1][k].w @ d),
                     "slipstop", k)
+            mu_r, mu_d, _ = torque_elements(lw)
+            rph, sph = model.tphase[k]
+            if rph == STICK:        # issue 11: the rolling couple reaches mu_r tau1
+                add(lambda t, yy, b=b, k=k, mu=mu_r: _tmargin(solved(b, t, yy)[2], k, mu, "roll"),
+                    "rollslip", k)
+            elif rph == SLIP:       # the rolling angular velocity reverses along d
+                d = model.tdir[k].copy()
+                add(lambda t, yy, b=b, k=k, d=d: float(solved(b, t, yy)[1][k].wt @ d),
+                    "rollstop", k)
+            if sph == STICK:
+                add(lambda t, yy, b=b, k=k, mu=mu_d: _tmargin(solved(b, t, yy)[2], k, mu, "spin"),
+                    "spinslip", k)
+            elif sph == SLIP:
+                sg = float(model.tsign[k])
+                add(lambda t, yy, b=b, k=k, sg=sg: solved(b, t, yy)[1][k].wn * sg, "spinstop", k)
         for k in model.body_pairs[b]:
             if model.phase[k] == OPEN:
                 pair = scene.pairs[k]
@@ -295,7 +337,15 @@ def _min_margin(scene, sol):
 
 def _cone(sol, k, mu):
     t = sol.tau[k]
+    if sol.sigma and k in sol.sigma:    # Contensou (issue 11): the ball over (F_t, T_n / r_c)
+        return (mu * t[0] - math.hypot(t[1], t[2], sol.sigma[k])) / sol.scale
     return (mu * t[0] - math.hypot(t[1], t[2])) / sol.scale
+
+
+def _tmargin(sol, k, mu, which):
+    """(mu tau1 - |couple|) / (scale mu) of a sticking rolling or spin element (issue 11)."""
+    c = sol.roll.get(k, np.zeros(3)) if which == "roll" else sol.spin.get(k, 0.0)
+    return (mu * sol.tau[k][0] - float(np.linalg.norm(c))) / (sol.scale * mu)
 
 
 def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
@@ -355,7 +405,7 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
         else:
             phases[k] = (int(ph), None if not np.any(model.dref[k]) else model.dref[k].copy())
             if ph == SLIP and phases[k][1] is not None:
-                vt = cks[k].vt
+                vt = cks[k].w
                 sp = float(np.linalg.norm(vt))
                 if sp > tol.v:
                     phases[k] = (SLIP, vt / sp)
@@ -378,24 +428,31 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
             tight = [k for k, v in marg.items() if v <= m0 + 1e-6]
         for k in tight:
             t_ = s0.tau[k]
-            Ft = scene.pairs[k].plane.t1 * t_[1] + scene.pairs[k].plane.t2 * t_[2]
-            nf = float(np.linalg.norm(Ft))
-            if nf > 0 and t_[0] > tol.force * s0.scale:
-                phases[k] = (SLIP, -Ft / nf)
+            e_ = stick_dir(scene, s0, k)
+            if e_ is not None and t_[0] > tol.force * s0.scale:
+                phases[k] = (SLIP, e_)
     if cause and cause[0] == "slipstop":
         k = cause[1]
-        vt = cks[k].vt
+        vt = cks[k].w
         sp = float(np.linalg.norm(vt))
         if sp > 100 * tol.v:   # the direction turned: re-reference, no phase change
             model.dref[k] = vt / sp
             return y
-    new, sol = find_mode(scene, b, bk, cks, cand, phases, tol, "acc", prefer_open)
+    told = model.tphase.copy()
+    if model.has_tq:
+        r = _torque_cause(model, b, y, cks, cand, cause)
+        if r == "rereferenced":
+            return y
+    new, sol = find_mode(scene, b, bk, cks, cand, phases, tol, "acc", prefer_open,
+                         tq=model.tq(b, cks))
+    if model.has_tq:
+        new, sol = _torque_modes(model, b, bk, cks, cand, phases, new, sol, prefer_open)
     for k in model.body_pairs[b]:
         ph, e = new.get(k, (OPEN, None))
         model.phase[k] = ph
         model.dref[k] = 0.0 if e is None else e
         if ph == SLIP and e is None and scene.pairs[k].law.mu_k > 0:
-            vt = cks[k].vt
+            vt = cks[k].w
             sp = float(np.linalg.norm(vt))
             if sp > 0:
                 model.dref[k] = vt / sp
@@ -425,4 +482,100 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
             kinds.append("stick")
         for kind in kinds:
             res.events.append(ContactEvent(t, kind, pair.name, body.name, pair.plane.name, info))
+    if model.has_tq:    # issue 11: the torque elements' phase changes
+        for k in model.body_pairs[b]:
+            pair = scene.pairs[k]
+            for j, nm in ((0, "roll"), (1, "spin")):
+                a, n = int(told[k, j]), int(model.tphase[k, j])
+                if n and (a != n or initial):
+                    res.events.append(ContactEvent(t, f"{nm}-{PHASE_NAMES[n]}", pair.name, body.name,
+                                                   pair.plane.name, {}))
     return y
+
+
+def _torque_init(model, k, ck):
+    """Phases of contact k's rolling and spin elements when it closes (issue 11)."""
+    mu_r, mu_d, _ = torque_elements(model.scene.pairs[k].law)
+    wtol = model.tol.v          # rad/s: angular speeds below this count as zero
+    if mu_r:
+        sp = float(np.linalg.norm(ck.wt))
+        model.tphase[k, 0] = STICK if sp <= wtol else SLIP
+        model.tdir[k] = ck.wt / sp if sp > wtol else 0.0
+    if mu_d:
+        model.tphase[k, 1] = STICK if abs(ck.wn) <= wtol else SLIP
+        model.tsign[k] = math.copysign(1.0, ck.wn) if abs(ck.wn) > wtol else 0.0
+
+
+def _torque_cause(model, b, y, cks, cand, cause):
+    """Prepare the torque elements for an event: close new ones, handle their own events."""
+    for k in cand:
+        if model.phase[k] == OPEN and not model.tphase[k].any():
+            _torque_init(model, k, cks[k])
+    if not cause:
+        return None
+    kind, k = cause
+    wtol = model.tol.v
+    if kind == "rollstop":
+        sp = float(np.linalg.norm(cks[k].wt))
+        if sp > 100 * wtol:     # the rolling direction turned: re-reference
+            model.tdir[k] = cks[k].wt / sp
+            return "rereferenced"
+        model.tphase[k, 0] = STICK          # try sticking; _torque_modes checks the bound
+    elif kind == "spinstop":
+        model.tphase[k, 1] = STICK
+    elif kind in ("rollslip", "spinslip"):
+        # the sticking couple reached its bound: slip opposite it
+        s0 = model.solve(b, y)[2]
+        if kind == "rollslip":
+            c = s0.roll.get(k, np.zeros(3))
+            nc_ = float(np.linalg.norm(c))
+            if nc_ > 0:
+                model.tphase[k, 0] = SLIP
+                model.tdir[k] = -c / nc_
+        else:
+            c = s0.spin.get(k, 0.0)
+            if c != 0.0:
+                model.tphase[k, 1] = SLIP
+                model.tsign[k] = -math.copysign(1.0, c)
+    return None
+
+
+def _torque_modes(model, b, bk, cks, cand, phases, new, sol, prefer_open):
+    """Force modes and torque-element phases consistent together (issue 11).
+
+    A sticking element whose couple exceeds ``mu tau1`` slips opposite the couple;
+    an element marked to slip (its event fired) takes that direction; the force mode
+    is searched again after each change (at most 10 rounds)."""
+    scene, tol = model.scene, model.tol
+    for _ in range(10):
+        changed = False
+        for k in model.body_pairs[b]:
+            if new.get(k, (OPEN,))[0] == OPEN:
+                model.tphase[k] = 0
+                continue
+            if not model.tphase[k].any():
+                _torque_init(model, k, cks[k])
+                changed = changed or model.tphase[k].any()
+            mu_r, mu_d, _ = torque_elements(scene.pairs[k].law)
+            t1 = sol.tau[k][0]
+            for j, mu in ((0, mu_r), (1, mu_d)):
+                ph = model.tphase[k, j]
+                if not mu or ph == SLIP:
+                    continue
+                c = (sol.roll or {}).get(k, np.zeros(3)) if j == 0 else np.array(
+                    [(sol.spin or {}).get(k, 0.0)])
+                nc_ = float(np.linalg.norm(c))
+                if ph == STICK and nc_ > mu * t1 + tol.force * sol.scale * mu:
+                    model.tphase[k, j] = SLIP
+                    if j == 0:
+                        model.tdir[k] = -c / nc_ if nc_ > 0 else 0.0
+                    else:
+                        model.tsign[k] = -math.copysign(1.0, c[0])
+                    changed = True
+        if not changed:
+            return new, sol
+        new, sol = find_mode(scene, b, bk, cks, cand, {k: new.get(k, phases.get(k))
+                                                       for k in cand}, tol, "acc", prefer_open,
+                             tq=model.tq(b, cks))
+    raise SimulationError("no consistent mode", f"body {scene.bodies[b].name!r}: torque "
+                          "elements' phases did not settle in 10 rounds")

@@ -45,6 +45,8 @@ class ContactResult:
     phase : ndarray (N, nc) of str       "open" | "stick" | "slip"
     closed : ndarray (N, nc) bool
     slip_speed : ndarray (N, nc)         m/s, |v_t| of the contact point (nan when open)
+    torque : ndarray (N, nc, 3)          N m, world couple of the rolling-resistance, spin and
+                                         Contensou torques at each contact (issue 11; 0 if none)
     E, E_diss : ndarray (N,)             J: mechanical energy and energy dissipated
     events : list of ContactEvent
     nfev, steps, n_events, wall_s, status, message, t_final
@@ -58,7 +60,8 @@ class ContactResult:
 
     def _add_segment(self, t, y, model, dense):
         self._segs.append((np.array(t), np.array(y).T.copy(), model.phase.copy(),
-                           model.dref.copy(), dense))
+                           model.dref.copy(), dense,
+                           (model.tphase.copy(), model.tdir.copy(), model.tsign.copy())))
 
     def _finish(self, status, message, nfev, steps, wall, t_final):
         from .engine import _Model, energy
@@ -70,15 +73,18 @@ class ContactResult:
         sc = self.scene
         nc = len(sc.pairs)
         ts, ys, gaps, taus, phs, sls, Es = [], [], [], [], [], [], []
+        tqs = []        # issue 11: world couple at each contact (rolling, spin, Contensou)
         m = _Model(sc, None)
         self._dense = []
-        for t, Y, phase, dref, dense in self._segs:
+        for t, Y, phase, dref, dense, tqst in self._segs:
             m.phase, m.dref = phase, dref
+            m.tphase, m.tdir, m.tsign = tqst
             self._dense.append((t[0], t[-1], dense, phase, dref))
             for ti, yi in zip(t, Y):
                 gap = np.zeros(nc)
                 tau = np.zeros((nc, 3))
                 sl = np.full(nc, np.nan)
+                tq = np.zeros((nc, 3))
                 for b in range(sc.nb):
                     bk, cks, sol = m.solve(b, yi, want_margin=True, all_pairs=True)
                     for k in m.body_pairs[b]:
@@ -86,11 +92,14 @@ class ContactResult:
                         if phase[k] != OPEN:
                             tau[k] = sol.tau[k]
                             sl[k] = float(np.linalg.norm(cks[k].vt))
+                            if sol.T and k in sol.T:
+                                tq[k] = sol.T[k]
                 ts.append(ti)
                 ys.append(yi)
                 gaps.append(gap)
                 taus.append(tau)
                 sls.append(sl)
+                tqs.append(tq)
                 phs.append([PHASE_NAMES[int(p)] for p in phase])
                 Es.append(energy(sc, yi))
         self.t = np.array(ts)
@@ -101,6 +110,7 @@ class ContactResult:
         self.phase = np.array(phs, dtype=object).reshape(len(ts), nc)
         self.closed = self.phase != "open"
         self.slip_speed = np.array(sls, float).reshape(len(ts), nc)
+        self.torque = np.array(tqs, float).reshape(len(ts), nc, 3)
         self.E = np.array(Es)
         self.E_diss = self.y[:, -1] if self.y.size else np.zeros(0)
         self.t_final = float(t_final) if not self.t.size else float(self.t[-1])

@@ -112,7 +112,7 @@ body_kin = BodyKin
 
 
 class ContactKin:
-    __slots__ = ("gap", "r", "P", "vc", "bias", "n", "B", "vt")
+    __slots__ = ("gap", "r", "P", "vc", "bias", "n", "B", "vt", "wn", "wt", "w")
 
     def __init__(self, pair: Pair, bk: BodyKin):
         pl = pair.plane
@@ -136,6 +136,12 @@ class ContactKin:
         self.vc = bk.v + cross(w, r)
         self.bias = cross(w, cross(w, r)) + cross(w, prel)
         self.vt = self.vc - n * (n @ self.vc)
+        # issue 11: spin omega.n, rolling angular velocity (tangential part of omega) and
+        # the generalised slip w = v_t + r_c (omega.n) n of a Contensou law (w = v_t else)
+        self.wn = float(n @ w)
+        self.wt = w - self.wn * n
+        rc = getattr(pair.law, "r_c", 0.0)
+        self.w = self.vt + (rc * self.wn) * n if rc else self.vt
 
 
 contact_kin = ContactKin
@@ -155,13 +161,24 @@ class BodySolution:
     tau: dict                   # k -> (3,) (tau1, tau_t1, tau_t2) of the reported distribution
     F: dict                     # k -> (3,) world force of the minimum-norm distribution
     margin: float = math.inf    # largest common cone margin (redundant bodies), / scale
+    # issue 11 (torques at a contact, acceleration level only): world couple of the
+    # rolling-resistance, spin and Contensou torques; the sticking torque elements'
+    # unknowns (k -> rolling couple (3,) in the tangent plane, spin couple N m) and a
+    # Contensou contact's sticking sigma = T_n / r_c (N)
+    T: dict = None
+    roll: dict = None
+    spin: dict = None
+    sigma: dict = None
 
     @property
     def redundant(self) -> bool:
         return self.N is not None
 
 
-def _fdir(pair, ck, phase, e):
+def _fdir(pair, ck, phase, e, rc=0.0):
+    if rc and e is not None and phase == SLIP:
+        # Contensou (issue 11): e = e_t + e_s n over (v_t, r_c omega_n); force tau1 (n - mu e_t)
+        return ck.n - pair.law.mu_k * (e - ck.n * float(ck.n @ e))
     if phase == REG:
         law = pair.law
         sp = float(np.linalg.norm(ck.vt))
@@ -172,13 +189,27 @@ def _fdir(pair, ck, phase, e):
     return ck.n - mu * e
 
 
+def torque_elements(law):
+    """(mu_r, mu_d, r_c) of a law (m each; 0: off): rolling resistance, spin, Contensou."""
+    return (getattr(law, "mu_r", 0.0), getattr(law, "mu_d", 0.0), getattr(law, "r_c", 0.0))
+
+
 def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list,
-               level: str = "acc", want_margin: bool = False) -> BodySolution:
+               level: str = "acc", want_margin: bool = False, tq: dict = None) -> BodySolution:
     """Solve eq. 28 for body ``b`` with the closed contacts ``closed`` = [(k, phase, e)].
 
     ``level="acc"``: accelerations and forces (N).  ``level="vel"``: an
     impact - post-impact speeds ``u+`` and impulses (N s) that bring every
     closed contact's normal speed to zero (and sticking contacts' slip).
+
+    ``tq`` (issue 11, acceleration level only): k -> ``(roll_phase, roll_dir (3,),
+    spin_phase, spin_sign)`` of the contact's torque elements (phase 0: none).  A
+    slipping element adds its couple ``-mu_r tau1 roll_dir`` or ``-mu_d tau1 sign n``
+    to the tau1 column; a sticking one adds unknowns (2 couple components in the
+    tangent plane, or 1 along n) and the rows ``t . omega_dot = 0`` (``n . omega_dot
+    = 0``).  A Contensou law (``r_c > 0``) couples the spin to the slip: sticking adds
+    the unknown ``sigma = T_n / r_c`` and the row ``r_c n . omega_dot = 0``; slipping
+    along ``e = e_t + e_s n`` gives ``tau1 (n - mu_k e_t)`` and ``-mu_k tau1 r_c e_s n``.
     """
     M = bk.M
     g = scene.gravity
@@ -193,23 +224,57 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
                             np.zeros((0, 0)), None, scale, {}, {})
     cols, rows, rhs, offsets = [], [], [], []
     off = 0
+    acc = level == "acc"
+    extra = []      # issue 11: sticking torque unknowns (k, kind, axis), after the forces
+    tslip = {}      # issue 11: k -> couple per unit tau1 of the slipping torque parts
     for k, phase, e in closed:
         ck = cks[k]
+        pair = scene.pairs[k]
         J = jac(ck.r)
         base = ck.bias if level == "acc" else J @ bk.u
+        mu_r, mu_d, rc = torque_elements(pair.law) if acc else (0.0, 0.0, 0.0)
+        tc = None
+        if acc and (mu_r or mu_d or rc):
+            tc = np.zeros(3)
+            rph, rdir, sph, ssign = tq.get(k, (0, None, 0, 0.0)) if tq else (0, None, 0, 0.0)
+            if rph == SLIP:
+                tc -= mu_r * rdir
+            elif rph == STICK:
+                extra += [(k, "roll", ck.B[:, 1]), (k, "roll", ck.B[:, 2])]
+            if sph == SLIP:
+                tc -= (mu_d * ssign) * ck.n
+            elif sph == STICK:
+                extra.append((k, "spin", ck.n))
+            if rc:
+                if phase == STICK:
+                    extra.append((k, "sigma", rc * ck.n))
+                elif phase == SLIP and e is not None:
+                    tc -= (pair.law.mu_k * rc * float(ck.n @ e)) * ck.n
+            tslip[k] = tc
         if phase == STICK:
-            cols.append(J.T @ ck.B)
+            Xk = J.T @ ck.B
+            if tc is not None:
+                Xk[3:, 0] += tc
+            cols.append(Xk)
             rows.append(ck.B.T @ J)
             rhs.append(-ck.B.T @ base)
             offsets.append(off)
             off += 3
         else:
-            f = _fdir(scene.pairs[k], ck, phase, e)
-            cols.append((J.T @ f)[:, None])
+            f = _fdir(pair, ck, phase, e, rc if acc else 0.0)
+            xk = J.T @ f
+            if tc is not None:
+                xk[3:] += tc
+            cols.append(xk[:, None])
             rows.append((ck.n @ J)[None, :])
             rhs.append(np.array([-ck.n @ base]))
             offsets.append(off)
             off += 1
+    for k, kind, ax in extra:
+        col = np.concatenate([np.zeros(3), ax])
+        cols.append(col[:, None])
+        rows.append(col[None, :])
+        rhs.append(np.zeros(1))
     X = np.hstack(cols)
     Y = np.vstack(rows)
     R = np.concatenate(rhs)
@@ -251,6 +316,20 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
         tau[k] = t
         F[k] = ck.B @ t
     sol = BodySolution(udot, closed, lam, offsets, A, N, scale, tau, F)
+    if acc and (tslip or extra):
+        sol.T, sol.roll, sol.spin, sol.sigma = {}, {}, {}, {}
+        for (k, phase, e), o in zip(closed, offsets):
+            if k in tslip:
+                sol.T[k] = lam[o] * tslip[k]
+        for j, (k, kind, ax) in enumerate(extra):
+            x = lam[off + j]
+            sol.T[k] = sol.T.get(k, np.zeros(3)) + x * ax
+            if kind == "roll":
+                sol.roll[k] = sol.roll.get(k, np.zeros(3)) + x * ax
+            elif kind == "spin":
+                sol.spin[k] = x
+            else:
+                sol.sigma[k] = x
     if N is not None and want_margin:
         blocks = [(o, 3 if ph == STICK else 1, scene.pairs[k].law.mu_s)
                   for (k, ph, e), o in zip(closed, offsets)]
@@ -272,11 +351,13 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
 def _margins(scene, sol: BodySolution, tau: dict) -> dict:
     """Per closed contact: mu_s tau1 - |tau_t| (sticking) or tau1, N (or N s)."""
     out = {}
+    sig = sol.sigma or {}
     for k, phase, e in sol.closed:
         t = tau[k]
         mu = scene.pairs[k].law.mu_s
         if phase == STICK and math.isfinite(mu):
-            out[k] = mu * t[0] - math.hypot(t[1], t[2])
+            out[k] = mu * t[0] - (math.hypot(t[1], t[2], sig[k]) if k in sig
+                                  else math.hypot(t[1], t[2]))
         else:
             out[k] = t[0]
     return out
@@ -297,10 +378,22 @@ def initial_phase(pair: Pair, ck: ContactKin, tol: Tolerances):
         return REG, None
     if law.frictionless:
         return SLIP, None
-    sp = float(np.linalg.norm(ck.vt))
+    sp = float(np.linalg.norm(ck.w))   # ck.w is v_t unless the law is Contensou's
     if sp <= tol.v:
         return STICK, None
-    return SLIP, ck.vt / sp
+    return SLIP, ck.w / sp
+
+
+def stick_dir(scene, sol: BodySolution, k):
+    """Unit slip direction opposite a sticking contact's tangential force (with a
+    Contensou law: opposite (F_t, sigma) in the space of e_t + e_s n), or None."""
+    t = sol.tau[k]
+    pl = scene.pairs[k].plane
+    G = pl.t1 * t[1] + pl.t2 * t[2]
+    if sol.sigma and k in sol.sigma:
+        G = G + sol.sigma[k] * pl.normal
+    nf = float(np.linalg.norm(G))
+    return -G / nf if nf > 0 else None
 
 
 def _onset_contacts(scene, cks, phases, tol, level):
@@ -310,11 +403,13 @@ def _onset_contacts(scene, cks, phases, tol, level):
             continue
         if level == "acc" and float(np.linalg.norm(cks[k].vt)) > tol.v:
             continue
+        if level == "acc" and getattr(scene.pairs[k].law, "r_c", 0.0):
+            continue    # issue 11: a Contensou onset keeps the direction opposite its force
         out.append(k)
     return out
 
 
-def _refine_directions(scene, b, bk, cks, phases, tol, level, atol):
+def _refine_directions(scene, b, bk, cks, phases, tol, level, atol, tq=None):
     """Slip directions consistent with the motion they cause, or None if already so.
 
     For every slipping contact with no slip speed yet (slip onset, or any slipping
@@ -337,7 +432,7 @@ def _refine_directions(scene, b, bk, cks, phases, tol, level, atol):
         for k, e in dirs(th).items():
             ph[k] = (SLIP, e)
         closed = [(k, p, e) for k, (p, e) in sorted(ph.items()) if p != OPEN]
-        sol = solve_body(scene, b, bk, cks, closed, level)
+        sol = solve_body(scene, b, bk, cks, closed, level, tq=tq)
         out = {}
         for k in ks:
             a = contact_acc(sol, cks[k], level)
@@ -381,7 +476,7 @@ def _refine_directions(scene, b, bk, cks, phases, tol, level, atol):
 
 
 def find_mode(scene: ContactScene, b: int, bk: BodyKin, cks: dict, cand: list, phases: dict,
-              tol: Tolerances, level: str = "acc", prefer_open=()):
+              tol: Tolerances, level: str = "acc", prefer_open=(), tq: dict = None):
     """A consistent contact mode for body ``b`` at one instant (issue 9, point 7).
 
     A bounded active-set search over the candidate contacts ``cand`` (each a
@@ -416,7 +511,7 @@ def find_mode(scene: ContactScene, b: int, bk: BodyKin, cks: dict, cand: list, p
     max_pass = 6 * len(cand) + 10
     for it in range(max_pass):
         closed = [(k, ph, e) for k, (ph, e) in sorted(phases.items()) if ph != OPEN]
-        sol = solve_body(scene, b, bk, cks, closed, level, want_margin=True)
+        sol = solve_body(scene, b, bk, cks, closed, level, want_margin=True, tq=tq)
         sc = sol.scale
         viol = None
         marg = _margins(scene, sol, sol.tau)
@@ -430,8 +525,7 @@ def find_mode(scene: ContactScene, b: int, bk: BodyKin, cks: dict, cand: list, p
                     kn = min(marg, key=lambda k: sol.tau[k][0])
                     viol = (kn, (OPEN, None))
                 else:
-                    Ft = scene.pairs[kmin].plane.t1 * t[1] + scene.pairs[kmin].plane.t2 * t[2]
-                    viol = (kmin, (SLIP, -Ft / np.linalg.norm(Ft)))
+                    viol = (kmin, (SLIP, stick_dir(scene, sol, kmin)))
         if viol is None:
             # open candidates moving/accelerating into their plane -> close
             worst, wk = -atol, None
@@ -449,7 +543,7 @@ def find_mode(scene: ContactScene, b: int, bk: BodyKin, cks: dict, cand: list, p
             # slip directions: onset (acc) or post-impact (vel) must agree with the motion;
             # the directions are coupled through the body, so all of them are solved
             # together (Newton-type root finding on their angles in the tangent planes)
-            res_dir = _refine_directions(scene, b, bk, cks, phases, tol, level, atol)
+            res_dir = _refine_directions(scene, b, bk, cks, phases, tol, level, atol, tq)
             if res_dir is not None:
                 kind, payload = res_dir
                 if kind == "stick":
@@ -457,7 +551,7 @@ def find_mode(scene: ContactScene, b: int, bk: BodyKin, cks: dict, cand: list, p
                 else:
                     phases.update(payload)
                     closed = [(k, ph, e) for k, (ph, e) in sorted(phases.items()) if ph != OPEN]
-                    sol = solve_body(scene, b, bk, cks, closed, level, want_margin=True)
+                    sol = solve_body(scene, b, bk, cks, closed, level, want_margin=True, tq=tq)
                     marg = _margins(scene, sol, sol.tau)
                     if marg and min(marg.values()) < -ftol * sc and not (
                             sol.redundant and sol.margin >= -ftol):

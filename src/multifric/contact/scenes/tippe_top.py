@@ -35,6 +35,8 @@ def params():
         "spin": Param(180.0, "rad/s", "initial spin about the symmetry axis"),
         "law": Param(0.0, "-", "0: exact Coulomb with sticking; 1: regularised (eps_v)"),
         "eps_v": Param(1e-2, "m/s", "regularised law's speed"),
+        "r_c": Param(0.0, "m", "Contensou radius of spin friction with law=0 (issue 11; "
+                     "Leine & Glocker: 5e-4); 0: pure Coulomb"),
     }
 
 
@@ -49,6 +51,9 @@ def build(p):
     c, s = math.cos(th), math.sin(th)
     C = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     law = Regularised(p["mu"], p["eps_v"]) if p["law"] else Coulomb(p["mu"], p["mu"])
+    if p["r_c"] and not p["law"]:       # issue 11: Coulomb-Contensou spin friction
+        from ..friction import RollingSpin
+        law = RollingSpin(p["mu"], p["mu"], r_c=p["r_c"])
     sc.add(b, orientation=C, omega=(p["spin"], 0.0, 0.0), resting_on="ground", law=law)
     return sc
 
