@@ -59,3 +59,43 @@ def test_tippe_top_regularised_turns_over_onto_peg_converged(eps_v, T):
     # converged in tolerance: the two tolerances agree to 1e-5 relative
     for key in ("t_theta_90", "t_peg_touch"):
         assert outs[0][key] == pytest.approx(outs[1][key], rel=1e-5)
+
+
+# ---- issue 11: Coulomb-Contensou spin friction (r_c = 5e-4 m, Leine & Glocker 2003)
+def _contensou(T, rtol):
+    sc = cs.build("tippe-top", r_c=5e-4)
+    res = mf.contact.simulate(sc, T, rtol=rtol, atol=rtol * 1e-2)
+    assert res.status == "completed"
+    return sc, res
+
+
+def test_tippe_top_with_contensou_spin_friction_turns_over_onto_its_peg():
+    # with the spin the contact cannot hold a tangential force (F_t = -mu tau1 v_t /
+    # sqrt(v_t^2 + r_c^2 omega_n^2)): it keeps sliding, and the sliding inverts the top
+    sc, res = _contensou(1.5, 1e-8)
+    out = sc.outputs(res)
+    assert out["t_stick"] is None                        # never sticks (it spins)
+    assert out["t_theta_90"] == pytest.approx(1.02722, abs=1e-4)   # measured 1.0272191
+    assert out["t_peg_touch"] == pytest.approx(1.43210, abs=1e-4)  # measured 1.4320979
+    assert res.events_of("lift-off", "top/ball@ground")[0].t == out["t_peg_touch"]
+    # the spin couple sits on the Contensou ball: |T_n| = mu tau1 r_c |w_s|/|w| <= mu tau1 r_c
+    k = res.k("top/ball@ground")
+    on = res.t < out["t_peg_touch"]
+    Tn = np.abs(res.torque[on, k, 0])
+    assert np.all(Tn <= 0.3 * res.tau[on, k, 0] * 5e-4 * (1 + 1e-12))
+    assert np.all(Tn > 0.0)
+    assert res.energy_drift <= 1e-8                      # E + E_diss (spin work counted)
+
+
+@pytest.mark.slow
+def test_tippe_top_contensou_inversion_converged_in_tolerance():
+    outs = []
+    for rtol in (1e-8, 1e-10):
+        sc, res = _contensou(2.5, rtol)
+        assert res.energy_drift <= 1e-8
+        outs.append(sc.outputs(res))
+    # measured: theta = 90 deg at 1.0272191 s (agreement 1e-9 s), peg at 1.4320979 s
+    # (agreement 4e-8 s); 1e-6 relative leaves a factor ~20 of margin
+    for key in ("t_theta_90", "t_peg_touch"):
+        assert outs[0][key] == pytest.approx(outs[1][key], rel=1e-6)
+    assert outs[1]["theta_max_deg"] > 175.0               # spinning on its peg, nearly inverted

@@ -75,6 +75,10 @@ class _Model:
         self.tphase = np.zeros((nc, 2), int)
         self.tdir = np.zeros((nc, 3))
         self.tsign = np.zeros(nc)
+        # a slipping rolling element far from a stop follows omega_t/|omega_t| (no held
+        # direction, no re-referencing events as omega_t turns); below W_NEAR it is
+        # "near" a stop: direction held at tdir, as the Coulomb slip's (v_dir)
+        self.tnear = np.zeros(nc, bool)
         self.has_tq = any(any(torque_elements(p.law)[:2]) for p in scene.pairs)
 
     def tq(self, b, cks):
@@ -90,8 +94,12 @@ class _Model:
             if rph == SLIP:
                 d0 = self.tdir[k]
                 wt = cks[k].wt
-                m = (wt if wt @ d0 >= 0.0 else -wt) + self.v_dir * d0
-                d = m / np.linalg.norm(m)
+                if self.tnear[k]:
+                    m = (wt if wt @ d0 >= 0.0 else -wt) + self.v_dir * d0
+                else:
+                    m = wt
+                nm = float(np.linalg.norm(m))
+                d = m / nm if nm > 0 else d0
             out[k] = (int(rph), d, int(sph), float(self.tsign[k]))
         return out
 
@@ -231,6 +239,9 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 status, message = "too many events", f"more than {max_events} events"
                 break
             kind, k_or_b = meta[i]
+            if kind == "stop":          # issue 11: a scene's stop condition (e.g. lying flat)
+                status, message = scene.stop_when[k_or_b][0], scene.stop_when[k_or_b][2]
+                break
             if kind == "bbtouch":       # issue 10: body-body impact (bodycontact.py)
                 y = bb_impact(model, law, y, t, res, k_or_b, _event_at,
                               getattr(scene, "bb_mode", "simultaneous"))
@@ -294,10 +305,13 @@ def _make_events(model: _Model, y):
             if rph == STICK:        # issue 11: the rolling couple reaches mu_r tau1
                 add(lambda t, yy, b=b, k=k, mu=mu_r: _tmargin(solved(b, t, yy)[2], k, mu, "roll"),
                     "rollslip", k)
-            elif rph == SLIP:       # the rolling angular velocity reverses along d
+            elif rph == SLIP and model.tnear[k]:   # omega_t reverses along the held d
                 d = model.tdir[k].copy()
                 add(lambda t, yy, b=b, k=k, d=d: float(solved(b, t, yy)[1][k].wt @ d),
                     "rollstop", k)
+            elif rph == SLIP:       # |omega_t| falls to W_NEAR: hold the direction
+                add(lambda t, yy, b=b, k=k: float(np.linalg.norm(solved(b, t, yy)[1][k].wt))
+                    - W_NEAR, "rollnear", k)
             if sph == STICK:
                 add(lambda t, yy, b=b, k=k, mu=mu_d: _tmargin(solved(b, t, yy)[2], k, mu, "spin"),
                     "spinslip", k)
@@ -322,6 +336,10 @@ def _make_events(model: _Model, y):
                         float(np.abs(ck0.P).max()) + float(np.abs(pair.plane.point).max()))
                 add(lambda t, yy, b=b, pair=pair, floor=floor:
                     ContactKin(pair, BodyKin(scene, b, yy)).gap - floor, "touch", k)
+    # issue 11: scene.stop_when = [(status, fn(t, y) -> float, message)]: the run stops
+    # with that status where fn falls through zero
+    for j, (_, fn, _) in enumerate(getattr(scene, "stop_when", ())):
+        add(lambda t, yy, fn=fn: fn(t, yy), "stop", j)
     for p in getattr(scene, "body_pairs", ()):      # issue 10: body-body gaps
         g0, n0 = bb_kin(scene, p, y)[:2]
         floor = 0.0 if g0 > 0.0 else g0 - 1e-12
@@ -493,6 +511,10 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
     return y
 
 
+#: rad/s: a slipping rolling element below this angular speed holds its direction
+W_NEAR = 1e-6
+
+
 def _torque_init(model, k, ck):
     """Phases of contact k's rolling and spin elements when it closes (issue 11)."""
     mu_r, mu_d, _ = torque_elements(model.scene.pairs[k].law)
@@ -501,6 +523,7 @@ def _torque_init(model, k, ck):
         sp = float(np.linalg.norm(ck.wt))
         model.tphase[k, 0] = STICK if sp <= wtol else SLIP
         model.tdir[k] = ck.wt / sp if sp > wtol else 0.0
+        model.tnear[k] = sp <= W_NEAR
     if mu_d:
         model.tphase[k, 1] = STICK if abs(ck.wn) <= wtol else SLIP
         model.tsign[k] = math.copysign(1.0, ck.wn) if abs(ck.wn) > wtol else 0.0
@@ -515,10 +538,16 @@ def _torque_cause(model, b, y, cks, cand, cause):
         return None
     kind, k = cause
     wtol = model.tol.v
+    if kind == "rollnear":      # near a stop: hold the direction, watch its reversal
+        sp = float(np.linalg.norm(cks[k].wt))
+        model.tdir[k] = cks[k].wt / sp if sp > 0 else model.tdir[k]
+        model.tnear[k] = True
+        return "rereferenced"
     if kind == "rollstop":
         sp = float(np.linalg.norm(cks[k].wt))
         if sp > 100 * wtol:     # the rolling direction turned: re-reference
             model.tdir[k] = cks[k].wt / sp
+            model.tnear[k] = sp <= W_NEAR
             return "rereferenced"
         model.tphase[k, 0] = STICK          # try sticking; _torque_modes checks the bound
     elif kind == "spinstop":
@@ -532,6 +561,7 @@ def _torque_cause(model, b, y, cks, cand, cause):
             if nc_ > 0:
                 model.tphase[k, 0] = SLIP
                 model.tdir[k] = -c / nc_
+                model.tnear[k] = True
         else:
             c = s0.spin.get(k, 0.0)
             if c != 0.0:
@@ -569,6 +599,7 @@ def _torque_modes(model, b, bk, cks, cand, phases, new, sol, prefer_open):
                     model.tphase[k, j] = SLIP
                     if j == 0:
                         model.tdir[k] = -c / nc_ if nc_ > 0 else 0.0
+                        model.tnear[k] = True
                     else:
                         model.tsign[k] = -math.copysign(1.0, c[0])
                     changed = True

@@ -61,7 +61,8 @@ class ContactResult:
     def _add_segment(self, t, y, model, dense):
         self._segs.append((np.array(t), np.array(y).T.copy(), model.phase.copy(),
                            model.dref.copy(), dense,
-                           (model.tphase.copy(), model.tdir.copy(), model.tsign.copy())))
+                           (model.tphase.copy(), model.tdir.copy(), model.tsign.copy(),
+                            model.tnear.copy())))
 
     def _finish(self, status, message, nfev, steps, wall, t_final):
         from .engine import _Model, energy
@@ -78,7 +79,7 @@ class ContactResult:
         self._dense = []
         for t, Y, phase, dref, dense, tqst in self._segs:
             m.phase, m.dref = phase, dref
-            m.tphase, m.tdir, m.tsign = tqst
+            m.tphase, m.tdir, m.tsign, m.tnear = tqst
             self._dense.append((t[0], t[-1], dense, phase, dref))
             for ti, yi in zip(t, Y):
                 gap = np.zeros(nc)
