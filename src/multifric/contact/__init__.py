@@ -17,7 +17,7 @@ and closing, redundant contacts, impacts.
 from .body import CompositeBody
 from .engine import energy, simulate
 from .friction import Coulomb, Regularised, frictionless, RollingSpin  # noqa: F401  (RollingSpin: issue 11)
-from .geometry import CapsulePart, EllipsoidPart, Plane, SpherePart
+from .geometry import CapsulePart, EllipsoidPart, Plane, SpherePart, TorusPart  # noqa: F401  (TorusPart: issue 11)
 from .impact import ImpactLaw, InelasticCoulomb
 from .result import ContactEvent, ContactResult
 from .system import Tolerances

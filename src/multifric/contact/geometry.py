@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import ParameterError, check_finite
 
-__all__ = ["Plane", "SpherePart", "EllipsoidPart", "CapsulePart", "Feature"]
+__all__ = ["Plane", "SpherePart", "EllipsoidPart", "CapsulePart", "Feature", "TorusPart"]
 
 _SIZE_MIN, _SIZE_MAX = 1e-6, 1e3  # m: "a part outside any sensible size"
 
@@ -141,6 +141,8 @@ class Feature:
         """
         if self.kind == "sphere":
             return self.centre - self.radius * n_b, -self.radius * np.eye(3)
+        if self.kind == "torus":
+            return _torus_support(self, n_b)
         # ellipsoid x^T A^-2 x = 1 in the part frame; A2 = R diag(a^2) R^T
         A2 = (self.R * self.axes**2) @ self.R.T
         m = A2 @ n_b
@@ -148,6 +150,67 @@ class Feature:
         p = self.centre - m / s
         D = -A2 / s + np.outer(m, m) / s**3
         return p, D
+
+
+#: a torus whose axis is within this sine of the plane normal lies flat (issue 11)
+TORUS_FLAT_SINE = 1e-9
+
+
+def _torus_support(f, n_b):
+    """Lowest point of a torus (axis ``f.R[:, 0]``, centre circle ``f.axes[0]``, tube
+    ``f.radius``): ``p = c - R_c u - rho n`` with ``u = P n/|P n|``, ``P = I - a a^T``;
+    ``dp/dn = -R_c (P - u u^T)/|P n| - rho I``.  A torus lying flat (a whole circle
+    touching: ``|P n| = sin(inclination) -> 0``) is a degenerate contact: SimulationError."""
+    a = f.R[:, 0]
+    m = n_b - a * float(a @ n_b)
+    sn = float(np.linalg.norm(m))
+    if sn <= TORUS_FLAT_SINE:
+        from ..errors import SimulationError
+        raise SimulationError("flat", f"torus {f.name!r} lies flat (inclination {sn:.3g} rad): "
+                              "a whole circle touches, a degenerate contact that is not handled")
+    u = m / sn
+    Rc = float(f.axes[0])
+    P = np.eye(3) - np.outer(a, a)
+    return f.centre - Rc * u - f.radius * n_b, -Rc * (P - np.outer(u, u)) / sn - f.radius * np.eye(3)
+
+
+class TorusPart:
+    """A solid torus (issue 11): centre circle of radius ``R`` (m) about ``axis`` (design
+    frame, through ``centre``), tube radius ``rho`` (m), ``0 < rho < R`` (``rho = 0`` is
+    a knife edge: allowed for the contact, not for a uniform mass).  A rounded-edge disk
+    or coin (Euler's disk).  Uniform solid inertia: ``m (R^2 + 3/4 rho^2)`` about the
+    axis, ``m (R^2/2 + 5/8 rho^2)`` about a diameter.
+    """
+
+    def __init__(self, R, rho, centre=(0.0, 0.0, 0.0), axis=(1.0, 0.0, 0.0), mass=None,
+                 name="torus"):
+        self.name = str(name)
+        self.R = _check_size(f"part {name!r} R", R)
+        rho = float(check_finite(f"part {name!r} rho", rho))
+        if not 0.0 <= rho < self.R:
+            raise ParameterError(f"part {name!r} rho", rho,
+                                 f"must satisfy 0 <= rho < R = {self.R:g} m (R <= rho is no "
+                                 "ring torus: the surface is not convex-edged)")
+        self.rho = rho
+        self.centre = _vec3(f"part {name!r} centre", centre)
+        ax = _vec3(f"part {name!r} axis", axis)
+        if not np.linalg.norm(ax) > 0:
+            raise ParameterError(f"part {name!r} axis", axis, "must be a nonzero vector")
+        a = ax / np.linalg.norm(ax)
+        t = np.cross(a, [0.0, 1.0, 0.0] if abs(a[1]) < 0.9 else [0.0, 0.0, 1.0])
+        t /= np.linalg.norm(t)
+        self.rot = np.column_stack([a, t, np.cross(a, t)])
+        self.mass = None if mass is None else _mass(name, mass)
+
+    def features(self):
+        return [Feature(self.name, "torus", self.centre, self.rho,
+                        np.array([self.R, 0.0, 0.0]), self.rot)]
+
+    def central_inertia(self) -> np.ndarray:
+        R, r, m = self.R, self.rho, self.mass
+        ia, idm = m * (R * R + 0.75 * r * r), m * (0.5 * R * R + 0.625 * r * r)
+        a = self.rot[:, 0]
+        return idm * np.eye(3) + (ia - idm) * np.outer(a, a)
 
 
 def _rot(name, R):

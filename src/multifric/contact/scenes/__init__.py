@@ -26,6 +26,8 @@ class Param:
 SCENES = {m.NAME: m for m in (incline_sphere, stool, ladder, hopping_sphere, tippe_top)}
 SCENES.update({m.NAME: m for m in (bouncing_ball, superball, billiards,
                                        newtons_cradle)})  # issue 10: impact scenes
+from . import eulers_disk  # noqa: E402  issue 11: rolling resistance, the torus part
+SCENES[eulers_disk.NAME] = eulers_disk
 
 
 def build(name: str, **overrides):
