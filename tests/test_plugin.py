@@ -164,3 +164,34 @@ def test_torus_lying_flat_is_refused():
     # and the compiled formula says NaN there, so a run that reaches it stops
     s, sd = mf.bodies.Torus(R=0.05, rho=0.01).contact_point(np.array([1.0, 0, 0]), np.zeros(3))
     assert np.all(np.isnan(s)) and np.all(np.isnan(sd))
+
+
+class _Dent(mf.bodies.Body):
+    """A concave spherical cap (s = +r n): the inside of a bowl, not convex anywhere."""
+
+    def __init__(self, r=0.05):
+        self.r = r
+        super().__init__(1.0, np.eye(3) * 1e-3, (0.0, 0.0, 0.0))
+
+    @staticmethod
+    def contact_formula(g, n, ndot):
+        r = g[0]
+        return (r * n[0], r * n[1], r * n[2]), (r * ndot[0], r * ndot[1], r * ndot[2])
+
+    def shape_params(self):
+        return (self.r,)
+
+    def shape(self):
+        return {"kind": "sphere", "half_sizes": (self.r,) * 3, "center": (0.0, 0.0, 0.0)}
+
+
+def test_non_convex_formula_surface_is_a_one_line_error_at_scene_add():
+    sc = mf.Scene()
+    with pytest.raises(ParameterError) as ei:
+        sc.add(_Dent(), law=mf.laws.Rolling())
+    msg = str(ei.value)
+    assert "\n" not in msg and "not convex" in msg and "_Dent" in msg
+    # the convex built-ins and the example superellipsoid (exponents 2-8) pass the check
+    for body in (mf.bodies.Sphere(0.05), mf.bodies.Torus(R=0.05, rho=0.01),
+                 cb.Superellipsoid(0.02, 0.2, 0.03, p=4.0, q=3.0, inertia=np.eye(3) * 1e-3)):
+        body.check_convex(np.array([0.8, 0.36, 0.48]))

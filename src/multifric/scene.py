@@ -107,6 +107,7 @@ class Scene:
             raise ParameterError("position", pos, "must be 2 numbers (n2, n3 in m)")
         C = quat_to_C(qt)
         body.check_pose(C[0])
+        body.check_convex(C[0])          # issue 11: a formula's surface must be convex here
         roll = rolling_velocity(body, C, w)
         if velocity is None:
             velocity = (None, None, None)

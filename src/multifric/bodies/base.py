@@ -138,6 +138,38 @@ class Body(ABC):
         default accepts every pose (a smooth strictly convex surface).
         """
 
+    def check_convex(self, n):
+        """Raise ParameterError if the surface is not convex at the contact of normal ``n``.
+
+        Called by :meth:`multifric.scene.Scene.add` for the initial pose (issue 11).
+        The rate of the contact point for a tangential ``ndot = t`` is ``sdot = D t``,
+        ``D = ds/dn`` the inverse shape operator; a convex surface has ``t . D t <= 0``
+        for every tangent (the contact point moves against the turn of the normal; a
+        sphere: ``D = -r I``).  A positive eigenvalue of the symmetric part on the
+        tangent plane (beyond 1e-9 of the body's size) is a saddle or a dent: the point
+        the formula returns is then not the lowest one.  Non-finite rates (zero
+        curvature, e.g. a superellipsoid's axis points) are left to ``check_pose``.
+        """
+        n = np.asarray(n, float)
+        n = n / np.linalg.norm(n)
+        e = np.eye(3)[int(np.argmin(np.abs(n)))]
+        t1 = np.cross(n, e)
+        t1 /= np.linalg.norm(t1)
+        t2 = np.cross(n, t1)
+        # a formula body: its compiled formula itself (the code the RHS runs); else Python
+        cp = (Body.contact_point.__get__(self) if type(self).contact_formula is not None
+              else self.contact_point)
+        d = [cp(n, t)[1] for t in (t1, t2)]
+        Mt = np.array([[t1 @ d[0], t1 @ d[1]], [t2 @ d[0], t2 @ d[1]]])
+        if not np.all(np.isfinite(Mt)):
+            return
+        lam = float(np.max(np.linalg.eigvalsh(0.5 * (Mt + Mt.T))))
+        if lam > 1e-9 * max(self.support_extent(), 1e-12):
+            raise ParameterError(f"body {type(self).__name__}", f"n={np.round(n, 6).tolist()}",
+                                 f"surface is not convex at the initial contact (radius of "
+                                 f"curvature {lam:.3g} m of the wrong sign): the formula's "
+                                 "point is not the lowest point")
+
     @abstractmethod
     def shape(self) -> dict:
         """How to draw the surface: ``{"kind": ..., "half_sizes": (3,), "center": (3,)}``.
