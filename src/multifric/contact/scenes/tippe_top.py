@@ -8,8 +8,9 @@ the mass centre at rest (the contact point slips).
 
 * ``law=0``: exact Coulomb with true sticking - the slip dies within a few
   hundredths of a second and the top then rolls, rising upright: it does
-  not turn over (inversion needs sliding; Leine & Glocker add spin friction,
-  a later issue).
+  not turn over (inversion needs sliding).  With ``r_c`` > 0 (issue 11) the
+  contact has Leine & Glocker's Coulomb-Contensou spin friction: a spinning
+  contact holds no tangential force, keeps sliding and the top inverts.
 * ``law=1``: the regularised law -mu tau1 v/(|v| + eps_v): it keeps sliding
   and turns over onto its peg (the peg touches when 15 + 13 cos(theta) = 5 mm,
   theta = 140.3 deg), at a time that depends strongly on eps_v.
