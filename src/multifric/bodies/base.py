@@ -157,7 +157,8 @@ class Body(ABC):
         t1 /= np.linalg.norm(t1)
         t2 = np.cross(n, t1)
         # a formula body: its compiled formula itself (the code the RHS runs); else Python
-        cp = (Body.contact_point.__get__(self) if type(self).contact_formula is not None
+        cp = (Body.contact_point.__get__(self) if (type(self).contact_formula is not None
+                                                    and self.numeric() is not None)
               else self.contact_point)
         d = [cp(n, t)[1] for t in (t1, t2)]
         Mt = np.array([[t1 @ d[0], t1 @ d[1]], [t2 @ d[0], t2 @ d[1]]])

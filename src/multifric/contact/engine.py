@@ -267,8 +267,10 @@ def _make_events(model: _Model, y):
         return cache[key]
 
     red, cheap = [], []
+    lever = {}      # issue 11: |r| of each closed contact, m (scale of its couples)
     for b in range(scene.nb):
-        _, _, s0 = model.solve(b, y)
+        _, cks0, s0 = model.solve(b, y)
+        lever.update({k: float(np.linalg.norm(c.r)) for k, c in cks0.items()})
         red.append(s0.redundant)
         # a redundant body whose minimum-norm forces are admissible watches their margin
         # (cheap); only once that fails does it watch the conic margin over all forces
@@ -302,9 +304,10 @@ def _make_events(model: _Model, y):
                     "slipstop", k)
             mu_r, mu_d, _ = torque_elements(lw)
             rph, sph = model.tphase[k]
+            ell = max(mu_r, mu_d, lever.get(k, 0.0))
             if rph == STICK:        # issue 11: the rolling couple reaches mu_r tau1
-                add(lambda t, yy, b=b, k=k, mu=mu_r: _tmargin(solved(b, t, yy)[2], k, mu, "roll"),
-                    "rollslip", k)
+                add(lambda t, yy, b=b, k=k, mu=mu_r, ell=ell:
+                    _tmargin(solved(b, t, yy)[2], k, mu, "roll", ell), "rollslip", k)
             elif rph == SLIP and model.tnear[k]:   # omega_t reverses along the held d
                 d = model.tdir[k].copy()
                 add(lambda t, yy, b=b, k=k, d=d: float(solved(b, t, yy)[1][k].wt @ d),
@@ -313,8 +316,8 @@ def _make_events(model: _Model, y):
                 add(lambda t, yy, b=b, k=k: float(np.linalg.norm(solved(b, t, yy)[1][k].wt))
                     - W_NEAR, "rollnear", k)
             if sph == STICK:
-                add(lambda t, yy, b=b, k=k, mu=mu_d: _tmargin(solved(b, t, yy)[2], k, mu, "spin"),
-                    "spinslip", k)
+                add(lambda t, yy, b=b, k=k, mu=mu_d, ell=ell:
+                    _tmargin(solved(b, t, yy)[2], k, mu, "spin", ell), "spinslip", k)
             elif sph == SLIP:
                 sg = float(model.tsign[k])
                 add(lambda t, yy, b=b, k=k, sg=sg: solved(b, t, yy)[1][k].wn * sg, "spinstop", k)
@@ -360,10 +363,12 @@ def _cone(sol, k, mu):
     return (mu * t[0] - math.hypot(t[1], t[2])) / sol.scale
 
 
-def _tmargin(sol, k, mu, which):
-    """(mu tau1 - |couple|) / (scale mu) of a sticking rolling or spin element (issue 11)."""
+def _tmargin(sol, k, mu, which, ell):
+    """(mu tau1 - |couple|) / (scale ell) of a sticking rolling or spin element (issue 11);
+    ``ell`` (m) = max(mu_r, mu_d, |r|) keeps a tiny bound's margin at its physical size."""
     c = sol.roll.get(k, np.zeros(3)) if which == "roll" else sol.spin.get(k, 0.0)
-    return (mu * sol.tau[k][0] - float(np.linalg.norm(c))) / (sol.scale * mu)
+    # + Tolerances.force: the switch fires where _torque_modes' own test fails
+    return (mu * sol.tau[k][0] - float(np.linalg.norm(c))) / (sol.scale * ell) + _FTOL
 
 
 def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
@@ -511,6 +516,8 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
     return y
 
 
+_FTOL = Tolerances().force
+
 #: rad/s: a slipping rolling element below this angular speed holds its direction
 W_NEAR = 1e-6
 
@@ -595,7 +602,10 @@ def _torque_modes(model, b, bk, cks, cand, phases, new, sol, prefer_open):
                 c = (sol.roll or {}).get(k, np.zeros(3)) if j == 0 else np.array(
                     [(sol.spin or {}).get(k, 0.0)])
                 nc_ = float(np.linalg.norm(c))
-                if ph == STICK and nc_ > mu * t1 + tol.force * sol.scale * mu:
+                # couple tolerance at the body's size (not mu's: a bound far below the
+                # round-off of the couple would chatter between stick and slip)
+                ell = max(mu_r, mu_d, float(np.linalg.norm(cks[k].r)))
+                if ph == STICK and nc_ > mu * t1 + tol.force * sol.scale * ell:
                     model.tphase[k, j] = SLIP
                     if j == 0:
                         model.tdir[k] = -c / nc_ if nc_ > 0 else 0.0
