@@ -307,7 +307,7 @@ def _make_events(model: _Model, y):
             ell = max(mu_r, mu_d, lever.get(k, 0.0))
             if rph == STICK:        # issue 11: the rolling couple reaches mu_r tau1
                 add(lambda t, yy, b=b, k=k, mu=mu_r, ell=ell:
-                    _tmargin(solved(b, t, yy)[2], k, mu, "roll", ell), "rollslip", k)
+                    _tmargin(solved(b, t, yy)[2], k, mu, "roll", ell, tol.force), "rollslip", k)
             elif rph == SLIP and model.tnear[k]:   # omega_t reverses along the held d
                 d = model.tdir[k].copy()
                 add(lambda t, yy, b=b, k=k, d=d: float(solved(b, t, yy)[1][k].wt @ d),
@@ -317,7 +317,7 @@ def _make_events(model: _Model, y):
                     - W_NEAR, "rollnear", k)
             if sph == STICK:
                 add(lambda t, yy, b=b, k=k, mu=mu_d, ell=ell:
-                    _tmargin(solved(b, t, yy)[2], k, mu, "spin", ell), "spinslip", k)
+                    _tmargin(solved(b, t, yy)[2], k, mu, "spin", ell, tol.force), "spinslip", k)
             elif sph == SLIP:
                 sg = float(model.tsign[k])
                 add(lambda t, yy, b=b, k=k, sg=sg: solved(b, t, yy)[1][k].wn * sg, "spinstop", k)
@@ -363,12 +363,12 @@ def _cone(sol, k, mu):
     return (mu * t[0] - math.hypot(t[1], t[2])) / sol.scale
 
 
-def _tmargin(sol, k, mu, which, ell):
+def _tmargin(sol, k, mu, which, ell, ftol):
     """(mu tau1 - |couple|) / (scale ell) of a sticking rolling or spin element (issue 11);
     ``ell`` (m) = max(mu_r, mu_d, |r|) keeps a tiny bound's margin at its physical size."""
     c = sol.roll.get(k, np.zeros(3)) if which == "roll" else sol.spin.get(k, 0.0)
     # + Tolerances.force: the switch fires where _torque_modes' own test fails
-    return (mu * sol.tau[k][0] - float(np.linalg.norm(c))) / (sol.scale * ell) + _FTOL
+    return (mu * sol.tau[k][0] - float(np.linalg.norm(c))) / (sol.scale * ell) + ftol
 
 
 def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
@@ -515,8 +515,6 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False):
                                                    pair.plane.name, {}))
     return y
 
-
-_FTOL = Tolerances().force
 
 #: rad/s: a slipping rolling element below this angular speed holds its direction
 W_NEAR = 1e-6
