@@ -140,6 +140,7 @@ class Scene:
                                  "(other planes: mf.Scene(planes=...), the contact engine)")
         C = quat_to_C(qt)
         body.check_pose(C[0])
+        body.check_convex(C[0])          # issue 11: a formula's surface must be convex here
         if pos.shape == (3,):   # issue 9: a full position; its height must rest on the ground
             bname = name or f"body{len(self.placements)}"
             h = float(contact_kinematics(body, C, w, np.zeros(3)).height)

@@ -641,7 +641,7 @@ def bb_history(scene, segs):
     nc = len(scene.pairs)
     m = _Model(scene, None)
     taus, phs = [], []
-    for t, Y, phase, dref, dense in segs:
+    for t, Y, phase, dref, dense, *_ in segs:   # (issue 11 adds the torque phases)
         m.phase, m.dref = phase, dref
         for yi in Y:
             tau = np.zeros((len(bbs), 3))
