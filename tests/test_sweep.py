@@ -331,8 +331,10 @@ def test_reversal_map_example(client, tmp_path):
 # ---- Ctrl-C at the command line ---------------------------------------------------------
 def test_ctrl_c_keeps_finished_rows(client, tmp_path):
     out = tmp_path / "c.parquet"
-    grid = ["--grid", "u1=2:6:15", "--grid", "I23=1e-5,2e-5"]   # 30 rattleback runs of 1 s
-    cmd = [sys.executable, "-m", "multifric.cli", "sweep", "rattleback", *grid, "--t-end", "1",
+    # 80 rattleback runs of 3 s: long enough that the sweep is still running when the first
+    # part file appears (30 runs of 1 s could finish before the signal on a fast machine)
+    grid = ["--grid", "u1=2:6:40", "--grid", "I23=1e-5,2e-5"]
+    cmd = [sys.executable, "-m", "multifric.cli", "sweep", "rattleback", *grid, "--t-end", "3",
            "--out", str(out), "--scheduler", client.scheduler.address, "--batch-size", "1",
            "--quiet"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -343,8 +345,8 @@ def test_ctrl_c_keeps_finished_rows(client, tmp_path):
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130 and "multifric: interrupted" in err, err
     kept = sw.read(out)
-    assert 1 <= len(kept) < 30 and (kept["status"] == "completed").all()
-    df = mf.sweep("rattleback", grid={"u1": "2:6:15", "I23": [1e-5, 2e-5]}, t_end=1.0,
+    assert 1 <= len(kept) < 80 and (kept["status"] == "completed").all()
+    df = mf.sweep("rattleback", grid={"u1": "2:6:40", "I23": [1e-5, 2e-5]}, t_end=3.0,
                   client=client, out=out, progress=False)
-    assert df.attrs["reused"] == len(kept) and df.attrs["computed"] == 30 - len(kept)
-    assert len(df) == 30 and df["run_id"].is_unique
+    assert df.attrs["reused"] == len(kept) and df.attrs["computed"] == 80 - len(kept)
+    assert len(df) == 80 and df["run_id"].is_unique
