@@ -165,6 +165,19 @@ def _run(args) -> int:
     return 0 if res.status == "completed" else 1
 
 
+def _contact_overrides(args) -> dict:
+    """A contact scene's parameter overrides from ``--set``, ``--mu-s``, ``--mu-k``,
+    after checking ``--method`` (the contact engine integrates with DOP853 only)."""
+    if args.method not in ("auto", "DOP853"):
+        raise ParameterError("--method", args.method,
+                             f"contact scene {args.scene!r} integrates with DOP853 only")
+    ov = parse_sets(args.set)
+    for opt in ("mu_s", "mu_k"):
+        if getattr(args, opt) is not None:
+            ov[opt] = getattr(args, opt)
+    return ov
+
+
 def _run_contact(args) -> int:
     """``run`` for a scene of the contact engine (multifric.contact, issue 9)."""
     import json as _json
@@ -176,13 +189,7 @@ def _run_contact(args) -> int:
             raise ParameterError(f"--{opt.replace('_', '-')}", bad,
                                  f"is not supported by contact scene {args.scene!r} "
                                  f"(exact Coulomb per contact; use --set)")
-    if args.method not in ("auto", "DOP853"):
-        raise ParameterError("--method", args.method,
-                             f"contact scene {args.scene!r} integrates with DOP853 only")
-    ov = parse_sets(args.set)
-    for opt in ("mu_s", "mu_k"):
-        if getattr(args, opt) is not None:
-            ov[opt] = getattr(args, opt)
+    ov = _contact_overrides(args)
     sc = cbuild(args.scene, **ov)
     if getattr(args, "impact", None) is not None and getattr(sc, "impact_law", None) is not None:
         raise ParameterError("--impact", args.impact, f"scene {args.scene!r} sets its impact law "
@@ -407,13 +414,7 @@ def _compare_contact(args) -> int:
         raise ParameterError("--reference", args.reference,
                              f"contact scene {args.scene!r} compares with its own closed form "
                              f"(its outputs); use --reference none or leave it out")
-    if args.method not in ("auto", "DOP853"):
-        raise ParameterError("--method", args.method,
-                             f"contact scene {args.scene!r} integrates with DOP853 only")
-    ov = parse_sets(args.set)
-    for opt in ("mu_s", "mu_k"):
-        if getattr(args, opt) is not None:
-            ov[opt] = getattr(args, opt)
+    ov = _contact_overrides(args)
     laws = args.laws.split(",") if args.laws else list(DEFAULT_LAWS)
 
     def prog(rec):

@@ -46,8 +46,9 @@ from .impacts import law_of_scene, make as make_impact
 from .bodycontact import bb_event_gap, bb_impact, bb_kin
 from . import island as _isl    # issue 10: persistent body-body contact (islands)
 from .result import ContactEvent, ContactResult
-from .system import (cross, OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, ContactKin, Tolerances,
-                     _margins, find_mode, initial_phase, solve_body, stick_dir, torque_elements)
+from .system import (cross, OPEN, PHASE_NAMES, SLIP, STICK, BodyKin, ContactKin, Tolerances,
+                     _margins, find_mode, initial_phase, solve_body, stick_dir, switch_kinds,
+                     torque_elements)
 from .world import BODY_STATES, ContactScene
 
 __all__ = ["simulate"]
@@ -504,21 +505,7 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
         info = {}
         if n != OPEN:
             info["tau"] = sol.tau[k].tolist() if k in sol.tau else None
-        kinds = []
-        if initial:
-            if n != OPEN:
-                kinds.append(PHASE_NAMES[n])
-        elif a == OPEN and n != OPEN:
-            if k not in impacted:
-                kinds.append("touch-down")
-            if n in (STICK,) or (n == SLIP and pair.law.mu_k > 0):
-                kinds.append(PHASE_NAMES[n])
-        elif n == OPEN:
-            kinds.append("lift-off")
-        elif a == STICK and n == SLIP:
-            kinds.append("slip")
-        elif a in (SLIP, REG) and n == STICK:
-            kinds.append("stick")
+        kinds = switch_kinds(a, n, initial, pair.law.mu_k, touch_down=k not in impacted)
         for kind in kinds:
             res.events.append(ContactEvent(t, kind, pair.name, body.name, pair.plane.name, info))
     if model.has_tq:    # issue 11: the torque elements' phase changes

@@ -54,7 +54,7 @@ from ..rotation import quat_to_C
 from .geometry import tangent_basis
 from .result import ContactEvent
 from .system import (OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, BodySolution, ContactKin,
-                     cross, jac)
+                     cross, jac, switch_kinds)
 from .world import BODY_STATES
 
 __all__ = ["islands", "island_of", "island_view", "island_power", "island_events",
@@ -615,20 +615,7 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
         info = {"tau": sol.tau[k].tolist()} if n != OPEN and k in sol.tau else {}
         if n != OPEN:
             info["island"] = [scene.bodies[b].name for b in isl]
-        kinds = []
-        if initial:
-            if n != OPEN:
-                kinds.append(PHASE_NAMES[n])
-        elif a == OPEN and n != OPEN:
-            kinds.append("touch-down")
-            if n == STICK or (n == SLIP and ik.rows[k].law.mu_k > 0):
-                kinds.append(PHASE_NAMES[n])
-        elif n == OPEN:
-            kinds.append("lift-off")
-        elif a == STICK and n == SLIP:
-            kinds.append("slip")
-        elif a in (SLIP, REG) and n == STICK:
-            kinds.append("stick")
+        kinds = switch_kinds(a, n, initial, ik.rows[k].law.mu_k)
         for kind in kinds:
             res.events.append(ContactEvent(t, kind, name, body, surf, info))
     return y

@@ -51,6 +51,33 @@ OPEN, STICK, SLIP, REG = 0, 1, 2, 3
 PHASE_NAMES = {OPEN: "open", STICK: "stick", SLIP: "slip", REG: "slip"}
 
 
+def switch_kinds(a: int, n: int, initial: bool, mu_k: float, touch_down: bool = True) -> list:
+    """The named events of one contact going from phase ``a`` to ``n`` at an event.
+
+    ``initial``: the run's first mode (each closed contact is named by its phase);
+    ``mu_k``: the contact's kinetic coefficient (a frictionless touch-down into
+    slip names no slip); ``touch_down``: name a closing contact ``touch-down``
+    (False when the closing was an impact, already logged as one).  Shared by
+    single bodies (engine.py) and islands (island.py).
+    """
+    kinds = []
+    if initial:
+        if n != OPEN:
+            kinds.append(PHASE_NAMES[n])
+    elif a == OPEN and n != OPEN:
+        if touch_down:
+            kinds.append("touch-down")
+        if n == STICK or (n == SLIP and mu_k > 0):
+            kinds.append(PHASE_NAMES[n])
+    elif n == OPEN:
+        kinds.append("lift-off")
+    elif a == STICK and n == SLIP:
+        kinds.append("slip")
+    elif a in (SLIP, REG) and n == STICK:
+        kinds.append("stick")
+    return kinds
+
+
 @dataclass
 class Tolerances:
     """Thresholds of the event logic (absolute, SI units; forces relative to M|g|).

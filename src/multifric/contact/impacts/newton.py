@@ -19,6 +19,14 @@ def check_coefficient(name, value, lo=0.0, hi=1.0) -> float:
     return v
 
 
+def check_v_rest(value) -> float:
+    """The Zeno threshold ``v_rest`` (m/s): finite and >= 0."""
+    v = float(check_finite("v_rest", value))
+    if not v >= 0:
+        raise ParameterError("v_rest", v, "must be >= 0 (m/s)")
+    return v
+
+
 class NewtonCoulomb(ImpactLaw):
     """Restitution ``e_n`` (energetic, Stronge) with Coulomb friction through the impact.
 
@@ -41,9 +49,7 @@ class NewtonCoulomb(ImpactLaw):
 
     def __init__(self, e_n: float, v_rest: float = 1e-3):
         self.e_n = check_coefficient("e_n", e_n)
-        self.v_rest = float(check_finite("v_rest", v_rest))
-        if not self.v_rest >= 0:
-            raise ParameterError("v_rest", self.v_rest, "must be >= 0 (m/s)")
+        self.v_rest = check_v_rest(v_rest)
         self.info = {}
 
     @property

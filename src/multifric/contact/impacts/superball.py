@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from ...errors import ParameterError, check_finite
 from ..impact import ImpactLaw
 from ._body import resolve_body
 from .core import garwin
-from .newton import check_coefficient
+from .newton import check_coefficient, check_v_rest
 
 __all__ = ["Superball"]
 
@@ -36,9 +35,7 @@ class Superball(ImpactLaw):
     def __init__(self, e_n: float = 1.0, e_t: float = 1.0, v_rest: float = 1e-3):
         self.e_n = check_coefficient("e_n", e_n)
         self.e_t = check_coefficient("e_t", e_t, -1.0, 1.0)
-        self.v_rest = float(check_finite("v_rest", v_rest))
-        if not self.v_rest >= 0:
-            raise ParameterError("v_rest", self.v_rest, "must be >= 0 (m/s)")
+        self.v_rest = check_v_rest(v_rest)
         self.info = {}
 
     @property
