@@ -20,7 +20,8 @@ from numba import njit
 
 from . import _kernel as _K
 from .errors import SimulationError
-from .fastsolve import NS, NX, _D, CompiledDOP853, _MacroDense, _PiecewiseDense, dense_eval
+from .fastsolve import (CompiledDOP853, _MacroDense, _PiecewiseDense, dense_eval, dop_coeffs,
+                        dop_horner)
 from .stiff import CompiledRadau, radau_dense
 
 __all__ = ["dense_states", "segment_index", "sample_outputs", "sample_run", "outputs_kernel",
@@ -150,54 +151,6 @@ def _dense_into(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x
 
 
 @njit(cache=True, inline="always")
-def _dop_coeffs(i, T, Y, K, F):
-    """F (7, n): the coefficients of DOP853's interpolant of step i (its extra stages
-    already in K), computed as :func:`multifric.fastsolve.dense_eval` computes them."""
-    h = T[i + 1] - T[i]
-    Ki = K[i]
-    y0 = Y[i]
-    y1 = Y[i + 1]
-    for r in range(y0.shape[0]):
-        dlt = y1[r] - y0[r]
-        F3 = 0.0
-        F4 = 0.0
-        F5 = 0.0
-        F6 = 0.0
-        for j in range(NX):
-            kj = Ki[j, r]
-            F3 += _D[0, j] * kj
-            F4 += _D[1, j] * kj
-            F5 += _D[2, j] * kj
-            F6 += _D[3, j] * kj
-        F[0, r] = dlt
-        F[1, r] = h * Ki[0, r] - dlt
-        F[2, r] = 2 * dlt - h * (Ki[NS, r] + Ki[0, r])
-        F[3, r] = F3 * h
-        F[4, r] = F4 * h
-        F[5, r] = F5 * h
-        F[6, r] = F6 * h
-
-
-@njit(cache=True, inline="always")
-def _dop_horner(tq, i, T, Y, F, out):
-    """DOP853's interpolant of step i at tq from its coefficients F: the operations of
-    :func:`multifric.fastsolve.dense_eval` after its coefficients (the same floats)."""
-    t0 = T[i]
-    h = T[i + 1] - t0
-    y0 = Y[i]
-    xx = (tq - t0) / h if h != 0.0 else 0.0
-    for r in range(out.shape[0]):
-        v = F[6, r] * xx
-        v = (v + F[5, r]) * (1 - xx)
-        v = (v + F[4, r]) * xx
-        v = (v + F[3, r]) * (1 - xx)
-        v = (v + F[2, r]) * xx
-        v = (v + F[1, r]) * (1 - xx)
-        v = (v + F[0, r]) * xx
-        out[r] = v + y0[r]
-
-
-@njit(cache=True, inline="always")
 def _dense_cached(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out,
                   F, memo):
     """:func:`_dense_into`, with the interpolant's coefficients of a DOP853 step kept in
@@ -206,9 +159,9 @@ def _dense_cached(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin,
     does, later ones only the Horner sum.  The same values as _dense_into."""
     if kind == KIND_DOP and i == memo[0]:
         if memo[1] == 0:
-            _dop_coeffs(i, T, Y, K, F)
+            dop_coeffs(i, T, Y, K, F)
             memo[1] = 1
-        _dop_horner(t, i, T, Y, F, out)
+        dop_horner(t, i, T, Y, F, out)
         return 0
     r = _dense_into(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out)
     memo[0] = i

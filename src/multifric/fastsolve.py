@@ -423,31 +423,17 @@ def init_signs(y, bp, lp, sp, g, beta, form, ev, evsign, kin, x):
     return True
 
 
-@njit(cache=True)
-def dense_eval(tq, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out):
-    """DOP853 7th-order interpolant of step i at tq into out; returns rhs evals made."""
-    n = out.shape[0]
-    t0 = T[i]
-    h = T[i + 1] - t0
+@njit(cache=True, inline="always")
+def dop_coeffs(i, T, Y, K, F):
+    """F (7, n): the coefficients of DOP853's interpolant of step i (its extra stages
+    already in K): scipy's Dop853DenseOutput.  Shared by :func:`dense_eval` and the
+    batched samples of :mod:`multifric._batch`, which reuse them within a step."""
+    h = T[i + 1] - T[i]
     Ki = K[i]
     y0 = Y[i]
     y1 = Y[i + 1]
-    nev = 0
-    if not have[i]:
-        ys = np.empty(n)
-        for s in range(NS + 1, NX):
-            _stage_state(s, y0, h, Ki, ys)
-            err = _f(t0 + _C[s] * h, ys, bp, lp, sp, g, beta, qg, form, Ki[s], kin, x)
-            nev += 1
-            if err:
-                return -nev
-        have[i] = True
-    xx = (tq - t0) / h if h != 0.0 else 0.0
-    for r in range(n):
+    for r in range(y0.shape[0]):
         dlt = y1[r] - y0[r]
-        F0 = dlt
-        F1 = h * Ki[0, r] - dlt
-        F2 = 2 * dlt - h * (Ki[NS, r] + Ki[0, r])
         F3 = 0.0
         F4 = 0.0
         F5 = 0.0
@@ -458,19 +444,56 @@ def dense_eval(tq, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out)
             F4 += _D[1, j] * kj
             F5 += _D[2, j] * kj
             F6 += _D[3, j] * kj
-        F3 *= h
-        F4 *= h
-        F5 *= h
-        F6 *= h
-        # scipy's Dop853DenseOutput: Horner in x and (1 - x), from the highest term
-        v = F6 * xx
-        v = (v + F5) * (1 - xx)
-        v = (v + F4) * xx
-        v = (v + F3) * (1 - xx)
-        v = (v + F2) * xx
-        v = (v + F1) * (1 - xx)
-        v = (v + F0) * xx
+        F[0, r] = dlt
+        F[1, r] = h * Ki[0, r] - dlt
+        F[2, r] = 2 * dlt - h * (Ki[NS, r] + Ki[0, r])
+        F[3, r] = F3 * h
+        F[4, r] = F4 * h
+        F[5, r] = F5 * h
+        F[6, r] = F6 * h
+
+
+@njit(cache=True, inline="always")
+def dop_horner(tq, i, T, Y, F, out):
+    """DOP853's interpolant of step i at tq into out from its coefficients F
+    (:func:`dop_coeffs`): Horner in x and (1 - x) from the highest term, as scipy's
+    Dop853DenseOutput."""
+    t0 = T[i]
+    h = T[i + 1] - t0
+    y0 = Y[i]
+    xx = (tq - t0) / h if h != 0.0 else 0.0
+    for r in range(out.shape[0]):
+        v = F[6, r] * xx
+        v = (v + F[5, r]) * (1 - xx)
+        v = (v + F[4, r]) * xx
+        v = (v + F[3, r]) * (1 - xx)
+        v = (v + F[2, r]) * xx
+        v = (v + F[1, r]) * (1 - xx)
+        v = (v + F[0, r]) * xx
         out[r] = v + y0[r]
+
+
+@njit(cache=True)
+def dense_eval(tq, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out):
+    """DOP853 7th-order interpolant of step i at tq into out; returns rhs evals made."""
+    n = out.shape[0]
+    t0 = T[i]
+    h = T[i + 1] - t0
+    Ki = K[i]
+    y0 = Y[i]
+    nev = 0
+    if not have[i]:
+        ys = np.empty(n)
+        for s in range(NS + 1, NX):
+            _stage_state(s, y0, h, Ki, ys)
+            err = _f(t0 + _C[s] * h, ys, bp, lp, sp, g, beta, qg, form, Ki[s], kin, x)
+            nev += 1
+            if err:
+                return -nev
+        have[i] = True
+    F = np.empty((7, n))
+    dop_coeffs(i, T, Y, K, F)
+    dop_horner(tq, i, T, Y, F, out)
     return nev
 
 
