@@ -23,7 +23,11 @@ from __future__ import annotations
 
 import io
 import math
+import os
 import shutil
+import signal
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -380,3 +384,74 @@ def test_no_renderer(small_rrd, tmp_path, capsys, monkeypatch):
     assert not out_dir.exists()
     print(f"no renderer reported in {wall:.1f} s")
     assert wall < 30.0
+
+
+def _viewers_on(port: int) -> list:
+    """Pids of live processes whose command line is a headless viewer on ``port``
+    (read from /proc, independently of the pid HeadlessViewer holds)."""
+    pids = []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            with open(f"/proc/{d}/cmdline", "rb") as f:
+                argv = f.read().split(b"\0")
+            with open(f"/proc/{d}/status") as f:
+                state = [ln for ln in f if ln.startswith("State:")][0].split()[1]
+        except (OSError, IndexError):
+            continue
+        if state != "Z" and b"--headless" in argv and b"--port" in argv and \
+                argv[argv.index(b"--port") + 1] == str(port).encode():
+            pids.append(int(d))
+    return pids
+
+
+def _wait_gone(port: int, within: float) -> list:
+    deadline = time.monotonic() + within
+    while (left := _viewers_on(port)) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    for pid in left:  # do not leave them behind for the next test
+        os.kill(pid, signal.SIGKILL)
+    return left
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_viewer_gone_after_close():
+    """close() stops the viewer process itself, not only a launcher in front of it
+    (the ``rerun`` on PATH is a Python wrapper whose child is the real viewer)."""
+    why = _skip_reason()
+    if why:
+        pytest.skip(why)
+    with HeadlessViewer() as v:
+        port = int(v.url.rsplit(":", 1)[1].split("/")[0])
+        assert _viewers_on(port), "no viewer process found for the port it serves"
+    left = _wait_gone(port, 10.0)  # kill + wait(10) already ran in close(); slack for load
+    assert not left, f"viewer process(es) {left} outlived close()"
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux") or shutil.which("setpriv") is None,
+                    reason="parent-death cleanup needs Linux and util-linux's setpriv")
+def test_viewer_dies_with_a_killed_parent():
+    """A process killed outright (SIGKILL: no ``close()``, no ``with`` exit) must not
+    leave its headless viewer running: the viewer runs under PR_SET_PDEATHSIG."""
+    why = _skip_reason()
+    if why:
+        pytest.skip(why)
+    code = ("from multifric.snapshot import HeadlessViewer\n"
+            "import time\n"
+            "v = HeadlessViewer().start()\n"
+            "print(v.url, flush=True)\n"
+            "time.sleep(600)\n")
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        line = parent.stdout.readline()  # printed once the viewer has answered
+        assert line.strip(), "the parent did not start a viewer"
+        port = int(line.strip().rsplit(":", 1)[1].split("/")[0])
+        assert _viewers_on(port)
+        parent.send_signal(signal.SIGKILL)
+        parent.wait(timeout=10)
+        left = _wait_gone(port, 10.0)  # the kernel signals at once; 10 s for a loaded box
+        assert not left, f"viewer process(es) {left} outlived their SIGKILLed parent"
+    finally:
+        if parent.poll() is None:
+            parent.kill()

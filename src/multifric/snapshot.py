@@ -180,6 +180,47 @@ def parse_times(text: str, t_range=None):
     return ts
 
 
+def _viewer_binary():
+    """Path of rerun's viewer binary itself, or None.
+
+    The ``rerun`` on PATH is a Python entry point (often behind a pyenv shim) that
+    starts the real binary as a *child* and waits: killing the process we started
+    then orphaned the viewer, which kept running.  rerun-sdk ships the binary as
+    ``rerun_cli/rerun``; ``RERUN_CLI_PATH`` overrides it as in rerun's own launcher.
+    """
+    path = os.environ.get("RERUN_CLI_PATH")
+    if not path:
+        try:
+            import rerun_cli
+        except ImportError:
+            rerun_cli = None
+        if rerun_cli is not None:
+            path = os.path.join(os.path.dirname(rerun_cli.__file__),
+                                "rerun" + (".exe" if sys.platform.startswith("win") else ""))
+    if path and os.path.isfile(path) and os.access(path, os.X_OK):
+        return path
+    return shutil.which("rerun")
+
+
+def _die_with_parent() -> list:
+    """The command prefix that has Linux kill the viewer when this process dies.
+
+    ``close()`` (and the ``with`` block) stops the viewer on a normal exit or Ctrl-C;
+    a process killed outright (SIGKILL, a CI timeout, a closed terminal) runs no Python,
+    and its headless viewer stayed alive holding a port and a CPU.  util-linux's
+    ``setpriv --pdeathsig KILL`` sets ``PR_SET_PDEATHSIG`` and execs the viewer in
+    place (same pid), so the kernel does that cleanup.  (A ``preexec_fn`` calling
+    prctl would do the same but is unsafe once rerun's threads are running.)  The
+    signal fires when the *thread* that started the viewer ends: start it from a
+    thread that lives as long as the viewer is used (the main thread in the CLI and
+    the tests).  Without Linux or setpriv this is ``[]`` and ``close()`` still applies.
+    """
+    if not sys.platform.startswith("linux"):
+        return []
+    exe = shutil.which("setpriv")
+    return [exe, "--pdeathsig", "KILL"] if exe else []
+
+
 class HeadlessViewer:
     """rerun's native viewer, headless on 127.0.0.1, driven through ``ViewerClient``.
 
@@ -235,7 +276,7 @@ class HeadlessViewer:
         import rerun.experimental as rx
         t0 = time.perf_counter()
         if self.url is None:
-            exe = self.exe or shutil.which("rerun")
+            exe = self.exe or _viewer_binary()
             if exe is None:
                 raise ViewerUnavailable("viewer", "rerun", "executable not found on PATH "
                                         "(it comes with pip install rerun-sdk==0.41.0)")
@@ -253,9 +294,10 @@ class HeadlessViewer:
                 subprocess.run([exe, "analytics", "disable"], env=env, capture_output=True,
                                timeout=self.timeout, check=False)
                 self.proc = subprocess.Popen(
-                    [exe, "--headless", "--bind", "127.0.0.1", "--port", str(port),
-                     "--window-size", f"{self.size[0]}x{self.size[1]}",
-                     "--hide-welcome-screen"],
+                    _die_with_parent() + [
+                        exe, "--headless", "--bind", "127.0.0.1", "--port", str(port),
+                        "--window-size", f"{self.size[0]}x{self.size[1]}",
+                        "--hide-welcome-screen"],
                     stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT,
                     env=env)
             except (OSError, subprocess.SubprocessError) as e:
