@@ -13,6 +13,7 @@ loop, is kept for scenes whose bodies or laws have no compiled descriptor).
 
 from __future__ import annotations
 
+import bisect
 import math
 
 import numpy as np
@@ -599,9 +600,9 @@ def cone_peak_on(seg, lo, hi, k, mu, xatol=1e-9):
     the Python objective)."""
     if not seg.pieces:
         return None
-    ends = [pc[1] for pc in seg.pieces]
-    pa = min(int(np.searchsorted(ends, lo, side="left")), len(ends) - 1)
-    pb = min(int(np.searchsorted(ends, hi, side="left")), len(ends) - 1)
+    ends = [pc[1] for pc in seg.pieces]     # sorted: bisect_left = searchsorted "left"
+    pa = min(bisect.bisect_left(ends, lo), len(ends) - 1)
+    pb = min(bisect.bisect_left(ends, hi), len(ends) - 1)
     st = _steps_of_pieces([pc[2] for pc in seg.pieces[pa:pb + 1]], lo, hi)
     if st is None:
         return None

@@ -277,9 +277,10 @@ def _initial_state(scene, system, project):
                     f"violates the normal contact constraint (25) of body {k}: the contact point "
                     f"moves at {vn:.3g} m/s along n1 (tolerance {tol(k):.1e}); leave u4 out to have "
                     f"it computed, or pass project=True")
-            y = system.project_normal(y, k)
+            y = system.project_normal(y, k, kins)
         else:
-            y = system.project_normal(y, k)  # remove the last round-off
+            y = system.project_normal(y, k, kins)  # remove the last round-off
+        # (kins[k] is still body k's at y: a projection changes only its own body's speeds)
     stick_all = [Phase("stick")] * system.nc
     views = system.views(0.0, y, stick_all)
     phases = []
@@ -657,7 +658,7 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     t_last = segs[-1].t1 if segs and segs[-1].pieces else 0.0
     if t_eval is None:
         n = max(2, int(round(t_last * output_rate)) + 1)
-        ts = np.linspace(0.0, t_last, n) if t_last > 0 else np.array([0.0])
+        ts = _linspace0(t_last, n) if t_last > 0 else np.array([0.0])
     else:
         ts = t_eval[t_eval <= t_last + 1e-15]
         if ts.size == 0:
@@ -702,17 +703,41 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     return res
 
 
+def _linspace0(stop, n):
+    """``np.linspace(0.0, stop, n)`` for n >= 2 and stop > 0: the same floats
+    (``arange(n) * (stop / (n - 1))``, the last one ``stop``), without its generic
+    set-up."""
+    step = stop / (n - 1)
+    if not step > 0.0:          # underflow: linspace's own special case
+        return np.linspace(0.0, stop, n)
+    y = np.arange(n, dtype=float)
+    y *= step
+    y[-1] = stop
+    return y
+
+
 def _unwrap_deg(q):
     """``np.degrees(np.unwrap(np.radians(q), axis=0))`` for q (m, nb), degrees.
 
     Where no step between samples reaches pi, np.unwrap adds a correction of exactly
     +0.0 to every sample after the first; that is done directly (the same floats,
-    the sign of a zero included), else np.unwrap itself."""
+    the sign of a zero included); else np.unwrap's operations on the steps that
+    reach pi (the same floats, without its generic set-up: issue 13)."""
     p = np.radians(q)
-    if np.all(np.abs(np.diff(p, axis=0)) < math.pi):
+    dd = p[1:] - p[:-1]                     # np.diff
+    jump = ~(np.abs(dd) < math.pi)          # where np.unwrap corrects (NaN included)
+    if not jump.any():
         p[1:] += 0.0
         return np.degrees(p, out=p)
-    return np.degrees(np.unwrap(p, axis=0))
+    # np.unwrap's arithmetic (period 2 pi, discont pi) on the jumps only; its
+    # correction is exactly 0 elsewhere, so the cumulative sum is the same
+    d = dd[jump]
+    dm = np.mod(d + math.pi, 2 * math.pi) - math.pi
+    dm[(dm == -math.pi) & (d > 0)] = math.pi
+    ph = np.zeros_like(dd)
+    ph[jump] = dm - d
+    p[1:] += ph.cumsum(axis=0)
+    return np.degrees(p, out=p)
 
 
 def _compiled_outputs(system, segs) -> bool:
@@ -829,8 +854,9 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase):
         # refine the five highest sampled local maxima on the dense output
         inner = np.nonzero((r[1:-1] >= r[:-2]) & (r[1:-1] >= r[2:]))[0] + 1
         rmax = r.max()
-        ends = [j for j in (0, len(r) - 1) if r[j] == rmax]
-        cand = np.union1d(inner, np.array(ends, dtype=np.int64))   # sorted, unique
+        # sorted, unique (np.union1d of inner and the ends, which inner never holds)
+        cand = np.concatenate(([0] if r[0] == rmax else [], inner,
+                               [len(r) - 1] if r[-1] == rmax else [])).astype(np.int64)
         # the five highest (a stable sort: among equal values the earliest first)
         peaks = cand[np.argsort(-r[cand], kind="stable")[:5]].tolist()
         for j in peaks:

@@ -170,7 +170,7 @@ class UnifiedSystem:
             W[6 * i:6 * i + 3, 6 * i:6 * i + 3] = b.inertia
             W[6 * i + 3:6 * i + 6, 6 * i + 3:6 * i + 6] = np.eye(3) * b.mass
         self.W = W
-        self.W_inv = np.linalg.inv(W)
+        self.W_inv = _inverse(W)
         self.nfev = 0
         self._bp = np.array([body_descriptor(b) for b in self.bodies]).reshape(self.nb, _K.BP_SIZE)
         self._py_bodies = [i for i in range(self.nb) if self._bp[i, 0] == _K.BODY_GIVEN]
@@ -391,9 +391,12 @@ class UnifiedSystem:
         dE = 0.5 * float(r @ lam)
         return y2, dE
 
-    def project_normal(self, y, k):
-        """Remove contact k's normal speed only (for ``project=True`` starts)."""
-        kins = self.kinematics(y)
+    def project_normal(self, y, k, kins=None):
+        """Remove contact k's normal speed only (for ``project=True`` starts).
+
+        ``kins``: :meth:`kinematics` at ``y`` if the caller has it (not recomputed)."""
+        if kins is None:
+            kins = self.kinematics(y)
         i = self.contact_body[k]
         cu = slice(6 * i, 6 * i + 6)
         J = kins[k].J[:1]
@@ -403,6 +406,24 @@ class UnifiedSystem:
         y2 = y.copy()
         y2[BODY_STATES * i + 4:BODY_STATES * i + 10] = u - Wi @ J.T @ lam
         return y2
+
+
+_INV_CACHE = {}
+
+
+def _inverse(W):
+    """``np.linalg.inv(W)``, remembered by the bytes of W (the mass matrix of a
+    scene's bodies; a sweep builds the same one for every run).  A read-only
+    array: systems built from equal matrices share it."""
+    key = (W.shape, W.tobytes())
+    Wi = _INV_CACHE.get(key)
+    if Wi is None:
+        Wi = np.linalg.inv(W)
+        Wi.setflags(write=False)
+        if len(_INV_CACHE) > 64:
+            _INV_CACHE.clear()
+        _INV_CACHE[key] = Wi
+    return Wi
 
 
 def _kin_row(kn) -> np.ndarray:
