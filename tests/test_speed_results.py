@@ -166,3 +166,41 @@ def test_unwrap_and_linspace_shortcuts_equal_numpy():
         stop = float(rng.uniform(1e-3, 10.0)) * 10.0 ** int(rng.integers(-3, 3))
         n = int(rng.integers(2, 5000))
         assert np.array_equal(integrator._linspace0(stop, n), np.linspace(0.0, stop, n))
+
+
+def test_gradient_shortcut_equals_numpy():
+    """scenes._gradient (the spin-reversal search's q1-dot samples) is np.gradient(f, x)
+    bit for bit: on linspace times (non-uniform spacing in floats), exactly uniform
+    times (numpy's scalar-spacing branch), random sorted times, with NaN."""
+    from multifric.scenes import _gradient
+    rng = np.random.default_rng(31)
+    for trial in range(900):
+        n = int(rng.integers(2, 1200))
+        if trial % 3 == 0:
+            x = np.linspace(0.0, float(rng.uniform(0.1, 10.0)), n)
+        elif trial % 3 == 1:
+            x = np.arange(n) * 0.25
+        else:
+            x = np.sort(rng.uniform(0.0, 5.0, n))
+        f = rng.normal(size=n)
+        if trial % 13 == 0:
+            f[rng.integers(0, n)] = np.nan
+        assert np.array_equal(_gradient(f, x), np.gradient(f, x), equal_nan=True), trial
+
+
+def test_segment_runs_equal_segment_index_and_runs():
+    """_batch._segment_runs (one search for the segment ends) gives segment_index's
+    indices and their runs, with empty segments, times on segment ends, times past
+    the last end, one segment and no times."""
+    from multifric.result import Segment
+    rng = np.random.default_rng(7)
+    for trial in range(1500):
+        n, m = int(rng.integers(1, 8)), int(rng.integers(0, 60))
+        grid = np.array([0.0, 0.1, 0.2, 0.25, 0.5, 0.7, 1.0])
+        t1 = np.sort(rng.choice(grid, n) if trial % 2 else rng.uniform(0.0, 1.0, n))
+        segs = [Segment(0.0, float(t), ()) for t in t1]
+        ts = np.sort(rng.choice(np.r_[t1, rng.uniform(0.0, 1.1, m)], m)) if m else np.empty(0)
+        si0 = _batch.segment_index(segs, ts)
+        si, r = _batch._segment_runs(segs, ts)
+        assert si.dtype == si0.dtype and np.array_equal(si, si0), trial
+        assert np.array_equal(r, _batch._runs(si0)), trial

@@ -109,6 +109,25 @@ def segment_index(segments, ts):
     return np.minimum(np.searchsorted(t1s, ts, side="right"), len(segments) - 1).astype(np.int64)
 
 
+def _segment_runs(segments, ts):
+    """(:func:`segment_index`, :func:`_runs` of it) for the sorted times ``ts``: the
+    segments' first samples found by one search of ``ts`` for the segment ends
+    (segment i >= 1 starts at the first time >= its predecessor's t1), not a search
+    per time; the same indices."""
+    t1s = [s.t1 for s in segments]
+    m = ts.size
+    if len(t1s) == 1 and m:
+        return np.zeros(m, dtype=np.int64), np.array([0, m])
+    if m == 0 or any(b < a for a, b in zip(t1s, t1s[1:])):
+        si = segment_index(segments, ts)
+        return si, _runs(si)
+    starts = np.searchsorted(ts, t1s[:-1], side="left").tolist()
+    bounds = [0] + starts + [m]
+    si = np.repeat(np.arange(len(t1s), dtype=np.int64), np.diff(bounds))
+    runs = [0] + [b for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+    return si, np.array(runs)
+
+
 def dense_states(segments, ts):
     """States (m, ny) at the sorted times ``ts`` and each time's segment index (m,).
 
@@ -467,8 +486,7 @@ def sample_run(system, segs, ts, out):
     other piece.  One body per contact.
     """
     Ys, q123, delta, xc, tau, vs, energy = out
-    si = segment_index(segs, ts)
-    r = _runs(si)
+    si, r = _segment_runs(segs, ts)
     for a, b in zip(r[:-1], r[1:]):
         seg = segs[si[a]]
         lp = system.law_rows_array(seg.phases)[0]

@@ -214,8 +214,9 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     else:
         output_rate = check_positive("output_rate", output_rate)
     beta = check_nonnegative("beta", beta)
+    debug = _debug_default()
     if check is None:
-        check = _debug_default()
+        check = debug
 
     system = UnifiedSystem(scene, beta=beta, formulation=formulation)
     y0, phases, E0_extra = _initial_state(scene, system, project)
@@ -230,7 +231,7 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     res.near_misses = list(engine.near_misses)
     res.min_event_margin = min(engine.near_misses, key=lambda r: r[3], default=None)
     res.chatter_dwells = list(engine.dwells)
-    if check or _debug_default():
+    if check or debug:
         _check_chatter(res)
     if scene.outputs is not None and len(res.t) > 1:
         res._defer(lambda r: setattr(r, "outputs", scene.outputs(r)))
@@ -667,8 +668,9 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     stub = Result.__new__(Result)
     stub.segments = segs
     have = bool(segs and segs[0].pieces)
+    si = None   # each sample's segment (the compiled path has it)
     if have and _compiled_outputs(system, segs):
-        res_y, q123, delta, xc, tau, phase, vs, energy = _outputs_batch(system, segs, ts)
+        res_y, q123, delta, xc, tau, phase, vs, energy, si = _outputs_batch(system, segs, ts)
     else:
         res_y, q123, delta, xc, tau, phase, vs, energy = _outputs_python(
             scene, system, engine, stub, ts, have)
@@ -695,7 +697,7 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
         # the refinement's dense-output evaluations are counted in nfev, as if made
         # here (Result.sol finishes the deferred work before any other evaluation)
         n0 = system.nfev
-        r.max_cone_ratio = _max_cone_ratio(system, stub, engine, ts, tau, phase)
+        r.max_cone_ratio = _max_cone_ratio(system, stub, engine, ts, tau, phase, si)
         r.nfev = r.nfev + (system.nfev - n0)   # (finish has already cleared the work)
     res._defer(cone)
     if check:
@@ -769,7 +771,7 @@ def _outputs_batch(system, segs, ts):
     for i, seg in enumerate(segs):
         names[i] = [ph.name for ph in seg.phases]
     phase = names[si]
-    return res_y, q123, delta, xc, tau, phase, vs, energy
+    return res_y, q123, delta, xc, tau, phase, vs, energy, si
 
 
 def _outputs_python(scene, system, engine, stub, ts, have):
@@ -820,12 +822,15 @@ def _initial_y(engine, scene, system):
     return y
 
 
-def _max_cone_ratio(system, stub, engine, ts, tau, phase):
+def _max_cone_ratio(system, stub, engine, ts, tau, phase, si=None):
     """Largest |F_t| / (mu_s tau1) while sticking (mu_s taken as 1 where it is 0 or inf).
 
     The largest value over the output samples and the solver's step ends is
     refined by a bounded scalar search on the dense output around it, so the
-    report is the true peak (to 1e-9 s in time), not a sampled one.
+    report is the true peak (to 1e-9 s in time), not a sampled one.  ``si``
+    (optional): each sample's segment index, from which the samples in "stick"
+    are found per segment instead of per sample (the same ones: ``phase`` holds
+    the segment's phase names).
     """
     mus = []
     for law in system.laws:
@@ -842,18 +847,25 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase):
     best = 0.0
     segs = stub.segments if (stub.segments and stub.segments[0].pieces) else []
     for k in range(system.nc):
-        m = phase[:, k] == "stick"
-        if not np.any(m):
+        if si is not None:
+            stick = [seg.phases[k].name == "stick" for seg in stub.segments]
+            if not any(stick):
+                continue
+            m = np.array(stick)[si]
+        else:
+            m = phase[:, k] == "stick"
+        if not m.any():
             continue
         tk = ts[m]
-        r = np.hypot(tau[m, k, 1], tau[m, k, 2]) / (mus[k] * tau[m, k, 0])
+        fk = tau[m, k]
+        r = np.hypot(fk[:, 1], fk[:, 2]) / (mus[k] * fk[:, 0])
         r = np.where(np.isfinite(r), r, 0.0)
-        best = max(best, float(r.max()))
+        rmax = r.max()
+        best = max(best, float(rmax))
         if not segs or len(tk) < 3:
             continue
         # refine the five highest sampled local maxima on the dense output
         inner = np.nonzero((r[1:-1] >= r[:-2]) & (r[1:-1] >= r[2:]))[0] + 1
-        rmax = r.max()
         # sorted, unique (np.union1d of inner and the ends, which inner never holds)
         cand = np.concatenate(([0] if r[0] == rmax else [], inner,
                                [len(r) - 1] if r[-1] == rmax else [])).astype(np.int64)

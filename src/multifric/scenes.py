@@ -369,11 +369,33 @@ def _q1dot(res, t):
     return (u1 * math.cos(q3) - u2 * math.sin(q3)) / math.cos(q2)
 
 
+def _gradient(f, x):
+    """``np.gradient(f, x)`` for 1-D float arrays of one length >= 2 (edge_order 1):
+    numpy's operations in numpy's order (the same floats), without its generic
+    set-up, which costs more than the arithmetic for a run's 1,001 samples (issue 13)."""
+    dx = x[1:] - x[:-1]                 # np.diff
+    out = np.empty_like(f)
+    if (dx == dx[0]).all():             # numpy's reduction to a scalar spacing
+        h = dx[0]
+        out[1:-1] = (f[2:] - f[:-2]) / (2. * h)
+        out[0] = (f[1] - f[0]) / h
+        out[-1] = (f[-1] - f[-2]) / h
+        return out
+    dx1, dx2 = dx[0:-1], dx[1:]
+    a = -(dx2) / (dx1 * (dx1 + dx2))
+    b = (dx2 - dx1) / (dx1 * dx2)
+    c = dx1 / (dx2 * (dx1 + dx2))
+    out[1:-1] = a * f[:-2] + b * f[1:-1] + c * f[2:]
+    out[0] = (f[1] - f[0]) / dx[0]
+    out[-1] = (f[-1] - f[-2]) / dx[-1]
+    return out
+
+
 def _rattleback_outputs(res) -> dict:
     out = {"q1_final_deg": float(res.q1_deg[-1]), "q1_max_deg": float(np.max(res.q1_deg)),
            "t_q1_max": float(res.t[int(np.argmax(res.q1_deg))])}
     # first time q1-dot changes sign: sample, then bisect on the dense output
-    qd = np.gradient(res.q1_deg, res.t)
+    qd = _gradient(res.q1_deg, res.t)
     s = np.sign(qd)
     idx = np.nonzero(s[1:] * s[:-1] < 0)[0]
     if idx.size:
