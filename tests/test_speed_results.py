@@ -144,24 +144,33 @@ def test_copy_of_a_result_carries_the_finished_values():
 
 # ---- numpy's small-array set-up avoided, the same floats -------------------------
 def test_unwrap_and_linspace_shortcuts_equal_numpy():
-    """integrator._unwrap_deg is np.degrees(np.unwrap(np.radians(q), axis=0)) and
-    _linspace0 is np.linspace(0, stop, n), bit for bit (signs of zeros and NaN
-    included), on wrapped angle series with jumps, exact multiples of 90 deg
-    (the boundary case of np.unwrap), NaN and -0.0."""
+    """integrator._unwrap_deg (compiled) is np.degrees(np.unwrap(np.radians(q), axis=0))
+    and _linspace0 is np.linspace(0, stop, n), bit for bit (signs of zeros included;
+    NaN where numpy has NaN), on wrapped angle series with jumps, exact multiples of
+    45 and 90 deg (the boundary cases of np.unwrap's floored remainder), NaN, inf
+    and -0.0."""
     rng = np.random.default_rng(13)
-    for trial in range(600):
+    for trial in range(3000):
         m, nb = int(rng.integers(2, 300)), int(rng.integers(1, 3))
         q = rng.uniform(-180.0, 180.0, (m, nb)) * rng.choice([0.01, 1.0, 3.0])
         if trial % 7 == 0:
             q[rng.integers(0, m)] = np.nan
         if trial % 5 == 0:
             q = np.round(q / 90.0) * 90.0
+        if trial % 3 == 0:
+            q = np.round(q / 45.0) * 45.0
         if trial % 11 == 0:
             q[:] = -0.0
-        ref = np.degrees(np.unwrap(np.radians(q), axis=0))
-        got = integrator._unwrap_deg(q.copy())
+        if trial % 17 == 0:
+            q[rng.integers(0, m)] = np.inf
+        with np.errstate(invalid="ignore"):
+            ref = np.degrees(np.unwrap(np.radians(q), axis=0))
+        q0 = q.copy()
+        got = integrator._unwrap_deg(q[:, :] if nb > 1 else q[:, :1])
+        assert np.array_equal(q, q0, equal_nan=True)    # the input is not changed
         assert np.array_equal(ref, got, equal_nan=True), trial
-        assert np.array_equal(np.signbit(ref), np.signbit(got)), trial
+        num = ~np.isnan(ref)
+        assert np.array_equal(np.signbit(ref[num]), np.signbit(got[num])), trial
     for trial in range(600):
         stop = float(rng.uniform(1e-3, 10.0)) * 10.0 ** int(rng.integers(-3, 3))
         n = int(rng.integers(2, 5000))

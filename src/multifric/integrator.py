@@ -33,6 +33,7 @@ import warnings
 from collections.abc import Mapping
 
 import numpy as np
+from numba import njit
 
 from .errors import (ParameterError, SimulationError, check_finite, check_nonnegative,
                      check_positive)
@@ -718,28 +719,52 @@ def _linspace0(stop, n):
     return y
 
 
-def _unwrap_deg(q):
-    """``np.degrees(np.unwrap(np.radians(q), axis=0))`` for q (m, nb), degrees.
+@njit(cache=True)
+def _unwrap_deg_into(q):
+    """:func:`_unwrap_deg` in place, one compiled pass per column (body): numpy's
+    operations on each element, in numpy's order.
 
-    Where no step between samples reaches pi, np.unwrap adds a correction of exactly
-    +0.0 to every sample after the first; that is done directly (the same floats,
-    the sign of a zero included); else np.unwrap's operations on the steps that
-    reach pi (the same floats, without its generic set-up: issue 13)."""
-    p = np.radians(q)
-    dd = p[1:] - p[:-1]                     # np.diff
-    jump = ~(np.abs(dd) < math.pi)          # where np.unwrap corrects (NaN included)
-    if not jump.any():
-        p[1:] += 0.0
-        return np.degrees(p, out=p)
-    # np.unwrap's arithmetic (period 2 pi, discont pi) on the jumps only; its
-    # correction is exactly 0 elsewhere, so the cumulative sum is the same
-    d = dd[jump]
-    dm = np.mod(d + math.pi, 2 * math.pi) - math.pi
-    dm[(dm == -math.pi) & (d > 0)] = math.pi
-    ph = np.zeros_like(dd)
-    ph[jump] = dm - d
-    p[1:] += ph.cumsum(axis=0)
-    return np.degrees(p, out=p)
+    ``np.radians`` is ``x * (pi / 180)``, ``np.degrees`` ``x * (180 / pi)``; np.unwrap
+    (period 2 pi, discont pi) corrects a step ``d`` with ``|d| < pi`` false by
+    ``mod(d + pi, 2 pi) - pi - d`` (``mod`` is numpy's floored remainder: C fmod,
+    plus 2 pi where negative, +0.0 where zero; ``pi`` where that is ``-pi`` and
+    d > 0) and adds the running (cumulative) sum of the corrections, +0.0 where
+    there is none, to every later sample."""
+    rad = math.pi / 180.0
+    deg = 180.0 / math.pi
+    two_pi = 2 * math.pi
+    for i in range(q.shape[1]):
+        prev = q[0, i] * rad
+        q[0, i] = prev * deg
+        c = 0.0
+        for j in range(1, q.shape[0]):
+            p = q[j, i] * rad
+            d = p - prev
+            if not abs(d) < math.pi:
+                a = d + math.pi
+                mod = np.fmod(a, two_pi)
+                if mod != 0.0:
+                    if mod < 0.0:
+                        mod += two_pi
+                elif mod == 0.0:
+                    mod = 0.0
+                dm = mod - math.pi
+                if dm == -math.pi and d > 0:
+                    dm = math.pi
+                c = c + (dm - d)
+            else:
+                c = c + 0.0
+            prev = p
+            q[j, i] = (p + c) * deg
+    return q
+
+
+def _unwrap_deg(q):
+    """``np.degrees(np.unwrap(np.radians(q), axis=0))`` for q (m, nb), degrees: the
+    same floats (NaN aside, whose sign bit may differ), computed by
+    :func:`_unwrap_deg_into` on a copy (one compiled pass, not numpy's generic
+    set-up and a dozen array operations: issue 13)."""
+    return _unwrap_deg_into(np.array(q, dtype=float, order="C"))
 
 
 def _compiled_outputs(system, segs) -> bool:
