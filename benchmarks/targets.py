@@ -3,10 +3,11 @@
 Run:  python benchmarks/targets.py [repeats] [--cpu]
 
 ``--cpu`` measures the same split on this thread's CPU clock instead of the wall
-clock (``Result.timing`` is read from ``time.perf_counter`` in
-:mod:`multifric.integrator`, which is pointed at ``time.thread_time`` for the
-runs): on a shared machine the time a call spends descheduled then counts in
-neither part, so the ratio whole / integration is what the work costs.
+clock (``Result.timing`` and ``Result.deferred_s`` are read from
+``time.perf_counter`` in :mod:`multifric.integrator` and :mod:`multifric.result`,
+which are pointed at ``time.thread_time`` for the runs): on a shared machine the
+time a call spends descheduled then counts in no part, so the ratio whole /
+integration is what the work costs.
 
 Each row: the configuration, its error against a reference, nfev, and the
 median wall time of the whole ``simulate()`` call (``Result.wall_s``: setup,
@@ -85,10 +86,12 @@ def main(repeats=3):
 
 
 def cpu_clock():
-    """Make multifric.integrator's timing read this thread's CPU clock."""
+    """Make multifric.integrator's timing (the call's split) and multifric.result's
+    (``Result.deferred_s``) read this thread's CPU clock."""
     import types
-    from multifric import integrator
+    from multifric import integrator, result
     integrator.time = types.SimpleNamespace(perf_counter=time.thread_time)
+    result.time = types.SimpleNamespace(perf_counter=time.thread_time)
 
 
 if __name__ == "__main__":

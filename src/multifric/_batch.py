@@ -110,22 +110,25 @@ def segment_index(segments, ts):
 
 
 def _segment_runs(segments, ts):
-    """(:func:`segment_index`, :func:`_runs` of it) for the sorted times ``ts``: the
+    """(:func:`segment_index`, :func:`_runs` of it as a list) for the sorted times ``ts``: the
     segments' first samples found by one search of ``ts`` for the segment ends
     (segment i >= 1 starts at the first time >= its predecessor's t1), not a search
     per time; the same indices."""
     t1s = [s.t1 for s in segments]
     m = ts.size
     if len(t1s) == 1 and m:
-        return np.zeros(m, dtype=np.int64), np.array([0, m])
+        return np.zeros(m, dtype=np.int64), [0, m]
     if m == 0 or any(b < a for a, b in zip(t1s, t1s[1:])):
         si = segment_index(segments, ts)
-        return si, _runs(si)
-    starts = np.searchsorted(ts, t1s[:-1], side="left").tolist()
-    bounds = [0] + starts + [m]
-    si = np.repeat(np.arange(len(t1s), dtype=np.int64), np.diff(bounds))
-    runs = [0] + [b for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-    return si, np.array(runs)
+        return si, _runs(si).tolist()
+    bounds = [0] + np.searchsorted(ts, t1s[:-1], side="left").tolist() + [m]
+    si = np.empty(m, dtype=np.int64)
+    runs = [0]
+    for i, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])):
+        if b > a:
+            si[a:b] = i
+            runs.append(b)
+    return si, runs
 
 
 def dense_states(segments, ts):
@@ -493,8 +496,7 @@ def sample_run(system, segs, ts, out):
         tt = ts[a:b]
         pcs = seg.pieces
         if len(pcs) == 1:
-            rr = np.array([0, b - a])
-            pi = np.zeros(1, dtype=np.int64)
+            rr, pi = (0, b - a), (0,)
         else:
             ends = np.array([pc[1] for pc in pcs], dtype=float)
             pi = np.minimum(np.searchsorted(ends, tt, side="left"), len(pcs) - 1)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Optional
 
@@ -236,7 +237,6 @@ class Result:
         if work is None:
             return self
         self.__dict__["_deferred"] = None
-        import time
         t0 = time.perf_counter()
         work(self)
         self.deferred_s = time.perf_counter() - t0
