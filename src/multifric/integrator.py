@@ -266,8 +266,8 @@ def _initial_state(scene, system, project):
     """Validate the initial state against the constraints; choose the phases."""
     y = scene.initial_state()
     for i, pl in enumerate(scene.placements):
-        qn = np.linalg.norm(y[BODY_STATES * i:BODY_STATES * i + 4])
-        y[BODY_STATES * i:BODY_STATES * i + 4] /= qn
+        q = y[BODY_STATES * i:BODY_STATES * i + 4]
+        q /= math.sqrt(q.dot(q))    # np.linalg.norm's arithmetic (dot, sqrt), in place
     tol = lambda i: 1e-10 + 1e-8 * scene.speed_scale(i)  # noqa: E731  (m/s)
     kins = system.kinematics(y)
     for k, kin in enumerate(kins):
@@ -876,13 +876,15 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase, si=None):
             stick = [seg.phases[k].name == "stick" for seg in stub.segments]
             if not any(stick):
                 continue
-            m = np.array(stick)[si]
+            m = None if all(stick) else np.array(stick)[si]   # None: every sample
         else:
             m = phase[:, k] == "stick"
-        if not m.any():
-            continue
-        tk = ts[m]
-        fk = tau[m, k]
+        if m is None:
+            tk, fk = ts, tau[:, k]
+        else:
+            if not m.any():
+                continue
+            tk, fk = ts[m], tau[m, k]
         r = np.hypot(fk[:, 1], fk[:, 2]) / (mus[k] * fk[:, 0])
         r = np.where(np.isfinite(r), r, 0.0)
         rmax = r.max()

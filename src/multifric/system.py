@@ -168,7 +168,8 @@ class UnifiedSystem:
         W = np.zeros((self.nu, self.nu))
         for i, b in enumerate(self.bodies):
             W[6 * i:6 * i + 3, 6 * i:6 * i + 3] = b.inertia
-            W[6 * i + 3:6 * i + 6, 6 * i + 3:6 * i + 6] = np.eye(3) * b.mass
+            for c in range(6 * i + 3, 6 * i + 6):   # M 1 (the zeros are W's)
+                W[c, c] = b.mass
         self.W = W
         self.W_inv = _inverse(W)
         self.nfev = 0
