@@ -213,3 +213,44 @@ def test_segment_runs_equal_segment_index_and_runs():
         si, r = _batch._segment_runs(segs, ts)
         assert si.dtype == si0.dtype and np.array_equal(si, si0), trial
         assert np.array_equal(r, _batch._runs(si0)), trial
+
+
+def test_compiled_cone_samples_equal_numpy():
+    """integrator._cone_samples (the sampled cone ratios' maximum and the five
+    highest candidates the refinement starts from) equals the numpy expressions it
+    replaced: ratios with zero, negative, NaN and inf forces, ties (rounded and
+    constant forces), one and two samples."""
+    rng = np.random.default_rng(5)
+
+    def numpy_way(fk, mu):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.hypot(fk[:, 1], fk[:, 2]) / (mu * fk[:, 0])
+        r = np.where(np.isfinite(r), r, 0.0)
+        rmax = r.max()
+        if len(r) < 3:
+            return float(rmax), []
+        inner = np.nonzero((r[1:-1] >= r[:-2]) & (r[1:-1] >= r[2:]))[0] + 1
+        cand = np.union1d(inner, [j for j in (0, len(r) - 1) if r[j] == rmax]).astype(np.int64)
+        return float(rmax), cand[np.argsort(-r[cand], kind="stable")[:5]].tolist()
+
+    for trial in range(4000):
+        n = int(rng.integers(1, 200))
+        f = rng.normal(size=(n, 3))
+        if trial % 3 == 0:
+            f = np.round(f, 1)
+        if trial % 4 == 0:
+            f[:, 0] = np.abs(f[:, 0])
+        if trial % 7 == 0:
+            f[rng.integers(0, n), 0] = 0.0
+        if trial % 11 == 0:
+            f[rng.integers(0, n)] = np.nan
+        if trial % 13 == 0:
+            f[:, 1:] = 0.0
+        if trial % 17 == 0:
+            f[:] = f[0]
+        if trial % 19 == 0:
+            f[rng.integers(0, n), 1] = np.inf
+        mu = float(rng.choice([0.3, 1.0, 0.25]))
+        top = np.empty(5, dtype=np.int64)
+        rmax, npk = integrator._cone_samples(f, mu, top)
+        assert (rmax, top[:npk].tolist()) == numpy_way(f, mu), trial

@@ -719,7 +719,7 @@ def _linspace0(stop, n):
     return y
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _unwrap_deg_into(q):
     """:func:`_unwrap_deg` in place, one compiled pass per column (body): numpy's
     operations on each element, in numpy's order.
@@ -757,6 +757,53 @@ def _unwrap_deg_into(q):
             prev = p
             q[j, i] = (p + c) * deg
     return q
+
+
+@njit(cache=True, error_model="numpy")
+def _cone_samples(f, mu, top):
+    """The sampled cone ratios of one contact, for :func:`_max_cone_ratio`.
+
+    ``f`` (n, 3): its forces (tau1, tau2, tau3), N, at the sticking samples; ``mu``:
+    mu_s.  ``r = hypot(tau2, tau3) / (mu tau1)`` (0 where not finite), as numpy
+    computes it element by element.  Returns ``(max r, count)`` and, for n >= 3,
+    writes into ``top`` the sample indices of the ``count`` (<= 5) highest
+    candidates: the interior local maxima (``r[j] >= r[j-1]`` and ``r[j] >=
+    r[j+1]``) and an end sample equal to the maximum, highest first, among equal
+    values the earliest first (numpy's stable argsort of -r over the candidates in
+    index order)."""
+    n = f.shape[0]
+    r = np.empty(n)
+    for j in range(n):
+        v = math.hypot(f[j, 1], f[j, 2]) / (mu * f[j, 0])
+        r[j] = v if math.isfinite(v) else 0.0
+    rmax = r[0]
+    for j in range(1, n):
+        if r[j] > rmax:
+            rmax = r[j]
+    if n < 3:
+        return rmax, 0
+    cand = np.empty(n, dtype=np.int64)
+    nc = 0
+    if r[0] == rmax:
+        cand[nc] = 0
+        nc += 1
+    for j in range(1, n - 1):
+        if r[j] >= r[j - 1] and r[j] >= r[j + 1]:
+            cand[nc] = j
+            nc += 1
+    if r[n - 1] == rmax:
+        cand[nc] = n - 1
+        nc += 1
+    taken = np.zeros(nc, dtype=np.bool_)
+    npk = min(5, nc)
+    for p in range(npk):
+        b = -1
+        for c in range(nc):
+            if not taken[c] and (b < 0 or -r[cand[c]] < -r[cand[b]]):
+                b = c
+        taken[b] = True
+        top[p] = cand[b]
+    return rmax, npk
 
 
 def _unwrap_deg(q):
@@ -885,20 +932,14 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase, si=None):
             if not m.any():
                 continue
             tk, fk = ts[m], tau[m, k]
-        r = np.hypot(fk[:, 1], fk[:, 2]) / (mus[k] * fk[:, 0])
-        r = np.where(np.isfinite(r), r, 0.0)
-        rmax = r.max()
-        best = max(best, float(rmax))
+        # the sampled ratios' maximum and the five highest local maxima (compiled)
+        top = np.empty(5, dtype=np.int64)
+        rmax, npk = _cone_samples(np.ascontiguousarray(fk), float(mus[k]), top)
+        best = max(best, rmax)
         if not segs or len(tk) < 3:
             continue
         # refine the five highest sampled local maxima on the dense output
-        inner = np.nonzero((r[1:-1] >= r[:-2]) & (r[1:-1] >= r[2:]))[0] + 1
-        # sorted, unique (np.union1d of inner and the ends, which inner never holds)
-        cand = np.concatenate(([0] if r[0] == rmax else [], inner,
-                               [len(r) - 1] if r[-1] == rmax else [])).astype(np.int64)
-        # the five highest (a stable sort: among equal values the earliest first)
-        peaks = cand[np.argsort(-r[cand], kind="stable")[:5]].tolist()
-        for j in peaks:
+        for j in top[:npk].tolist():
             seg = stub._segment(tk[j])
             if not seg.phases[k].sticking:
                 continue
