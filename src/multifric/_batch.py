@@ -131,6 +131,19 @@ def _segment_runs(segments, ts):
     return si, runs
 
 
+def _piece_runs(pieces, tt):
+    """``[(c, d, p)]``: the sorted times ``tt[c:d]`` fall in dense piece ``p`` of a
+    segment (the first piece with ``t <= t_b``, else the last: as
+    :meth:`Result._piece_in`); piece p >= 1 starts after the first time past its
+    predecessor's end, found by one search of ``tt``."""
+    m = tt.size
+    if len(pieces) == 1:
+        return [(0, m, 0)] if m else []
+    bounds = [0] + np.searchsorted(tt, [pc[1] for pc in pieces[:-1]], side="right").tolist()
+    bounds.append(m)
+    return [(c, d, p) for p, (c, d) in enumerate(zip(bounds[:-1], bounds[1:])) if d > c]
+
+
 def dense_states(segments, ts):
     """States (m, ny) at the sorted times ``ts`` and each time's segment index (m,).
 
@@ -495,14 +508,8 @@ def sample_run(system, segs, ts, out):
         lp = system.law_rows_array(seg.phases)[0]
         tt = ts[a:b]
         pcs = seg.pieces
-        if len(pcs) == 1:
-            rr, pi = (0, b - a), (0,)
-        else:
-            ends = np.array([pc[1] for pc in pcs], dtype=float)
-            pi = np.minimum(np.searchsorted(ends, tt, side="left"), len(pcs) - 1)
-            rr = _runs(pi)
-        for c, d in zip(rr[:-1], rr[1:]):
-            dense = pcs[pi[c]][2]
+        for c, d, p in _piece_runs(pcs, tt):
+            dense = pcs[p][2]
             lo, hi = a + c, a + d
             kb = _compiled_piece(dense)
             if kb is not None:
@@ -552,6 +559,11 @@ def spin_reversal_on(res, a, b):
     return None if math.isnan(val) else float(val)
 
 
+def _no_write_back():
+    """The ``write_back`` of :func:`_steps_of_pieces` when it hands out the pieces'
+    own buffers: nothing to store."""
+
+
 def _steps_of_pieces(dense_list, lo=-math.inf, hi=math.inf):
     """One step range over consecutive compiled dense pieces of one solver.
 
@@ -571,15 +583,18 @@ def _steps_of_pieces(dense_list, lo=-math.inf, hi=math.inf):
     if kb is None:
         return None
     solver = d0.solver
+    if len(dense_list) == 1:    # one piece: its own buffers
+        return (*kb, d0.i0, d0.i1, solver, _no_write_back)
     for d in dense_list[1:]:
         if not isinstance(d, _MacroDense) or d.solver is not solver:
             return None
     if all(d.buf is d0.buf for d in dense_list) and all(
             a.i1 == b.i0 for a, b in zip(dense_list[:-1], dense_list[1:])):
-        return (*kb, d0.i0, dense_list[-1].i1, solver, lambda: None)
+        return (*kb, d0.i0, dense_list[-1].i1, solver, _no_write_back)
     for a, b in zip(dense_list[:-1], dense_list[1:]):
+        # np.array_equal of two rows of one shape: all elements ==
         if not (a.buf[0][a.i1] == b.buf[0][b.i0]
-                and np.array_equal(a.buf[1][a.i1], b.buf[1][b.i0])):
+                and (a.buf[1][a.i1] == b.buf[1][b.i0]).all()):
             return None
     kind = kb[0]
     # steps [s0, s1) of each piece: a time t in [lo, hi] falls in one of them, and in
@@ -587,9 +602,9 @@ def _steps_of_pieces(dense_list, lo=-math.inf, hi=math.inf):
     # unless s1 = i1)
     rng = []
     for d in dense_list:
-        Td = d.buf[0]
-        s0 = max(d.i0, int(np.searchsorted(Td[d.i0:d.i1 + 1], lo, side="left")) + d.i0 - 1)
-        s1 = min(d.i1, int(np.searchsorted(Td[d.i0:d.i1 + 1], hi, side="left")) + d.i0)
+        Td = d.buf[0][d.i0:d.i1 + 1]
+        s0 = max(d.i0, int(Td.searchsorted(lo, side="left")) + d.i0 - 1)
+        s1 = min(d.i1, int(Td.searchsorted(hi, side="left")) + d.i0)
         rng.append((d, s0, max(s1, s0 + 1)))
     # the steps of the first and last pieces outside [lo, hi] are cut; a piece in
     # between is whole (its times all lie in [lo, hi])

@@ -681,7 +681,10 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     bodies = res_y[:, :BODY_STATES * nb].reshape(ts.size, nb, BODY_STATES)   # a view
     u = bodies[:, :, 4:10].copy()
     xcm = bodies[:, :, 10:12].copy()
-    E_diss = res_y[:, BODY_STATES * nb:].sum(axis=1) + E0_extra
+    if nc == 1:   # the sum over one column is 0.0 + it: the same floats once E0_extra is added
+        E_diss = res_y[:, BODY_STATES * nb] + E0_extra
+    else:
+        E_diss = res_y[:, BODY_STATES * nb:].sum(axis=1) + E0_extra
     res = Result(
         scene_name=scene.name, law_names=[law.name for law in system.laws],
         law_params=[law.params() for law in system.laws], method=method, rtol=rtol, atol=atol,

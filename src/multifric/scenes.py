@@ -392,12 +392,13 @@ def _gradient(f, x):
 
 
 def _rattleback_outputs(res) -> dict:
-    out = {"q1_final_deg": float(res.q1_deg[-1]), "q1_max_deg": float(np.max(res.q1_deg)),
-           "t_q1_max": float(res.t[int(np.argmax(res.q1_deg))])}
+    q1 = res.q1_deg
+    out = {"q1_final_deg": float(q1[-1]), "q1_max_deg": float(q1.max()),
+           "t_q1_max": float(res.t[int(q1.argmax())])}
     # first time q1-dot changes sign: sample, then bisect on the dense output
     qd = _gradient(res.q1_deg, res.t)
     s = np.sign(qd)
-    idx = np.nonzero(s[1:] * s[:-1] < 0)[0]
+    idx = (s[1:] * s[:-1] < 0).nonzero()[0]
     if idx.size:
         a, b = res.t[max(idx[0] - 1, 0)], res.t[min(idx[0] + 2, res.t.size - 1)]
         from ._batch import spin_reversal_on
