@@ -53,17 +53,20 @@ def quat_to_C(q) -> np.ndarray:
     )
 
 
-def _qmul(a, b):
+def _qmul_t(a, b):
+    """Quaternion product ``a b`` as a tuple (the components' float arithmetic)."""
     aw, ax, ay, az = a
     bw, bx, by, bz = b
-    return np.array(
-        [
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ]
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
     )
+
+
+def _qmul(a, b):
+    return np.array(_qmul_t(a, b))
 
 
 def quat_from_euler123(q1: float, q2: float, q3: float) -> np.ndarray:
@@ -78,7 +81,9 @@ def quat_from_euler123(q1: float, q2: float, q3: float) -> np.ndarray:
     qa = (math.cos(h1), math.sin(h1), 0.0, 0.0)
     qb = (math.cos(h2), 0.0, math.sin(h2), 0.0)
     qc = (math.cos(h3), 0.0, 0.0, math.sin(h3))
-    return _qmul(_qmul(qa, qb), qc)
+    # the inner product as floats, not an array (numpy's float64 scalars would give
+    # the same values, slower)
+    return _qmul(_qmul_t(qa, qb), qc)
 
 
 def euler123_from_C(C) -> tuple[float, float, float]:

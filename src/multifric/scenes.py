@@ -444,8 +444,10 @@ def _sphere_outputs(res) -> dict:
     out = {"slip_duration": t_stick, "slip_duration_exact": cf.slip_duration}
     if t_stick is not None:
         out["slip_duration_error_pct"] = 100.0 * abs(t_stick - cf.slip_duration) / cf.slip_duration
-    dev = np.linalg.norm(res.x_contact[:, 0, :] - cf.contact_path(res.t), axis=1)
-    out["path_max_deviation_m"] = float(np.max(dev))
+    d = res.x_contact[:, 0, :] - cf.contact_path(res.t)
+    # np.linalg.norm(d, axis=1)'s arithmetic for two columns: sqrt(d2^2 + d3^2)
+    dev = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
+    out["path_max_deviation_m"] = float(dev.max())
     return out
 
 

@@ -74,16 +74,20 @@ class SphereSlipToRoll:
         """Initial slip velocity of the contact point (n2, n3), m/s."""
         return self._slip_velocity0.copy()
 
+    @cached_property
+    def _slip_speed0(self):
+        """|slip_velocity0| (np.linalg.norm), m/s."""
+        return np.linalg.norm(self._slip_velocity0)
+
     @property
     def direction(self) -> np.ndarray:
-        v = self._slip_velocity0
-        return v / np.linalg.norm(v)
+        return self._slip_velocity0 / self._slip_speed0
 
     @cached_property
     def slip_duration(self) -> float:
         """t*, s."""
         k = self.mu_k * self.g * (1.0 + self.mass * self.radius**2 / self.inertia)
-        return float(np.linalg.norm(self.slip_velocity0) / k)
+        return float(self._slip_speed0 / k)
 
     def centre_velocity(self, t):
         """Centre velocity (n2, n3) at time(s) t, m/s; shape (..., 2)."""
