@@ -254,7 +254,7 @@ class UnifiedSystem:
             err = _K.evaluate(y, self._bp, lp, self._sp, self.g, self.beta, self.form, kin, x)
         if err:
             self._raise(err, phases)
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x).all():
             self._raise(-1, phases)
         return kin, x
 
@@ -309,7 +309,7 @@ class UnifiedSystem:
         err = _K.solve_all(np.asarray(y, dtype=float), self._bp, lp, raw, self.g, self.form, x)
         if err:
             self._raise(err, phases)
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x).all():
             self._raise(-1, phases)
         return x[:, :6].ravel(), x[:, 6:].ravel()
 
