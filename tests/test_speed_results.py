@@ -251,6 +251,6 @@ def test_compiled_cone_samples_equal_numpy():
         if trial % 19 == 0:
             f[rng.integers(0, n), 1] = np.inf
         mu = float(rng.choice([0.3, 1.0, 0.25]))
-        top = np.empty(5, dtype=np.int64)
-        rmax, npk = integrator._cone_samples(f, mu, top)
-        assert (rmax, top[:npk].tolist()) == numpy_way(f, mu), trial
+        top = np.empty(6, dtype=np.int64)
+        rmax = integrator._cone_samples(f, mu, np.empty(n), np.empty(n, dtype=np.int64), top)
+        assert (rmax, top[:top[5]].tolist()) == numpy_way(f, mu), trial

@@ -722,7 +722,7 @@ def _linspace0(stop, n):
     return y
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def _unwrap_deg_into(q):
     """:func:`_unwrap_deg` in place, one compiled pass per column (body): numpy's
     operations on each element, in numpy's order.
@@ -762,30 +762,30 @@ def _unwrap_deg_into(q):
     return q
 
 
-@njit(cache=True, error_model="numpy")
-def _cone_samples(f, mu, top):
+@njit(cache=True)
+def _cone_samples(f, mu, r, cand, top):
     """The sampled cone ratios of one contact, for :func:`_max_cone_ratio`.
 
     ``f`` (n, 3): its forces (tau1, tau2, tau3), N, at the sticking samples; ``mu``:
-    mu_s.  ``r = hypot(tau2, tau3) / (mu tau1)`` (0 where not finite), as numpy
-    computes it element by element.  Returns ``(max r, count)`` and, for n >= 3,
-    writes into ``top`` the sample indices of the ``count`` (<= 5) highest
-    candidates: the interior local maxima (``r[j] >= r[j-1]`` and ``r[j] >=
-    r[j+1]``) and an end sample equal to the maximum, highest first, among equal
-    values the earliest first (numpy's stable argsort of -r over the candidates in
-    index order)."""
+    mu_s; ``r``, ``cand`` (n,): scratch.  ``r = hypot(tau2, tau3) / (mu tau1)`` (0
+    where not finite), as numpy computes it element by element.  Returns max r and,
+    for n >= 3, writes into ``top[:top[5]]`` the sample indices of the (at most
+    five) highest candidates: the interior local maxima (``r[j] >= r[j-1]`` and
+    ``r[j] >= r[j+1]``) and an end sample equal to the maximum, highest first,
+    among equal values the earliest first (numpy's stable argsort of -r over the
+    candidates in index order).  ``top[5] = 0`` for n < 3."""
     n = f.shape[0]
-    r = np.empty(n)
     for j in range(n):
-        v = math.hypot(f[j, 1], f[j, 2]) / (mu * f[j, 0])
+        den = mu * f[j, 0]
+        v = math.hypot(f[j, 1], f[j, 2]) / den if den != 0.0 else math.inf   # inf: not finite
         r[j] = v if math.isfinite(v) else 0.0
     rmax = r[0]
     for j in range(1, n):
         if r[j] > rmax:
             rmax = r[j]
+    top[5] = 0
     if n < 3:
-        return rmax, 0
-    cand = np.empty(n, dtype=np.int64)
+        return rmax
     nc = 0
     if r[0] == rmax:
         cand[nc] = 0
@@ -797,16 +797,16 @@ def _cone_samples(f, mu, top):
     if r[n - 1] == rmax:
         cand[nc] = n - 1
         nc += 1
-    taken = np.zeros(nc, dtype=np.bool_)
     npk = min(5, nc)
     for p in range(npk):
         b = -1
         for c in range(nc):
-            if not taken[c] and (b < 0 or -r[cand[c]] < -r[cand[b]]):
+            if cand[c] >= 0 and (b < 0 or -r[cand[c]] < -r[cand[b]]):
                 b = c
-        taken[b] = True
         top[p] = cand[b]
-    return rmax, npk
+        cand[b] = -1      # taken
+    top[5] = npk
+    return rmax
 
 
 def _unwrap_deg(q):
@@ -936,13 +936,14 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase, si=None):
                 continue
             tk, fk = ts[m], tau[m, k]
         # the sampled ratios' maximum and the five highest local maxima (compiled)
-        top = np.empty(5, dtype=np.int64)
-        rmax, npk = _cone_samples(np.ascontiguousarray(fk), float(mus[k]), top)
+        top = np.empty(6, dtype=np.int64)
+        rmax = _cone_samples(np.ascontiguousarray(fk), float(mus[k]), np.empty(len(tk)),
+                             np.empty(len(tk), dtype=np.int64), top)
         best = max(best, rmax)
         if not segs or len(tk) < 3:
             continue
         # refine the five highest sampled local maxima on the dense output
-        for j in top[:npk].tolist():
+        for j in top[:top[5]].tolist():
             seg = stub._segment(tk[j])
             if not seg.phases[k].sticking:
                 continue
