@@ -284,10 +284,16 @@ def _initial_state(scene, system, project):
             y = system.project_normal(y, k, kins)  # remove the last round-off
         # (kins[k] is still body k's at y: a projection changes only its own body's speeds)
     stick_all = [Phase("stick")] * system.nc
-    views = system.views(0.0, y, stick_all)
+    y_views, shared = y, []   # the views at this y, made on a law's first read of one
+
+    def views_at(k):
+        if not shared:
+            shared.extend(system.views(0.0, y_views, stick_all))
+        return shared[k]
     phases = []
     extra = 0.0
-    for k, (law, view) in enumerate(zip(system.laws, views)):
+    for k, law in enumerate(system.laws):
+        view = _LazyView(views_at, k)
         ph = law.initial_phase(view)
         if ph.sticking and view.speed > 0.0:
             lim = max(law.stick_speed_tol(), tol(k))
@@ -301,6 +307,22 @@ def _initial_state(scene, system, project):
             extra += dE
         phases.append(ph)
     return y, phases, extra
+
+
+class _LazyView:
+    """The :class:`~multifric.system.ContactView` ``make(k)``, made on the first read
+    of an attribute: a law whose initial phase does not look at the state (the
+    continuous law) costs no solve of eq. (28) at t = 0 (issue 13)."""
+
+    __slots__ = ("_make", "_k", "_view")
+
+    def __init__(self, make, k):
+        self._make, self._k, self._view = make, k, None
+
+    def __getattr__(self, name):      # only for names that are not the slots above
+        if self._view is None:
+            self._view = self._make(self._k)
+        return getattr(self._view, name)
 
 
 class _Engine:
