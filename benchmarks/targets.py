@@ -15,7 +15,8 @@ integration, output samples) over ``repeats`` warm runs (one untimed run first
 pays any numba compilation), with the integration alone
 (``Result.timing["integration"]``) and the ratio whole / integration beside it
 (issue 13: <= 1.3 for the rolling rattleback and the sphere), the lower and
-upper quartiles of the per-call ratios (their spread on a shared machine), and
+upper quartiles and the median of the per-call ratios (their spread on a shared
+machine; the median pairs each call's whole time with its own integration), and
 the median ratio with the work the call defers (``Result.deferred_s``: the
 cone-peak refinement and the scene outputs, computed when first read).  The
 README's performance table is this script's output.
@@ -38,13 +39,13 @@ def timed(make, t_end, repeats, **kw):
     mf.simulate(make(), t_end, **kw)  # warm-up (compilation)
     runs = [mf.simulate(make(), t_end, **kw) for _ in range(repeats)]
     ratios = sorted(r.wall_s / r.timing["integration"] for r in runs)
-    q = statistics.quantiles(ratios, n=4) if len(ratios) > 1 else ratios * 3
+    q = statistics.quantiles(ratios, n=4) if len(ratios) > 1 else ratios * 3   # q1, median, q3
     # what a reader of every field waits for: the call and the work it defers
     # (Result.deferred_s: cone-peak refinement, scene outputs), timed after the runs
     later = statistics.median((r.wall_s + r.finish().deferred_s) / r.timing["integration"]
                               for r in runs)
     return (runs[-1], statistics.median(r.wall_s for r in runs),
-            statistics.median(r.timing["integration"] for r in runs), (q[0], q[-1], later))
+            statistics.median(r.timing["integration"] for r in runs), (q[0], q[1], q[-1], later))
 
 
 def main(repeats=3):
@@ -72,15 +73,15 @@ def main(repeats=3):
     rows.append(("multifric reproduce (all rows, whole command)", "<=30 s", "", "",
                  time.perf_counter() - t0, None, None))
     print("| configuration | target | error | nfev | whole call (median) | integration | "
-          "whole / integration | per-call ratio, quartiles | with the deferred work |")
+          "whole / integration | per-call ratio: quartiles (median) | with the deferred work |")
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
     fmt = lambda w: f"{1e3 * w:.1f} ms" if w < 1 else f"{w:.2f} s"  # noqa: E731
     for name, target, err, nfev, w, wi, spread in rows:
         nf = f"{nfev:,}" if nfev != "" else ""
         integ = "" if wi is None else fmt(wi)
         ratio = "" if wi is None else f"{w / wi:.2f}"
-        sp = "" if spread is None else f"{spread[0]:.2f}-{spread[1]:.2f}"
-        later = "" if spread is None else f"{spread[2]:.2f}"
+        sp = "" if spread is None else f"{spread[0]:.2f}-{spread[2]:.2f} ({spread[1]:.2f})"
+        later = "" if spread is None else f"{spread[3]:.2f}"
         print(f"| {name} | {target} | {err} | {nf} | {fmt(w)} | {integ} | {ratio} | {sp} | "
               f"{later} |")
 

@@ -272,7 +272,8 @@ def _initial_state(scene, system, project):
     kins = system.kinematics(y)
     for k, kin in enumerate(kins):
         vn = kin.v_c[0]
-        if abs(vn) > tol(k):
+        # tol(k) >= 1e-10 (a speed scale is >= 0): below that it need not be computed
+        if abs(vn) > 1e-10 and abs(vn) > tol(k):
             if not project:
                 raise ParameterError(
                     "u4", float(y[BODY_STATES * k + 7]),
