@@ -140,3 +140,117 @@ def test_copy_of_a_result_carries_the_finished_values():
     assert res.deferred_s is not None and c.__dict__["_deferred"] is None
     assert c.max_cone_ratio == res.max_cone_ratio and c.nfev == res.nfev
     assert c.outputs == res.outputs
+
+
+# ---- numpy's small-array set-up avoided, the same floats -------------------------
+def test_unwrap_and_linspace_shortcuts_equal_numpy():
+    """integrator._unwrap_deg (compiled) is np.degrees(np.unwrap(np.radians(q), axis=0))
+    and _linspace0 is np.linspace(0, stop, n), bit for bit (signs of zeros included;
+    NaN where numpy has NaN), on wrapped angle series with jumps, exact multiples of
+    45 and 90 deg (the boundary cases of np.unwrap's floored remainder), NaN, inf
+    and -0.0."""
+    rng = np.random.default_rng(13)
+    for trial in range(3000):
+        m, nb = int(rng.integers(2, 300)), int(rng.integers(1, 3))
+        q = rng.uniform(-180.0, 180.0, (m, nb)) * rng.choice([0.01, 1.0, 3.0])
+        if trial % 7 == 0:
+            q[rng.integers(0, m)] = np.nan
+        if trial % 5 == 0:
+            q = np.round(q / 90.0) * 90.0
+        if trial % 3 == 0:
+            q = np.round(q / 45.0) * 45.0
+        if trial % 11 == 0:
+            q[:] = -0.0
+        if trial % 17 == 0:
+            q[rng.integers(0, m)] = np.inf
+        with np.errstate(invalid="ignore"):
+            ref = np.degrees(np.unwrap(np.radians(q), axis=0))
+        q0 = q.copy()
+        got = integrator._unwrap_deg(q[:, :] if nb > 1 else q[:, :1])
+        assert np.array_equal(q, q0, equal_nan=True)    # the input is not changed
+        assert np.array_equal(ref, got, equal_nan=True), trial
+        num = ~np.isnan(ref)
+        assert np.array_equal(np.signbit(ref[num]), np.signbit(got[num])), trial
+    for trial in range(600):
+        stop = float(rng.uniform(1e-3, 10.0)) * 10.0 ** int(rng.integers(-3, 3))
+        n = int(rng.integers(2, 5000))
+        assert np.array_equal(integrator._linspace0(stop, n), np.linspace(0.0, stop, n))
+
+
+def test_gradient_shortcut_equals_numpy():
+    """scenes._gradient (the spin-reversal search's q1-dot samples) is np.gradient(f, x)
+    bit for bit: on linspace times (non-uniform spacing in floats), exactly uniform
+    times (numpy's scalar-spacing branch), random sorted times, with NaN."""
+    from multifric.scenes import _gradient
+    rng = np.random.default_rng(31)
+    for trial in range(900):
+        n = int(rng.integers(2, 1200))
+        if trial % 3 == 0:
+            x = np.linspace(0.0, float(rng.uniform(0.1, 10.0)), n)
+        elif trial % 3 == 1:
+            x = np.arange(n) * 0.25
+        else:
+            x = np.sort(rng.uniform(0.0, 5.0, n))
+        f = rng.normal(size=n)
+        if trial % 13 == 0:
+            f[rng.integers(0, n)] = np.nan
+        assert np.array_equal(_gradient(f, x), np.gradient(f, x), equal_nan=True), trial
+
+
+def test_segment_runs_equal_segment_index_and_runs():
+    """_batch._segment_runs (one search for the segment ends) gives segment_index's
+    indices and their runs, with empty segments, times on segment ends, times past
+    the last end, one segment and no times."""
+    from multifric.result import Segment
+    rng = np.random.default_rng(7)
+    for trial in range(1500):
+        n, m = int(rng.integers(1, 8)), int(rng.integers(0, 60))
+        grid = np.array([0.0, 0.1, 0.2, 0.25, 0.5, 0.7, 1.0])
+        t1 = np.sort(rng.choice(grid, n) if trial % 2 else rng.uniform(0.0, 1.0, n))
+        segs = [Segment(0.0, float(t), ()) for t in t1]
+        ts = np.sort(rng.choice(np.r_[t1, rng.uniform(0.0, 1.1, m)], m)) if m else np.empty(0)
+        si0 = _batch.segment_index(segs, ts)
+        si, r = _batch._segment_runs(segs, ts)
+        assert si.dtype == si0.dtype and np.array_equal(si, si0), trial
+        assert np.array_equal(r, _batch._runs(si0)), trial
+
+
+def test_compiled_cone_samples_equal_numpy():
+    """integrator._cone_samples (the sampled cone ratios' maximum and the five
+    highest candidates the refinement starts from) equals the numpy expressions it
+    replaced: ratios with zero, negative, NaN and inf forces, ties (rounded and
+    constant forces), one and two samples."""
+    rng = np.random.default_rng(5)
+
+    def numpy_way(fk, mu):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.hypot(fk[:, 1], fk[:, 2]) / (mu * fk[:, 0])
+        r = np.where(np.isfinite(r), r, 0.0)
+        rmax = r.max()
+        if len(r) < 3:
+            return float(rmax), []
+        inner = np.nonzero((r[1:-1] >= r[:-2]) & (r[1:-1] >= r[2:]))[0] + 1
+        cand = np.union1d(inner, [j for j in (0, len(r) - 1) if r[j] == rmax]).astype(np.int64)
+        return float(rmax), cand[np.argsort(-r[cand], kind="stable")[:5]].tolist()
+
+    for trial in range(4000):
+        n = int(rng.integers(1, 200))
+        f = rng.normal(size=(n, 3))
+        if trial % 3 == 0:
+            f = np.round(f, 1)
+        if trial % 4 == 0:
+            f[:, 0] = np.abs(f[:, 0])
+        if trial % 7 == 0:
+            f[rng.integers(0, n), 0] = 0.0
+        if trial % 11 == 0:
+            f[rng.integers(0, n)] = np.nan
+        if trial % 13 == 0:
+            f[:, 1:] = 0.0
+        if trial % 17 == 0:
+            f[:] = f[0]
+        if trial % 19 == 0:
+            f[rng.integers(0, n), 1] = np.inf
+        mu = float(rng.choice([0.3, 1.0, 0.25]))
+        top = np.empty(6, dtype=np.int64)
+        rmax = integrator._cone_samples(f, mu, np.empty(n), np.empty(n, dtype=np.int64), top)
+        assert (rmax, top[:top[5]].tolist()) == numpy_way(f, mu), trial

@@ -33,6 +33,7 @@ import warnings
 from collections.abc import Mapping
 
 import numpy as np
+from numba import njit
 
 from .errors import (ParameterError, SimulationError, check_finite, check_nonnegative,
                      check_positive)
@@ -214,8 +215,9 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     else:
         output_rate = check_positive("output_rate", output_rate)
     beta = check_nonnegative("beta", beta)
+    debug = _debug_default()
     if check is None:
-        check = _debug_default()
+        check = debug
 
     system = UnifiedSystem(scene, beta=beta, formulation=formulation)
     y0, phases, E0_extra = _initial_state(scene, system, project)
@@ -230,7 +232,7 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     res.near_misses = list(engine.near_misses)
     res.min_event_margin = min(engine.near_misses, key=lambda r: r[3], default=None)
     res.chatter_dwells = list(engine.dwells)
-    if check or _debug_default():
+    if check or debug:
         _check_chatter(res)
     if scene.outputs is not None and len(res.t) > 1:
         res._defer(lambda r: setattr(r, "outputs", scene.outputs(r)))
@@ -264,27 +266,35 @@ def _initial_state(scene, system, project):
     """Validate the initial state against the constraints; choose the phases."""
     y = scene.initial_state()
     for i, pl in enumerate(scene.placements):
-        qn = np.linalg.norm(y[BODY_STATES * i:BODY_STATES * i + 4])
-        y[BODY_STATES * i:BODY_STATES * i + 4] /= qn
+        q = y[BODY_STATES * i:BODY_STATES * i + 4]
+        q /= math.sqrt(q.dot(q))    # np.linalg.norm's arithmetic (dot, sqrt), in place
     tol = lambda i: 1e-10 + 1e-8 * scene.speed_scale(i)  # noqa: E731  (m/s)
     kins = system.kinematics(y)
     for k, kin in enumerate(kins):
         vn = kin.v_c[0]
-        if abs(vn) > tol(k):
+        # tol(k) >= 1e-10 (a speed scale is >= 0): below that it need not be computed
+        if abs(vn) > 1e-10 and abs(vn) > tol(k):
             if not project:
                 raise ParameterError(
                     "u4", float(y[BODY_STATES * k + 7]),
                     f"violates the normal contact constraint (25) of body {k}: the contact point "
                     f"moves at {vn:.3g} m/s along n1 (tolerance {tol(k):.1e}); leave u4 out to have "
                     f"it computed, or pass project=True")
-            y = system.project_normal(y, k)
+            y = system.project_normal(y, k, kins)
         else:
-            y = system.project_normal(y, k)  # remove the last round-off
+            y = system.project_normal(y, k, kins)  # remove the last round-off
+        # (kins[k] is still body k's at y: a projection changes only its own body's speeds)
     stick_all = [Phase("stick")] * system.nc
-    views = system.views(0.0, y, stick_all)
+    y_views, shared = y, []   # the views at this y, made on a law's first read of one
+
+    def views_at(k):
+        if not shared:
+            shared.extend(system.views(0.0, y_views, stick_all))
+        return shared[k]
     phases = []
     extra = 0.0
-    for k, (law, view) in enumerate(zip(system.laws, views)):
+    for k, law in enumerate(system.laws):
+        view = _LazyView(views_at, k)
         ph = law.initial_phase(view)
         if ph.sticking and view.speed > 0.0:
             lim = max(law.stick_speed_tol(), tol(k))
@@ -298,6 +308,22 @@ def _initial_state(scene, system, project):
             extra += dE
         phases.append(ph)
     return y, phases, extra
+
+
+class _LazyView:
+    """The :class:`~multifric.system.ContactView` ``make(k)``, made on the first read
+    of an attribute: a law whose initial phase does not look at the state (the
+    continuous law) costs no solve of eq. (28) at t = 0 (issue 13)."""
+
+    __slots__ = ("_make", "_k", "_view")
+
+    def __init__(self, make, k):
+        self._make, self._k, self._view = make, k, None
+
+    def __getattr__(self, name):      # only for names that are not the slots above
+        if self._view is None:
+            self._view = self._make(self._k)
+        return getattr(self._view, name)
 
 
 class _Engine:
@@ -657,7 +683,7 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     t_last = segs[-1].t1 if segs and segs[-1].pieces else 0.0
     if t_eval is None:
         n = max(2, int(round(t_last * output_rate)) + 1)
-        ts = np.linspace(0.0, t_last, n) if t_last > 0 else np.array([0.0])
+        ts = _linspace0(t_last, n) if t_last > 0 else np.array([0.0])
     else:
         ts = t_eval[t_eval <= t_last + 1e-15]
         if ts.size == 0:
@@ -666,8 +692,9 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     stub = Result.__new__(Result)
     stub.segments = segs
     have = bool(segs and segs[0].pieces)
+    si = None   # each sample's segment (the compiled path has it)
     if have and _compiled_outputs(system, segs):
-        res_y, q123, delta, xc, tau, phase, vs, energy = _outputs_batch(system, segs, ts)
+        res_y, q123, delta, xc, tau, phase, vs, energy, si = _outputs_batch(system, segs, ts)
     else:
         res_y, q123, delta, xc, tau, phase, vs, energy = _outputs_python(
             scene, system, engine, stub, ts, have)
@@ -677,7 +704,10 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     bodies = res_y[:, :BODY_STATES * nb].reshape(ts.size, nb, BODY_STATES)   # a view
     u = bodies[:, :, 4:10].copy()
     xcm = bodies[:, :, 10:12].copy()
-    E_diss = res_y[:, BODY_STATES * nb:].sum(axis=1) + E0_extra
+    if nc == 1:   # the sum over one column is 0.0 + it: the same floats once E0_extra is added
+        E_diss = res_y[:, BODY_STATES * nb] + E0_extra
+    else:
+        E_diss = res_y[:, BODY_STATES * nb:].sum(axis=1) + E0_extra
     res = Result(
         scene_name=scene.name, law_names=[law.name for law in system.laws],
         law_params=[law.params() for law in system.laws], method=method, rtol=rtol, atol=atol,
@@ -694,7 +724,7 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
         # the refinement's dense-output evaluations are counted in nfev, as if made
         # here (Result.sol finishes the deferred work before any other evaluation)
         n0 = system.nfev
-        r.max_cone_ratio = _max_cone_ratio(system, stub, engine, ts, tau, phase)
+        r.max_cone_ratio = _max_cone_ratio(system, stub, engine, ts, tau, phase, si)
         r.nfev = r.nfev + (system.nfev - n0)   # (finish has already cleared the work)
     res._defer(cone)
     if check:
@@ -702,17 +732,112 @@ def _build_result(scene, system, engine, t_end, t_eval, output_rate, method, rto
     return res
 
 
-def _unwrap_deg(q):
-    """``np.degrees(np.unwrap(np.radians(q), axis=0))`` for q (m, nb), degrees.
+def _linspace0(stop, n):
+    """``np.linspace(0.0, stop, n)`` for n >= 2 and stop > 0: the same floats
+    (``arange(n) * (stop / (n - 1))``, the last one ``stop``), without its generic
+    set-up."""
+    step = stop / (n - 1)
+    if not step > 0.0:          # underflow: linspace's own special case
+        return np.linspace(0.0, stop, n)
+    y = np.arange(n, dtype=float)
+    y *= step
+    y[-1] = stop
+    return y
 
-    Where no step between samples reaches pi, np.unwrap adds a correction of exactly
-    +0.0 to every sample after the first; that is done directly (the same floats,
-    the sign of a zero included), else np.unwrap itself."""
-    p = np.radians(q)
-    if np.all(np.abs(np.diff(p, axis=0)) < math.pi):
-        p[1:] += 0.0
-        return np.degrees(p, out=p)
-    return np.degrees(np.unwrap(p, axis=0))
+
+@njit(cache=True)
+def _unwrap_deg_into(q):
+    """:func:`_unwrap_deg` in place, one compiled pass per column (body): numpy's
+    operations on each element, in numpy's order.
+
+    ``np.radians`` is ``x * (pi / 180)``, ``np.degrees`` ``x * (180 / pi)``; np.unwrap
+    (period 2 pi, discont pi) corrects a step ``d`` with ``|d| < pi`` false by
+    ``mod(d + pi, 2 pi) - pi - d`` (``mod`` is numpy's floored remainder: C fmod,
+    plus 2 pi where negative, +0.0 where zero; ``pi`` where that is ``-pi`` and
+    d > 0) and adds the running (cumulative) sum of the corrections, +0.0 where
+    there is none, to every later sample."""
+    rad = math.pi / 180.0
+    deg = 180.0 / math.pi
+    two_pi = 2 * math.pi
+    for i in range(q.shape[1]):
+        prev = q[0, i] * rad
+        q[0, i] = prev * deg
+        c = 0.0
+        for j in range(1, q.shape[0]):
+            p = q[j, i] * rad
+            d = p - prev
+            if not abs(d) < math.pi:
+                a = d + math.pi
+                mod = np.fmod(a, two_pi)
+                if mod != 0.0:
+                    if mod < 0.0:
+                        mod += two_pi
+                elif mod == 0.0:
+                    mod = 0.0
+                dm = mod - math.pi
+                if dm == -math.pi and d > 0:
+                    dm = math.pi
+                c = c + (dm - d)
+            else:
+                c = c + 0.0
+            prev = p
+            q[j, i] = (p + c) * deg
+    return q
+
+
+@njit(cache=True)
+def _cone_samples(f, mu, r, cand, top):
+    """The sampled cone ratios of one contact, for :func:`_max_cone_ratio`.
+
+    ``f`` (n, 3): its forces (tau1, tau2, tau3), N, at the sticking samples; ``mu``:
+    mu_s; ``r``, ``cand`` (n,): scratch.  ``r = hypot(tau2, tau3) / (mu tau1)`` (0
+    where not finite), as numpy computes it element by element.  Returns max r and,
+    for n >= 3, writes into ``top[:top[5]]`` the sample indices of the (at most
+    five) highest candidates: the interior local maxima (``r[j] >= r[j-1]`` and
+    ``r[j] >= r[j+1]``) and an end sample equal to the maximum, highest first,
+    among equal values the earliest first (numpy's stable argsort of -r over the
+    candidates in index order).  ``top[5] = 0`` for n < 3."""
+    n = f.shape[0]
+    for j in range(n):
+        den = mu * f[j, 0]
+        v = math.hypot(f[j, 1], f[j, 2]) / den if den != 0.0 else math.inf   # inf: not finite
+        r[j] = v if math.isfinite(v) else 0.0
+    rmax = r[0]
+    for j in range(1, n):
+        if r[j] > rmax:
+            rmax = r[j]
+    top[5] = 0
+    if n < 3:
+        return rmax
+    nc = 0
+    if r[0] == rmax:
+        cand[nc] = 0
+        nc += 1
+    for j in range(1, n - 1):
+        if r[j] >= r[j - 1] and r[j] >= r[j + 1]:
+            cand[nc] = j
+            nc += 1
+    if r[n - 1] == rmax:
+        cand[nc] = n - 1
+        nc += 1
+    npk = min(5, nc)
+    for p in range(npk):
+        b = -1
+        for c in range(nc):
+            if cand[c] >= 0 and (b < 0 or -r[cand[c]] < -r[cand[b]]):
+                b = c
+        top[p] = cand[b]
+        cand[b] = -1      # taken
+    top[5] = npk
+    return rmax
+
+
+def _unwrap_deg(q):
+    """``np.degrees(np.unwrap(np.radians(q), axis=0))`` for q (m, nb), degrees: the
+    same floats (NaN aside, whose sign bit may differ), computed by
+    :func:`_unwrap_deg_into` on a copy (one compiled pass, not numpy's generic
+    set-up and a dozen array operations: issue 13)."""
+    return _unwrap_deg_into(np.array(q, dtype=float, order="C"))
 
 
 def _compiled_outputs(system, segs) -> bool:
@@ -744,7 +869,7 @@ def _outputs_batch(system, segs, ts):
     for i, seg in enumerate(segs):
         names[i] = [ph.name for ph in seg.phases]
     phase = names[si]
-    return res_y, q123, delta, xc, tau, phase, vs, energy
+    return res_y, q123, delta, xc, tau, phase, vs, energy, si
 
 
 def _outputs_python(scene, system, engine, stub, ts, have):
@@ -795,12 +920,15 @@ def _initial_y(engine, scene, system):
     return y
 
 
-def _max_cone_ratio(system, stub, engine, ts, tau, phase):
+def _max_cone_ratio(system, stub, engine, ts, tau, phase, si=None):
     """Largest |F_t| / (mu_s tau1) while sticking (mu_s taken as 1 where it is 0 or inf).
 
     The largest value over the output samples and the solver's step ends is
     refined by a bounded scalar search on the dense output around it, so the
-    report is the true peak (to 1e-9 s in time), not a sampled one.
+    report is the true peak (to 1e-9 s in time), not a sampled one.  ``si``
+    (optional): each sample's segment index, from which the samples in "stick"
+    are found per segment instead of per sample (the same ones: ``phase`` holds
+    the segment's phase names).
     """
     mus = []
     for law in system.laws:
@@ -817,23 +945,28 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase):
     best = 0.0
     segs = stub.segments if (stub.segments and stub.segments[0].pieces) else []
     for k in range(system.nc):
-        m = phase[:, k] == "stick"
-        if not np.any(m):
-            continue
-        tk = ts[m]
-        r = np.hypot(tau[m, k, 1], tau[m, k, 2]) / (mus[k] * tau[m, k, 0])
-        r = np.where(np.isfinite(r), r, 0.0)
-        best = max(best, float(r.max()))
+        if si is not None:
+            stick = [seg.phases[k].name == "stick" for seg in stub.segments]
+            if not any(stick):
+                continue
+            m = None if all(stick) else np.array(stick)[si]   # None: every sample
+        else:
+            m = phase[:, k] == "stick"
+        if m is None:
+            tk, fk = ts, tau[:, k]
+        else:
+            if not m.any():
+                continue
+            tk, fk = ts[m], tau[m, k]
+        # the sampled ratios' maximum and the five highest local maxima (compiled)
+        top = np.empty(6, dtype=np.int64)
+        rmax = _cone_samples(np.ascontiguousarray(fk), float(mus[k]), np.empty(len(tk)),
+                             np.empty(len(tk), dtype=np.int64), top)
+        best = max(best, rmax)
         if not segs or len(tk) < 3:
             continue
         # refine the five highest sampled local maxima on the dense output
-        inner = np.nonzero((r[1:-1] >= r[:-2]) & (r[1:-1] >= r[2:]))[0] + 1
-        rmax = r.max()
-        ends = [j for j in (0, len(r) - 1) if r[j] == rmax]
-        cand = np.union1d(inner, np.array(ends, dtype=np.int64))   # sorted, unique
-        # the five highest (a stable sort: among equal values the earliest first)
-        peaks = cand[np.argsort(-r[cand], kind="stable")[:5]].tolist()
-        for j in peaks:
+        for j in top[:top[5]].tolist():
             seg = stub._segment(tk[j])
             if not seg.phases[k].sticking:
                 continue

@@ -369,13 +369,36 @@ def _q1dot(res, t):
     return (u1 * math.cos(q3) - u2 * math.sin(q3)) / math.cos(q2)
 
 
+def _gradient(f, x):
+    """``np.gradient(f, x)`` for 1-D float arrays of one length >= 2 (edge_order 1):
+    numpy's operations in numpy's order (the same floats), without its generic
+    set-up, which costs more than the arithmetic for a run's 1,001 samples (issue 13)."""
+    dx = x[1:] - x[:-1]                 # np.diff
+    out = np.empty_like(f)
+    if (dx == dx[0]).all():             # numpy's reduction to a scalar spacing
+        h = dx[0]
+        out[1:-1] = (f[2:] - f[:-2]) / (2. * h)
+        out[0] = (f[1] - f[0]) / h
+        out[-1] = (f[-1] - f[-2]) / h
+        return out
+    dx1, dx2 = dx[0:-1], dx[1:]
+    a = -(dx2) / (dx1 * (dx1 + dx2))
+    b = (dx2 - dx1) / (dx1 * dx2)
+    c = dx1 / (dx2 * (dx1 + dx2))
+    out[1:-1] = a * f[:-2] + b * f[1:-1] + c * f[2:]
+    out[0] = (f[1] - f[0]) / dx[0]
+    out[-1] = (f[-1] - f[-2]) / dx[-1]
+    return out
+
+
 def _rattleback_outputs(res) -> dict:
-    out = {"q1_final_deg": float(res.q1_deg[-1]), "q1_max_deg": float(np.max(res.q1_deg)),
-           "t_q1_max": float(res.t[int(np.argmax(res.q1_deg))])}
+    q1 = res.q1_deg
+    out = {"q1_final_deg": float(q1[-1]), "q1_max_deg": float(q1.max()),
+           "t_q1_max": float(res.t[int(q1.argmax())])}
     # first time q1-dot changes sign: sample, then bisect on the dense output
-    qd = np.gradient(res.q1_deg, res.t)
+    qd = _gradient(res.q1_deg, res.t)
     s = np.sign(qd)
-    idx = np.nonzero(s[1:] * s[:-1] < 0)[0]
+    idx = (s[1:] * s[:-1] < 0).nonzero()[0]
     if idx.size:
         a, b = res.t[max(idx[0] - 1, 0)], res.t[min(idx[0] + 2, res.t.size - 1)]
         from ._batch import spin_reversal_on
@@ -421,8 +444,10 @@ def _sphere_outputs(res) -> dict:
     out = {"slip_duration": t_stick, "slip_duration_exact": cf.slip_duration}
     if t_stick is not None:
         out["slip_duration_error_pct"] = 100.0 * abs(t_stick - cf.slip_duration) / cf.slip_duration
-    dev = np.linalg.norm(res.x_contact[:, 0, :] - cf.contact_path(res.t), axis=1)
-    out["path_max_deviation_m"] = float(np.max(dev))
+    d = res.x_contact[:, 0, :] - cf.contact_path(res.t)
+    # np.linalg.norm(d, axis=1)'s arithmetic for two columns: sqrt(d2^2 + d3^2)
+    dev = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
+    out["path_max_deviation_m"] = float(dev.max())
     return out
 
 
