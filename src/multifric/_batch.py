@@ -141,7 +141,7 @@ _SQRT_EPS = math.sqrt(2.2e-16)
 _GOLDEN = 0.5 * (3.0 - math.sqrt(5.0))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _dense_into(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out):
     """Internal step i's interpolant at t into out; rhs evaluations made (< 0: failed)."""
     if kind == KIND_RADAU:
@@ -150,7 +150,7 @@ def _dense_into(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x
     return dense_eval(t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _dense_cached(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out,
                   F, memo):
     """:func:`_dense_into`, with the interpolant's coefficients of a DOP853 step kept in
@@ -169,7 +169,7 @@ def _dense_cached(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin,
     return r
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _step_of(T, i0, i1, tq):
     """Internal step of time tq among steps [i0, i1): as ``_MacroDense._one``
     (searchsorted "left" on T[i0:i1+1], minus one, clipped), by bisection."""
@@ -183,7 +183,7 @@ def _step_of(T, i0, i1, tq):
     return min(max(lo_i - 1, i0), i1 - 1)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _q1dot_of(y):
     """Spin rate q1-dot (eq. 18), rad/s, of body 0 at state y: the operations of
     :func:`multifric.scenes._q1dot`."""
@@ -199,7 +199,7 @@ def _q1dot_of(y):
     return (y[4] * math.cos(q3) - y[5] * math.sin(q3)) / math.cos(q2)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _sample_one(j, y, bp, lp, sp, g, beta, form, kin, x, q123, delta, xc, tau, vs, energy):
     """Outputs of eq. (28) at state y into row j of the output arrays (one contact per
     body): see :func:`outputs_kernel`."""
@@ -238,7 +238,7 @@ def _sample_one(j, y, bp, lp, sp, g, beta, form, kin, x, q123, delta, xc, tau, v
     energy[j] = E
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def outputs_kernel(op, kind, tq, idx, i0, i1, T, Y, K, have, bp, lp, sp, g, beta, qg, form,
                    kin, x, out, q123, delta, xc, tau, vs, energy, cone, cnt):
     """The output samples of a run, in one compiled function.

@@ -2,9 +2,15 @@
 
 This module is the one implementation of the physics of the right-hand side.
 Every function is scalar straight-line code compiled with numba
-(``@njit(cache=True)``, so the compile cost is paid once per machine and
-the machine code is reused from ``__pycache__`` afterwards).  The Python
-classes (:class:`~multifric.system.UnifiedSystem`, the integrator) only pack
+(``@njit(cache=True, no_cfunc_wrapper=True)``, so the compile cost is paid once per machine and
+the machine code is reused from ``__pycache__`` afterwards), without the
+C-callable wrapper numba makes by default for functions passed as first-class
+values (``no_cfunc_wrapper``: none is); helpers that only compiled code calls
+also skip the wrapper that boxes their arguments for a call from Python
+(``no_cpython_wrapper``, here ``_gauss``, in ``stiff`` and ``_batch`` the ones
+so marked: generating that wrapper costs ~0.01 s of first-run compile per
+argument, and calling such a helper from Python would crash the process, so
+they stay private).  The Python classes (:class:`~multifric.system.UnifiedSystem`, the integrator) only pack
 parameters into flat arrays and call in.
 
 Numeric descriptors
@@ -124,7 +130,7 @@ def _call_slip(typingctx, lpk, v1, v2):
     return sig, codegen
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _contact_point(bpi, n0, n1, n2, d0, d1, d2, sp, out):
     """s, sdot (out[0:6]) of the body described by ``bpi`` for normal n, rate d."""
     if bpi[0] == BODY_GIVEN:  # given by the body's Python contact_point
@@ -134,13 +140,13 @@ def _contact_point(bpi, n0, n1, n2, d0, d1, d2, sp, out):
         _call_formula(bpi, n0, n1, n2, d0, d1, d2, out)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def contact_point_eval(bpi, n0, n1, n2, d0, d1, d2, out):
     """:func:`_contact_point` of a compiled body, callable from Python (out[0:6])."""
     _call_formula(bpi, n0, n1, n2, d0, d1, d2, out)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def quat_C(y, o, C):
     """Direction cosines (eq. 7) of the (normalised) quaternion y[o:o+4]."""
     w, x, yy, z = y[o], y[o + 1], y[o + 2], y[o + 3]
@@ -160,7 +166,7 @@ def quat_C(y, o, C):
     C[8] = 1 - 2 * (x * x + yy * yy)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def normal_rate(y, o, out):
     """n (body frame, C[0]) and ndot = n x omega into out[0:6] (for Python bodies)."""
     C = np.empty(9)
@@ -173,14 +179,14 @@ def normal_rate(y, o, out):
     out[5] = n0 * w1 - n1 * w0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def contact_kin(y, o, bpi, beta, sp, kin):
     """Position and velocity stages of the contact of the body at y[o:o+12] (eqs 10-27)."""
     quat_C(y, o, kin)
     contact_kin_C(y, o + 4, bpi, beta, sp, kin)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True)
 def contact_kin_C(y, o, bpi, beta, sp, kin):
     """As :func:`contact_kin` with C already in kin[0:9] and (omega, v) at y[o:o+6]."""
     C = kin
@@ -213,7 +219,7 @@ def contact_kin_C(y, o, bpi, beta, sp, kin):
     kin[K_H] = -(n0 * px + n1 * py + n2 * pz)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _direction(lpk, kin):
     """(mu w2, mu w3) of a directed row: the Z entries Z21, Z31 of eqs (51)-(54)."""
     v1, v2 = kin[K_VC + 1], kin[K_VC + 2]
@@ -225,7 +231,7 @@ def _direction(lpk, kin):
     return mu * ((a * v1 + eps * lpk[5]) * d), mu * ((a * v2 + eps * lpk[6]) * d)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _gauss(A, b, n):
     """Solve A x = b in place (x in b) by Gaussian elimination, partial pivoting.
 
@@ -258,7 +264,7 @@ def _gauss(A, b, n):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def body_Q(y, o, bpi, g, Q):
     """Q of eq. (32): (-omega x I omega, -M g, 0, 0)."""
     w0, w1, w2 = y[o + 4], y[o + 5], y[o + 6]
@@ -273,7 +279,7 @@ def body_Q(y, o, bpi, g, Q):
     Q[5] = 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _mass_block(A, bpi):
     """W of eq. (30) into A[:6, :6]: the inertia matrix, then M on the diagonal."""
     for r in range(3):
@@ -282,7 +288,7 @@ def _mass_block(A, bpi):
         A[3 + r, 3 + r] = bpi[5]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def assemble_body(y, o, bpi, lpk, kin, g, A, b):
     """The 9 x 9 block of eq. (28) of one body and its contact (into A, b)."""
     for r in range(9):
@@ -322,7 +328,7 @@ def assemble_body(y, o, bpi, lpk, kin, g, A, b):
             b[7 + r] = lpk[25 + r]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def solve_body(y, o, bpi, lpk, kin, g, form, x, A):
     """udot (x[0:6]) and tau (x[6:9]) of one body.  Returns False if singular.
 
@@ -390,7 +396,7 @@ def solve_body(y, o, bpi, lpk, kin, g, form, x, A):
     return _gauss(A, x, np.int64(9))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def quat_rate(y, o, gain, dy):
     """qdot = q (x) (0, omega) / 2 + gain (1 - |q|^2) q into dy[o:o+4]."""
     w, x, yy, z = y[o], y[o + 1], y[o + 2], y[o + 3]
@@ -402,14 +408,14 @@ def quat_rate(y, o, gain, dy):
     dy[o + 3] = 0.5 * (w * s + x * r - yy * p) + k * z
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def kin_all(y, bp, sp, beta, kin):
     """Kinematics of every contact (kin, nb x KIN_SIZE)."""
     for i in range(bp.shape[0]):
         contact_kin(y, BODY_STATES * i, bp[i], beta, sp[i], kin[i])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def solve_all(y, bp, lp, kin, g, form, x):
     """[udot; tau] (x, nb x 9) of every body from its kinematics.
 
@@ -421,7 +427,7 @@ def solve_all(y, bp, lp, kin, g, form, x):
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def evaluate(y, bp, lp, sp, g, beta, form, kin, x):
     """Kinematics (kin, nb x KIN_SIZE) and [udot; tau] (x, nb x 9) of every body.
 
@@ -430,7 +436,7 @@ def evaluate(y, bp, lp, sp, g, beta, form, kin, x):
     return solve_all(y, bp, lp, kin, g, form, x)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def rhs(y, bp, lp, sp, g, beta, qgain, form, dy, kin, x):
     """State derivative into dy (layout of multifric.system); kin, x are scratch.
 
@@ -441,7 +447,7 @@ def rhs(y, bp, lp, sp, g, beta, qgain, form, dy, kin, x):
     return finish_rhs(y, kin, x, qgain, dy)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def finish_rhs(y, kin, x, qgain, dy):
     """dy from the solved x (see :func:`rhs`)."""
     nb = kin.shape[0]

@@ -98,12 +98,12 @@ def event_descriptor(k, spec):
 
 
 # ---------------------------------------------------------------------------
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _f(t, y, bp, lp, sp, g, beta, qg, form, out, kin, x):
     return _K.rhs(y, bp, lp, sp, g, beta, qg, form, out, kin, x)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _event_values(y, bp, lp, kin, x, g, form, ev, vals, A, xs):
     """Event values at a state whose kin and x (solve) are already computed."""
     lps = np.zeros(_K.LP_SIZE)
@@ -127,12 +127,12 @@ def _event_values(y, bp, lp, kin, x, g, form, ev, vals, A, xs):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _sgn(v):
     return (v > 0.0) - (v < 0.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _update_signs(vals, evsign):
     """Store the signs of ``vals`` in ``evsign``; True if any of them changed."""
     changed = False
@@ -144,7 +144,7 @@ def _update_signs(vals, evsign):
     return changed
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def turn_toward_zero(v2, t2, v1, t1, v0, t0):
     """True if three samples (oldest first) of an event function turn toward 0.
 
@@ -170,7 +170,7 @@ def turn_toward_zero(v2, t2, v1, t1, v0, t0):
     return vert <= 0.5 * a1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _any_turn(pv2, pt2, pv1, pt1, vals, tc):
     """turn_toward_zero for every event; shifts the history (pv2 <- pv1 <- vals)."""
     hit = False
@@ -182,7 +182,7 @@ def _any_turn(pv2, pt2, pv1, pt1, vals, tc):
     return hit
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _stage_state(s, y0, h, Ki, ys):
     """ys = y0 + h sum_j A[s, j] K_j: the state at which DOP853 stage s is evaluated."""
     for r in range(y0.shape[0]):
@@ -192,7 +192,7 @@ def _stage_state(s, y0, h, Ki, ys):
         ys[r] = y0[r] + h * acc
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta, qg, form,
                  kin, x, order):
     """scipy's select_initial_step for an error estimator of ``order`` (DOP853: 7,
@@ -230,7 +230,7 @@ def initial_step(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta,
     return min(100.0 * h0, h1, interval, max_step), 0
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def start(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta, qg, form, kin, x,
           order, ev, evsign, signs):
     """The start of a compiled solver in one compiled call (one entry point to compile
@@ -251,7 +251,7 @@ def start(t0, y0, f0, t_bound, max_step, rtol, atol, bp, lp, sp, g, beta, qg, fo
     return 0, h, 0, init_signs(y0, bp, lp, sp, g, beta, form, ev, evsign, kin, x)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def dop_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form,
             ev, evsign, nsub, guard, T, Y, K, cnt, kin, x, have, dense_guard):
     """Integrate from (st[0], y, f) with step guess st[1] until t_end, a sign change of
@@ -410,7 +410,7 @@ def dop_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form
     return (ST_END if t >= t_end else ST_FULL), nsteps
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def init_signs(y, bp, lp, sp, g, beta, form, ev, evsign, kin, x):
     """Signs of the event functions at y; False if the system is singular there."""
     if _K.evaluate(y, bp, lp, sp, g, beta, form, kin, x):
@@ -423,7 +423,7 @@ def init_signs(y, bp, lp, sp, g, beta, form, ev, evsign, kin, x):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def dop_coeffs(i, T, Y, K, F):
     """F (7, n): the coefficients of DOP853's interpolant of step i (its extra stages
     already in K): scipy's Dop853DenseOutput.  Shared by :func:`dense_eval` and the
@@ -453,7 +453,7 @@ def dop_coeffs(i, T, Y, K, F):
         F[6, r] = F6 * h
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def dop_horner(tq, i, T, Y, F, out):
     """DOP853's interpolant of step i at tq into out from its coefficients F
     (:func:`dop_coeffs`): Horner in x and (1 - x) from the highest term, as scipy's
@@ -473,7 +473,7 @@ def dop_horner(tq, i, T, Y, F, out):
         out[r] = v + y0[r]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def dense_eval(tq, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out):
     """DOP853 7th-order interpolant of step i at tq into out; returns rhs evals made."""
     n = out.shape[0]
@@ -736,7 +736,7 @@ class CompiledDOP853(MacroStepSolver):
 
 
 # ---------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _signs_changed(y, bp, lp, sp, g, beta, form, ev, evsign, kin, x):
     """1 if an event function's sign at y differs from evsign (updated), 0 if not,
     -1 if the system is singular at y."""

@@ -85,7 +85,7 @@ ST_LEN = 10
 
 
 # ---------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _lu(A, piv):
     """In-place LU with partial pivoting of the square A; False if singular."""
     n = A.shape[0]
@@ -114,7 +114,7 @@ def _lu(A, piv):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _lu_solve(A, piv, b):
     """Solve in place for b with the factors of :func:`_lu`."""
     n = A.shape[0]
@@ -136,7 +136,7 @@ def _lu_solve(A, piv, b):
         b[i] = acc / A[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _jacobian(y, f0, bp, lp, sp, g, beta, qg, form, J, kin, x, ys, fs):
     """Forward-difference Jacobian of the kernel's RHS at (y, f0) into J.
 
@@ -158,7 +158,7 @@ def _jacobian(y, f0, bp, lp, sp, g, beta, qg, form, J, kin, x, ys, fs):
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def radau_dense(tq, i, T, Y, Q, out):
     """The collocation polynomial of internal step i at time tq, into out."""
     t0 = T[i]
@@ -170,7 +170,7 @@ def radau_dense(tq, i, T, Y, Q, out):
         out[r] = y0[r] + s * (Qi[r, 0] + s * (Qi[r, 1] + s * Qi[r, 2]))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
     """scipy's radau.predict_factor (h_abs_old, error_norm_old < 0: unknown)."""
     if error_norm_old < 0.0 or h_abs_old < 0.0 or error_norm == 0.0:
@@ -182,7 +182,7 @@ def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
     return min(1.0, multiplier) * error_norm ** -0.25
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _newton(t, y, h, Z0, scale, tol, LUr, pr, LUc, pc, bp, lp, sp, g, beta, qg, form,
             Z, F, W, dW, fr, fc, ys, kin, x, cnt):
     """scipy's radau.solve_collocation_system; returns (converged, n_iter, rate, rhs_err).
@@ -243,7 +243,7 @@ def _newton(t, y, h, Z0, scale, tol, LUr, pr, LUc, pc, bp, lp, sp, g, beta, qg, 
     return converged, k + 1, rate, 0
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _factor(J, h, LUr, pr, LUc, pc):
     """LU factors of MU_REAL / h - J and MU_COMPLEX / h - J; False if singular."""
     n = J.shape[0]
@@ -258,7 +258,7 @@ def _factor(J, h, LUr, pr, LUc, pc):
     return _lu(LUr, pr) and _lu(LUc, pc)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, form,
               ev, evsign, nsub, guard, T, Y, Q, cnt, kin, x, J, LUr, pr, LUc, pc, Qp, yp):
     """Integrate from (st[S_T], y, f) until t_end, a sign change of an event
@@ -478,7 +478,7 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
     return status, nsteps
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _extrap(tq, t0, h, y0, Q, out):
     """The previous step's collocation polynomial at tq (extrapolated)."""
     s = (tq - t0) / h
@@ -486,7 +486,7 @@ def _extrap(tq, t0, h, y0, Q, out):
         out[r] = y0[r] + s * (Q[r, 0] + s * (Q[r, 1] + s * Q[r, 2]))
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _wrms(e, y, yn, rtol, atol):
     acc = 0.0
     for r in range(e.shape[0]):
