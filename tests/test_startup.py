@@ -97,3 +97,83 @@ def test_methods_mapping_resolves_scipy_solvers_on_demand():
     assert "nope" not in METHODS
     with pytest.raises(KeyError):
         METHODS["nope"]
+
+
+def test_run_sphere_does_not_compile_the_stiff_solver():
+    """First-run compile time (issue 13): ``run sphere`` (the explicit DOP853c path)
+    neither compiles nor loads the stiff solver's loop and helpers.  Checked in a subprocess by numba's
+    compile events (a cold cache: every compiled function, callees included) and by
+    the dispatchers' signatures (a warm one: what was loaded for a call from Python)."""
+    code = (
+        "from numba.core import event as ev\n"
+        "from numba.core.registry import CPUDispatcher\n"
+        "seen = set()\n"
+        "class L(ev.Listener):\n"
+        "    def on_start(self, e):\n"
+        "        f = e.data['dispatcher'].py_func\n"
+        "        seen.add(f.__module__ + '.' + f.__name__)\n"
+        "    def on_end(self, e):\n"
+        "        pass\n"
+        "ev.register('numba:compile', L())\n"
+        "from multifric.cli import main\n"
+        "rc = main(['run', 'sphere'])\n"
+        "from multifric import _kernel, fastsolve, stiff, _batch\n"
+        "for m in (_kernel, fastsolve, stiff, _batch):\n"
+        "    for k, v in vars(m).items():\n"
+        "        if isinstance(v, CPUDispatcher) and v.signatures:\n"
+        "            seen.add(m.__name__ + '.' + k)\n"
+        "print('RC', rc)\n"
+        "print('USED', ' '.join(sorted(seen)))\n")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=600)
+    assert p.returncode == 0, p.stderr
+    lines = dict(ln.split(" ", 1) for ln in p.stdout.splitlines()
+                 if ln.startswith(("RC ", "USED ")))
+    assert lines["RC"] == "0"
+    used = set(lines["USED"].split())
+    # the run did go through the compiled explicit solver and its outputs
+    assert {"multifric.fastsolve.dop_run", "multifric._batch.outputs_kernel"} <= used
+    unused = {"multifric.stiff." + n for n in ("radau_run", "_newton", "_factor", "_lu",
+                                               "_lu_solve", "_jacobian", "_wrms")}
+    assert not (used & unused), sorted(used & unused)
+
+
+def test_helpers_without_python_wrapper_are_called_only_from_compiled_code():
+    """The compiled helpers built without numba's Python-call wrapper
+    (``no_cpython_wrapper``, a first-run compile saving) would crash the process if
+    called from Python: every call of one, in the package, the tests and the
+    benchmarks, is inside an ``@njit`` function."""
+    import ast
+    from pathlib import Path
+    from numba.core.registry import CPUDispatcher
+    from multifric import _batch, _kernel, fastsolve, stiff
+    inner = {k for m in (_kernel, fastsolve, stiff, _batch) for k, v in vars(m).items()
+             if isinstance(v, CPUDispatcher) and v.targetoptions.get("no_cpython_wrapper")}
+    assert {"_gauss", "_lu", "_newton", "_sample_one"} <= inner   # the check has targets
+    root = Path(__file__).resolve().parents[1]
+    files = [p for d in ("src", "tests", "benchmarks", "examples") for p in (root / d).rglob("*.py")]
+
+    def jitted(fn):
+        for d in fn.decorator_list:
+            f = d.func if isinstance(d, ast.Call) else d
+            if (getattr(f, "id", None) or getattr(f, "attr", None)) == "njit":
+                return True
+        return False
+
+    bad = []
+    for path in files:
+        tree = ast.parse(path.read_text(), filename=str(path))
+
+        def visit(node, in_jit):
+            for child in ast.iter_child_nodes(node):
+                j = in_jit
+                if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    j = jitted(child)
+                if isinstance(child, ast.Call):
+                    f = child.func
+                    name = getattr(f, "id", None) or getattr(f, "attr", None)
+                    if name in inner and not j:
+                        bad.append(f"{path.relative_to(root)}:{child.lineno} {name}")
+                visit(child, j)
+        visit(tree, False)
+    assert not bad, bad
