@@ -186,7 +186,7 @@ def contact_kin(y, o, bpi, beta, sp, kin):
     contact_kin_C(y, o + 4, bpi, beta, sp, kin)
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def contact_kin_C(y, o, bpi, beta, sp, kin):
     """As :func:`contact_kin` with C already in kin[0:9] and (omega, v) at y[o:o+6]."""
     C = kin
