@@ -150,7 +150,7 @@ def _dense_into(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x
     return dense_eval(t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out)
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _dense_cached(kind, t, i, T, Y, K, have, bp, lp, sp, g, beta, qg, form, kin, x, out,
                   F, memo):
     """:func:`_dense_into`, with the interpolant's coefficients of a DOP853 step kept in
@@ -199,7 +199,7 @@ def _q1dot_of(y):
     return (y[4] * math.cos(q3) - y[5] * math.sin(q3)) / math.cos(q2)
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _sample_one(j, y, bp, lp, sp, g, beta, form, kin, x, q123, delta, xc, tau, vs, energy):
     """Outputs of eq. (28) at state y into row j of the output arrays (one contact per
     body): see :func:`outputs_kernel`."""

@@ -5,12 +5,8 @@ Every function is scalar straight-line code compiled with numba
 (``@njit(cache=True, no_cfunc_wrapper=True)``, so the compile cost is paid once per machine and
 the machine code is reused from ``__pycache__`` afterwards), without the
 C-callable wrapper numba makes by default for functions passed as first-class
-values (``no_cfunc_wrapper``: none is); helpers that only compiled code calls
-also skip the wrapper that boxes their arguments for a call from Python
-(``no_cpython_wrapper``, here ``_gauss``, in ``stiff`` and ``_batch`` the ones
-so marked: generating that wrapper costs ~0.01 s of first-run compile per
-argument, and calling such a helper from Python would crash the process, so
-they stay private).  The Python classes (:class:`~multifric.system.UnifiedSystem`, the integrator) only pack
+values (``no_cfunc_wrapper``: none is; it is first-run compile time saved).
+The Python classes (:class:`~multifric.system.UnifiedSystem`, the integrator) only pack
 parameters into flat arrays and call in.
 
 Numeric descriptors
@@ -231,7 +227,7 @@ def _direction(lpk, kin):
     return mu * ((a * v1 + eps * lpk[5]) * d), mu * ((a * v2 + eps * lpk[6]) * d)
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _gauss(A, b, n):
     """Solve A x = b in place (x in b) by Gaussian elimination, partial pivoting.
 

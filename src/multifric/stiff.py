@@ -85,7 +85,7 @@ ST_LEN = 10
 
 
 # ---------------------------------------------------------------------------
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _lu(A, piv):
     """In-place LU with partial pivoting of the square A; False if singular."""
     n = A.shape[0]
@@ -114,7 +114,7 @@ def _lu(A, piv):
     return True
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _lu_solve(A, piv, b):
     """Solve in place for b with the factors of :func:`_lu`."""
     n = A.shape[0]
@@ -182,7 +182,7 @@ def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
     return min(1.0, multiplier) * error_norm ** -0.25
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _newton(t, y, h, Z0, scale, tol, LUr, pr, LUc, pc, bp, lp, sp, g, beta, qg, form,
             Z, F, W, dW, fr, fc, ys, kin, x, cnt):
     """scipy's radau.solve_collocation_system; returns (converged, n_iter, rate, rhs_err).
@@ -243,7 +243,7 @@ def _newton(t, y, h, Z0, scale, tol, LUr, pr, LUc, pc, bp, lp, sp, g, beta, qg, 
     return converged, k + 1, rate, 0
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _factor(J, h, LUr, pr, LUc, pc):
     """LU factors of MU_REAL / h - J and MU_COMPLEX / h - J; False if singular."""
     n = J.shape[0]
@@ -486,7 +486,7 @@ def _extrap(tq, t0, h, y0, Q, out):
         out[r] = y0[r] + s * (Q[r, 0] + s * (Q[r, 1] + s * Q[r, 2]))
 
 
-@njit(cache=True, no_cfunc_wrapper=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _wrms(e, y, yn, rtol, atol):
     acc = 0.0
     for r in range(e.shape[0]):
