@@ -2,8 +2,8 @@
 ``multifric reproduce`` with empty caches, CPU and wall seconds, for one or more commits
 run back to back (same load).
 
-Run:  python benchmarks/compile_time.py [COMMIT ...]      (default: HEAD)
-      e.g.  python benchmarks/compile_time.py dc8b63c HEAD
+Run:  python benchmarks/compile_time.py [--repeat N] [COMMIT ...]      (default: HEAD)
+      e.g.  python benchmarks/compile_time.py --repeat 3 dc8b63c HEAD
 
 Each commit is cloned (``git clone`` of this repository) into a temporary directory, and
 each command runs in a fresh process with ``PYTHONPATH`` at the clone's ``src``, an empty
@@ -11,12 +11,16 @@ each command runs in a fresh process with ``PYTHONPATH`` at the clone's ``src``,
 generated body/law formulas, ``multifric.plugin``): a user's first run after cloning.
 The time is the whole command (imports, compile, the run itself); the runs take ~0.2 s
 (``run sphere``) and ~4-5 s (``reproduce``) with a warm cache, so the rest is compiling.
-CPU time (user + system of the child) is the robust figure on a shared machine; the
-load average is printed beside it.  Slow: ~1-2 min per commit on a 2-core machine.
+CPU time (user + system of the child) is the more robust figure on a shared machine, but
+other processes on the same cores still move it by +-20-30 %: with ``--repeat N`` the
+commits are run in turn N times (interleaved, so each sees the same load drift) and the
+medians are printed after the single runs.  The load average is printed beside each run.
+Slow: ~1-2 min per commit and repeat on a 2-core machine.
 """
 
 import os
 import resource
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -50,22 +54,40 @@ def first_run(src: Path, argv, tmp: Path):
     return wall, cpu, p.returncode
 
 
-def main(commits):
+def main(commits, repeat=1):
     tmp = Path(tempfile.mkdtemp(prefix="mf-compile-"))
-    print("| commit | command | CPU s | wall s | load (1 min) |")
-    print("|---|---|---:|---:|---:|")
+    clones = {}
     for commit in commits:
         clone = tmp / f"clone-{commit}"
         subprocess.run(["git", "clone", "-q", str(REPO), str(clone)], check=True)
         subprocess.run(["git", "-C", str(clone), "checkout", "-q", commit], check=True)
         rev = subprocess.run(["git", "-C", str(clone), "rev-parse", "--short", "HEAD"],
                              check=True, capture_output=True, text=True).stdout.strip()
-        for argv in COMMANDS:
-            wall, cpu, rc = first_run(clone / "src", argv, tmp)
-            flag = "" if rc == 0 else f" (exit {rc})"
-            print(f"| {rev} | `multifric {' '.join(argv)}`{flag} | {cpu:.1f} | {wall:.1f} | "
-                  f"{os.getloadavg()[0]:.1f} |", flush=True)
+        clones[commit] = (clone, rev)
+    print("| commit | command | CPU s | wall s | load (1 min) |")
+    print("|---|---|---:|---:|---:|")
+    runs = {}
+    for _ in range(repeat):
+        for commit in commits:
+            clone, rev = clones[commit]
+            for argv in COMMANDS:
+                wall, cpu, rc = first_run(clone / "src", argv, tmp)
+                flag = "" if rc == 0 else f" (exit {rc})"
+                runs.setdefault((rev, " ".join(argv)), []).append((cpu, wall))
+                print(f"| {rev} | `multifric {' '.join(argv)}`{flag} | {cpu:.1f} | {wall:.1f} | "
+                      f"{os.getloadavg()[0]:.1f} |", flush=True)
+    if repeat > 1:
+        print(f"\nMedians of {repeat} interleaved runs:\n")
+        print("| commit | command | CPU s | wall s |")
+        print("|---|---|---:|---:|")
+        for (rev, cmd), v in runs.items():
+            print(f"| {rev} | `multifric {cmd}` | {statistics.median(c for c, _ in v):.1f} | "
+                  f"{statistics.median(w for _, w in v):.1f} |")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:] or ["HEAD"])
+    args = sys.argv[1:]
+    n = 1
+    if args[:1] == ["--repeat"]:
+        n, args = int(args[1]), args[2:]
+    main(args or ["HEAD"], n)
