@@ -22,7 +22,7 @@ __all__ = ["WATCH", "CompileWatch", "COMPILE_ESTIMATE"]
 #: Rough first-run compile time on a 2-core machine (measured on a fresh clone,
 #: see the README's Performance section): the explicit solver path, and the
 #: extra for the stiff (Radau5c) path.
-COMPILE_ESTIMATE = "about 15-20 s for the explicit solvers, 10-15 s more for the stiff one"
+COMPILE_ESTIMATE = "about 15 s for the explicit solvers, about 10 s more for the stiff one"
 
 
 def _is_ours(event) -> bool:
