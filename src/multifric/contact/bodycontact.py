@@ -54,6 +54,7 @@ class BodyPair:
     e_n: float
     name: str
     law: object = None      # friction law of the persistent contact (island.py); None: none
+    impact: object = None   # impact law of the pair (impacts.pairs); default newton:e_n
 
 
 @dataclass(frozen=True)
@@ -196,16 +197,21 @@ def _feature(scene, body, part):
 
 
 def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b: str = None,
-                     e_n: float = 1.0, law=None) -> BodyPair:
+                     e_n: float = 1.0, law=None, impact=None) -> BodyPair:
     """Let a sphere or capsule part of ``body_a`` touch one of ``body_b``.
 
     Parameters
     ----------
     e_n : float
-        Poisson restitution of the pair's (frictionless) impacts, in [0, 1].
+        Restitution of the pair's impacts, in [0, 1] (the law ``newton:e_n``,
+        with ``v_rest`` = island.V_REST).
     law : contact.Coulomb | contact.Regularised, optional
-        Friction of the persistent contact once the pair closes (touching
-        without separating: island.py); default frictionless.
+        Friction of the pair, in persistent contact (touching without
+        separating: island.py) and in its impacts (impacts/pairs.py); default
+        frictionless.
+    impact : ImpactLaw or spec, optional
+        The pair's impact law (``"newton:0.5"``, ``"superball:1,0.5"``,
+        ``"inelastic"``); overrides ``e_n``.
 
     Raises ParameterError (one line) for unknown bodies or parts, ``e_n`` outside
     [0, 1], the same body twice, a law that is not a friction law, or bodies
@@ -225,9 +231,13 @@ def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b
         raise ParameterError("body pair", f"{body_a}/{fa.name}~{body_b}/{fb.name}",
                              f"cannot touch: no contact geometry for {fa.kind}-{fb.kind} "
                              "(sphere-sphere, sphere-capsule, capsule-capsule, sphere-ellipsoid)")
+    from .impacts import NewtonCoulomb, make
+    from .island import V_REST
     e = check_coefficient("e_n", e_n)
+    il = NewtonCoulomb(e, V_REST) if impact is None else make(impact)
+    e = float(getattr(il, "e_n", 0.0))
     pairs = scene.__dict__.setdefault("body_pairs", [])
-    p = BodyPair(len(pairs), a, b, fa, fb, e, f"{body_a}/{fa.name}~{body_b}/{fb.name}", law)
+    p = BodyPair(len(pairs), a, b, fa, fb, e, f"{body_a}/{fa.name}~{body_b}/{fb.name}", law, il)
     gap = bb_kin(scene, p, scene.initial_state())[0]
     if gap < -1e-12:
         raise ParameterError("body pair", p.name, f"bodies {body_a!r} and {body_b!r} start "
@@ -236,8 +246,10 @@ def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b
     return p
 
 
-def _rows(scene, y, model, island, bbs, tol):
-    """Normal rows (m, 6 nb_island) of the island's body pairs and plane contacts, with e."""
+def _rows(scene, y, model, island, bbs, tol, law=None):
+    """Normal rows (m, 6 nb_island) of the island's body pairs and plane contacts, with e
+    (each contact's impact law's e_n: impacts.pairs)."""
+    from .impacts.pairs import coefficients, pair_law, plane_law
     col = {b: i for i, b in enumerate(island)}
     rows, es, names = [], [], []
     for p in bbs:
@@ -247,7 +259,7 @@ def _rows(scene, y, model, island, bbs, tol):
         g[ia:ia + 3], g[ia + 3:ia + 6] = n, cross(ra, n)
         g[ib:ib + 3], g[ib + 3:ib + 6] = -n, -cross(rb, n)
         rows.append(g)
-        es.append(p.e_n)
+        es.append(coefficients(pair_law(model, p))[0])
         names.append(("bb", p))
     for b in island:
         bk = BodyKin(scene, b, y)
@@ -258,7 +270,7 @@ def _rows(scene, y, model, island, bbs, tol):
                 i = 6 * col[b]
                 g[i:i + 3], g[i + 3:i + 6] = ck.n, cross(ck.r, ck.n)
                 rows.append(g)
-                es.append(0.0)
+                es.append(coefficients(plane_law(model, law, k))[0] if law is not None else 0.0)
                 names.append(("plane", k))
     return np.array(rows), np.array(es), names
 
@@ -280,7 +292,7 @@ def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
                 island |= {p.a, p.b}
                 grow = True
     island = sorted(island)
-    G, es, names = _rows(scene, y, model, island, bbs, tol)
+    G, es, names = _rows(scene, y, model, island, bbs, tol, law)
     u = np.concatenate([y[BODY_STATES * b + 7:BODY_STATES * b + 10] for b in island for _ in (0,)])
     U, Wi = [], np.zeros((6 * len(island), 6 * len(island)))
     for i, b in enumerate(island):
@@ -294,6 +306,12 @@ def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
     if vn[:nbb].min() >= -tol.v:
         # a graze: nothing approaches; the island's mode search closes the pair if the
         # bodies accelerate into each other (persistent contact, island.py)
+        return island_event(model, law, y, t, res, bodies=island, event_at=event_at)
+    nc = len(scene.pairs)
+    keys = [nc + p.index if kind == "bb" else p for kind, p in names]
+    if mode == "simultaneous" and _frictional(model, keys):
+        # issue 10: each contact with its friction and impact law (impacts/pairs.py)
+        y = frictional_island_impact(model, law, y, t, res, island, keys)
         return island_event(model, law, y, t, res, bodies=island, event_at=event_at)
     # Zeno guard: an impact arriving slower than V_REST is perfectly inelastic (then closes)
     if -vn[:nbb].min() < V_REST:
@@ -342,22 +360,99 @@ def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
     return island_event(model, law, y, t, res, bodies=island, event_at=event_at)
 
 
-def bb_impact_island(model, y, t, res, island, keys):
-    """Frictionless simultaneous Poisson impact of an island's touching contacts (island.py).
+def _frictional(model, keys) -> bool:
+    """Can a friction impulse act at any of the contacts ``keys`` (plane k, body pair nc + j)?"""
+    from .impacts.pairs import frictional
+    nc = len(model.scene.pairs)
+    return frictional(model.scene.body_pairs[k - nc].law if k >= nc else model.scene.pairs[k].law
+                      for k in keys)
 
-    ``keys``: plane pairs ``k`` and body pairs ``nc + j`` that are closed or
-    touching; restitution ``e_n`` at body pairs arriving faster than V_REST,
-    0 at plane contacts.  Returns the new state; logs ``impact`` events.
+
+def _set_speeds(y, ik, up):
+    y = y.copy()
+    for i, b in enumerate(ik.bodies):
+        o = BODY_STATES * b
+        y[o + 7:o + 10] = up[6 * i:6 * i + 3]
+        y[o + 10:o + 13] = ik.bk[b].R.T @ up[6 * i + 3:6 * i + 6]
+    return y
+
+
+def frictional_island_impact(model, law, y, t, res, island, keys):
+    """The island's touching contacts ``keys`` in one frictional impulse problem.
+
+    Each contact with its own friction law and impact law
+    (:func:`impacts.pairs.island_impact`: one contact - the law's own
+    Stronge / Garwin impulse; several - the Poisson-Coulomb simultaneous
+    impact).  Returns the new state; logs ``impact`` events whose
+    ``impulse`` is (normal, t1, t2) in N s; the energy lost goes to E_diss.
     """
     from .engine import energy
+    from .impacts.pairs import island_impact, pair_law, plane_law
     from .island import V_REST, IslandKin
     scene, tol = model.scene, model.tol
     nc = len(scene.pairs)
     ik = IslandKin(model, island, y, set(keys))
+    laws = {k: pair_law(model, scene.body_pairs[k - nc]) if k >= nc else plane_law(model, law, k)
+            for k in ik.rows}
+    vn = {k: float(r.n @ r.vc) for k, r in ik.rows.items()}
+    kmin = min(vn, key=vn.get)
+    zeno = V_REST if kmin >= nc else float(getattr(laws[kmin], "v_rest", 0.0))
+    up, P, info = island_impact(model, ik, laws, zeno)
+    E0 = energy(scene, y)
+    y = _set_speeds(y, ik, up)
+    dE = E0 - energy(scene, y)
+    if dE < -1e-9 * max(abs(E0), 1.0):
+        raise SimulationError("impact", f"island impact created energy {-dE:.3g} J")
+    y[-1] += dE
+    for k in sorted(P):
+        Pk = P[k]
+        if Pk[0] <= 0 or vn[k] >= -tol.v:
+            continue
+        if k >= nc:
+            p = scene.body_pairs[k - nc]
+            nm, bd, sf = p.name, scene.bodies[p.a].name, scene.bodies[p.b].name
+            spec = getattr(laws[k], "spec", getattr(laws[k], "name", "?"))
+            fr = p.law
+        else:
+            pr = scene.pairs[k]
+            nm, bd, sf = pr.name, scene.bodies[pr.body].name, pr.plane.name
+            spec = getattr(laws[k], "spec", getattr(laws[k], "name", "?"))
+            fr = pr.law
+        res.events.append(ContactEvent(
+            t, "impact" if -vn[k] > tol.v_impact else "touch-down", nm, bd, sf,
+            {"approach_speed": -vn[k], "impulse": [float(x) for x in Pk],
+             "energy_lost": dE, "law": f"{spec}, mu_s={fr.mu_s:g} mu_k={fr.mu_k:g} "
+                                       f"({info['law']})",
+             "island": [scene.bodies[b].name for b in island],
+             "impulses": {(scene.body_pairs[j - nc].name if j >= nc else scene.pairs[j].name):
+                          [float(x) for x in P[j]] for j in sorted(P)},
+             **{kk: v for kk, v in info.items() if kk != "law"}}))
+    return y
+
+
+def bb_impact_island(model, y, t, res, island, keys, law=None):
+    """Simultaneous impact of an island's touching contacts (island.py).
+
+    ``keys``: plane pairs ``k`` and body pairs ``nc + j`` that are closed or
+    touching.  With friction at any of them: :func:`frictional_island_impact`.
+    Else the frictionless Poisson LCP: restitution ``e_n`` of each contact's
+    impact law (a body pair's, a plane pair's from ``law``), all 0 when the
+    fastest approach is below V_REST.  Returns the new state; logs ``impact`` events.
+    """
+    from .engine import energy
+    from .impacts.pairs import coefficients, pair_law, plane_law
+    from .island import V_REST, IslandKin
+    scene, tol = model.scene, model.tol
+    nc = len(scene.pairs)
+    if _frictional(model, keys):
+        return frictional_island_impact(model, law, y, t, res, island, keys)
+    ik = IslandKin(model, island, y, set(keys))
     ks = sorted(ik.rows)
     G = np.array([ik.rows[k].n @ ik.rows[k].J for k in ks])
     vn = G @ ik.u
-    es = np.array([scene.body_pairs[k - nc].e_n if k >= nc else 0.0 for k in ks])
+    es = np.array([coefficients(pair_law(model, scene.body_pairs[k - nc]))[0] if k >= nc
+                   else (coefficients(plane_law(model, law, k))[0] if law is not None else 0.0)
+                   for k in ks])
     if -vn.min() < V_REST:               # Zeno guard (see bb_impact)
         es = np.zeros_like(es)
     D = G @ ik.Winv @ G.T

@@ -201,6 +201,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
     tol = tol or Tolerances()
     law = make_impact(impact_law) if impact_law is not None else law_of_scene(scene)  # issue 10
     model = _Model(scene, tol)
+    model.impact_override = law if impact_law is not None else None  # issue 10: body pairs too
     y = scene.initial_state().astype(float)
     t = 0.0
     res = ContactResult(scene)

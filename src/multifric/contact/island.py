@@ -318,15 +318,68 @@ def initial_phase(row, tol):
     return SLIP, row.vt / sp
 
 
-def find_island_mode(model, ik, cand, phases, prefer_open=()):
-    """A consistent mode of the island (see the module doc); returns (phases, solution)."""
+def impulse_phase(row):
+    """The first phase tried for a contact at an impact: stick (Coulomb, or a regularised
+    law read as Coulomb with ``mu_s = mu_k`` at the impulse level), slip if frictionless."""
+    if row.law.frictionless or row.law.mu_s == 0.0:
+        return SLIP, None
+    return STICK, None
+
+
+def velocity_view(ik: IslandKin, u) -> IslandKin:
+    """``ik`` at the velocity level: speeds ``u`` (6m,) before the impulse, no bias, no load.
+
+    :func:`solve_island` on the view solves ``u+ = u + W^-1 X Lambda`` with the
+    closed contacts' rows on ``u+`` (``B^T J u+ = 0`` sticking, ``n . J u+ = 0``
+    slipping): the impulses ``Lambda`` (N s) of a perfectly inelastic Coulomb
+    impact, as ``system.solve_body(level="vel")`` for one body.
+    """
+    import copy
+    vk = copy.copy(ik)
+    vk.u = np.asarray(u, float)
+    vk.wQ = vk.u.copy()                 # "udot" of the view = u+
+    vk.rows = {}
+    vmax = 0.0
+    for k, r in ik.rows.items():
+        vc = r.J @ vk.u
+        vmax = max(vmax, float(np.linalg.norm(vc)))
+        vk.rows[k] = Row(k, r.J, r.n, r.t1, r.t2, np.zeros(3), 0.0, vc, r.law, r.name, r.gap)
+    vk.scale = ik.M * (vmax + 1e-3)     # impulse scale (N s), as solve_body at "vel"
+    return vk
+
+
+def island_impulse(model, ik: IslandKin, u, cand):
+    """The perfectly inelastic Coulomb impact of the island's contacts ``cand`` from speeds u.
+
+    Returns ``(u+ (6m,), {key: P (3,) on (n, t1, t2), N s})``: every candidate
+    ends open (``P = 0``, ``v_n+ >= 0``), sticking (``v+ = 0``, ``|P_t| <=
+    mu_s P_n``) or slipping (``v_n+ = 0``, ``P_t = -mu_k P_n e``, ``e`` the unit
+    post-impact slip), found by :func:`find_island_mode` at the velocity level.
+    Its energy change ``P . (v- + v+)/2 = -1/2 P D P + P . v+ <= 0`` (``D`` the
+    Delassus matrix; ``P . v+ = P_t . v_t+ <= 0``): it never gains energy.
+    """
+    vk = velocity_view(ik, u)
+    phases = {k: impulse_phase(vk.rows[k]) for k in cand}
+    _, sol = find_island_mode(model, vk, cand, phases, level="vel")
+    return sol.udot, {k: sol.tau[k] for k, _, _ in sol.closed}
+
+
+def find_island_mode(model, ik, cand, phases, prefer_open=(), level="acc"):
+    """A consistent mode of the island (see the module doc); returns (phases, solution).
+
+    ``level="vel"`` (an impact; ``ik`` a :func:`velocity_view`): the same search on
+    post-impact speeds and impulses (N s), as :func:`system.find_mode` at the
+    velocity level; the slip direction of every slipping contact is iterated
+    until the post-impact slip is along it.
+    """
     tol = model.tol
     phases = dict(phases)
     for k in prefer_open:
         if k in phases:
             phases[k] = (OPEN, None)
     ftol = tol.force
-    atol = tol.acc * max(float(np.linalg.norm(model.scene.gravity)), 1.0)
+    vel = level == "vel"
+    atol = tol.v if vel else tol.acc * max(float(np.linalg.norm(model.scene.gravity)), 1.0)
     seen = {}
     max_pass = 6 * len(cand) + 10
     for _ in range(max_pass):
@@ -353,11 +406,12 @@ def find_island_mode(model, ik, cand, phases, prefer_open=()):
                     if an < worst:
                         worst, wk = an, k
             if wk is not None:
-                viol = (wk, initial_phase(ik.rows[wk], tol))
+                viol = (wk, impulse_phase(ik.rows[wk]) if vel else initial_phase(ik.rows[wk], tol))
         if viol is None:
             # slip onset: the direction must be that of the relative tangential acceleration
             for k, ph, e in closed:
-                if ph != SLIP or e is None or float(np.linalg.norm(ik.rows[k].vt)) > tol.v:
+                if ph != SLIP or e is None or (not vel and
+                                               float(np.linalg.norm(ik.rows[k].vt)) > tol.v):
                     continue
                 for _ in range(200):
                     a = contact_acc(ik, sol, k)
@@ -541,7 +595,7 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
     appr = {k: float(r.n @ r.vc) for k, r in ik.rows.items()
             if (model.phase[k] != OPEN or r.gap <= tol.gap)}
     if appr and min(appr.values()) < -tol.v:
-        y = bb_impact_island(model, y, t, res, isl, [k for k in appr])
+        y = bb_impact_island(model, y, t, res, isl, [k for k in appr], law)
         ik = IslandKin(model, isl, y)
     cand = [k for k, r in ik.rows.items()
             if (model.phase[k] != OPEN or r.gap <= tol.gap) and float(r.n @ r.vc) <= tol.v]
