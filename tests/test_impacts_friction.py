@@ -1,0 +1,119 @@
+"""Frictional body-pair impacts (issue 10, point 4: each pair with its friction and impact law).
+
+Closed forms for two solid balls A (radius Ra, mass ma, I_a = 2/5 ma Ra^2) and B
+meeting in free flight, friction mu between them.  The impulse P on A (-P on B) changes
+the relative velocity of the contact points by
+
+    dv_c = K_n P_n n + K_t P_t,   K_n = 1/ma + 1/mb,   K_t = K_n + Ra^2/I_a + Rb^2/I_b
+
+(``(r x P) x r = R^2 P_t`` for a lever ``r = -/+ R n``): normal and tangential are
+uncoupled, so with approach speed U and pre-impact slip c (tangential, vector):
+
+* normal (every law here): ``P_n = (1 + e_n) U / K_n``;
+* newton (Stronge, sliding ``dP_t/dp = -mu c/|c|``): the slip stops at ``p* = |c|/(mu K_t)``;
+  ``P_n <= p*`` slides throughout, ``P_t = -mu P_n c/|c|``; else it sticks part-way and
+  ends with no slip, ``P_t = -c/K_t``;
+* superball (Garwin): the grip ``P_t = -(1 + e_t) c/K_t`` (slip reversed to ``-e_t c``)
+  when ``(1 + e_t)|c|/K_t <= mu P_n``; else Stronge's as above.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import multifric as mf
+from multifric.contact import CompositeBody, ContactScene, Coulomb, SpherePart
+from multifric.contact.bodycontact import add_body_contact
+from multifric.rotation import quat_to_C
+
+
+def _scene(Ra, ma, Rb, mb, V, wA, D, b, law, mu):
+    sc = ContactScene(gravity=(0.0, 0.0, 0.0))
+    sc.add_plane("far", point=(-10.0, 0.0, 0.0))      # never touched (a result needs a pair)
+    sc.add(CompositeBody([SpherePart(Ra, mass=ma, name="s")], name="A"),
+           position=(0.0, 0.0, 0.0), velocity=(0.0, V, 0.0), omega=wA)
+    sc.add(CompositeBody([SpherePart(Rb, mass=mb, name="s")], name="B"), position=(0.0, D, b))
+    add_body_contact(sc, "A", "B", law=Coulomb(mu), impact=law)
+    return sc
+
+
+def _closed_form(Ra, ma, Rb, mb, V, wA, D, b, e_n, e_t, mu):
+    """(t_hit, vA+, wA+, vB+, wB+, P world, regime) from the formulas of the module doc."""
+    L = Ra + Rb
+    yA = D - math.sqrt(L * L - b * b)
+    n = np.array([0.0, yA - D, -b]) / L                # B -> A
+    rA, rB = -Ra * n, Rb * n
+    IA, IB = 0.4 * ma * Ra**2, 0.4 * mb * Rb**2
+    vA, wA = np.array([0.0, V, 0.0]), np.array(wA, float)
+    vc = vA + np.cross(wA, rA)
+    U = -float(n @ vc)
+    c = vc - n * (n @ vc)
+    Kn = 1 / ma + 1 / mb
+    Kt = Kn + Ra**2 / IA + Rb**2 / IB
+    Pn = (1 + e_n) * U / Kn
+    sc_ = float(np.linalg.norm(c))
+    if e_t is not None and (1 + e_t) * sc_ / Kt <= mu * Pn:
+        Pt, regime = -(1 + e_t) * c / Kt, "grip"
+    elif Pn <= sc_ / (mu * Kt):
+        Pt, regime = -mu * Pn * c / sc_, "slip"
+    else:
+        Pt, regime = -c / Kt, "slip-stick"
+    P = Pn * n + Pt
+    return (yA / V, vA + P / ma, wA + np.cross(rA, P) / IA, -P / mb, -np.cross(rB, P) / IB,
+            (Pn, float(np.linalg.norm(Pt))), regime)
+
+
+CASES = [
+    # (label, Ra, ma, Rb, mb, V, wA, b, law, mu)
+    ("head-on, slides throughout", 0.05, 0.3, 0.05, 0.3, 1.0, (30.0, 0.0, -20.0), 0.0,
+     "newton:0.9", 0.05),
+    ("head-on, sticks part-way", 0.05, 0.3, 0.05, 0.3, 1.0, (30.0, 0.0, -20.0), 0.0,
+     "newton:0.9", 0.8),
+    ("oblique, slides throughout", 0.05, 0.3, 0.04, 0.2, 1.5, (0.0, 40.0, 25.0), 0.03,
+     "newton:0.6", 0.03),
+    ("oblique, sticks part-way", 0.05, 0.3, 0.04, 0.2, 1.5, (0.0, 40.0, 25.0), 0.03,
+     "newton:0.6", 1.5),
+    ("oblique superball grip e_t = 0.7", 0.05, 0.3, 0.04, 0.2, 1.5, (10.0, 40.0, 25.0), 0.03,
+     "superball:0.8,0.7", 2.0),
+    ("head-on superball, no grip: slides", 0.05, 0.3, 0.05, 0.3, 1.0, (30.0, 0.0, -20.0), 0.0,
+     "superball:0.8,0.5", 0.05),
+]
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c[0] for c in CASES])
+def test_frictional_sphere_sphere_impact_against_the_closed_form(case):
+    label, Ra, ma, Rb, mb, V, wA, b, law, mu = case
+    D = 0.3
+    name, _, args = law.partition(":")
+    nums = [float(x) for x in args.split(",")]
+    e_n, e_t = nums[0], (nums[1] if name == "superball" else None)
+    t_hit, vA, wA1, vB, wB, P, regime = _closed_form(Ra, ma, Rb, mb, V, wA, D, b, e_n, e_t, mu)
+    sc = _scene(Ra, ma, Rb, mb, V, wA, D, b, law, mu)
+    res = mf.contact.simulate(sc, 0.4)
+    assert res.status == "completed"
+    hit = res.events_of("impact")
+    assert len(hit) == 1
+    assert hit[0].t == pytest.approx(t_hit, abs=1e-12)      # event location: measured ~1e-17 s
+    assert hit[0].info["through_detail"] == regime
+    # post-impact speeds and spins, world frame: 1e-9 relative to the largest component (the
+    # event's location error moves the normal by ~1e-12; Stronge's DOP853 slide at rtol 1e-13)
+    for body, v_cf, w_cf in (("A", vA, wA1), ("B", vB, wB)):
+        _, q, v, wB_ = res.body_state(body)
+        w = quat_to_C(q[-1]) @ wB_[-1]
+        assert np.max(np.abs(v[-1] - v_cf)) <= 1e-9 * np.max(np.abs(v_cf))
+        assert np.max(np.abs(w - w_cf)) <= 1e-9 * np.max(np.abs(w_cf))
+    # the logged impulse (n, t1, t2), N s: normal and tangential parts as the closed form
+    Pl = np.array(hit[0].info["impulse"])
+    assert Pl[0] == pytest.approx(P[0], rel=1e-9)
+    assert math.hypot(Pl[1], Pl[2]) == pytest.approx(P[1], rel=1e-9)
+    assert math.hypot(Pl[1], Pl[2]) <= mu * Pl[0] * (1 + 1e-12)             # in the cone
+    # momentum of the pair: conserved to round-off (no plane contact takes part)
+    mom = ma * res.body_state("A")[2][-1] + mb * res.body_state("B")[2][-1]
+    assert np.max(np.abs(mom - np.array([0.0, ma * V, 0.0]))) <= 1e-12 * ma * V
+    # energy: lost exactly as the closed form says, booked in E_diss; never gained
+    T0 = 0.5 * ma * V * V + 0.5 * 0.4 * ma * Ra**2 * float(np.dot(wA, wA))
+    T1 = (0.5 * ma * vA @ vA + 0.5 * 0.4 * ma * Ra**2 * wA1 @ wA1
+          + 0.5 * mb * vB @ vB + 0.5 * 0.4 * mb * Rb**2 * wB @ wB)
+    assert res.E_diss[-1] == pytest.approx(T0 - T1, rel=1e-9, abs=1e-12 * T0)
+    assert res.E_diss[-1] >= 0.0 and res.energy_drift <= 1e-12
