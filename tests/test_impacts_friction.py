@@ -117,3 +117,54 @@ def test_frictional_sphere_sphere_impact_against_the_closed_form(case):
           + 0.5 * mb * vB @ vB + 0.5 * 0.4 * mb * Rb**2 * wB @ wB)
     assert res.E_diss[-1] == pytest.approx(T0 - T1, rel=1e-9, abs=1e-12 * T0)
     assert res.E_diss[-1] >= 0.0 and res.energy_drift <= 1e-12
+
+
+@pytest.mark.parametrize("e_n, mu", [(1.0, 0.06), (0.5, 0.1)])
+def test_billiards_with_ball_ball_friction_throws_the_striker_up(e_n, mu):
+    # A rolling striker's front point moves down at V relative to the struck ball, so the
+    # ball-ball friction (sliding throughout, mu P_n) lifts the striker off the cloth and
+    # presses the struck ball into it: three contacts in one impact (Poisson-Coulomb).
+    # Compression: the struck ball's cloth impulse N = mu P_n (its vertical speed -> 0), the
+    # cloth friction mu_c N against its slide; the line of centres' relative speed -> 0 gives
+    #   P_n = (1 + e_n) M V / (2 - mu mu_c)   (restitution: (1 + e_n) x compression)
+    # striker: v = (mu P_n / M, V - P_n / M), R w = V - R^2 mu P_n / I;
+    # struck ball: v = (0, (P_n - mu_c mu P_n) / M), w = R (mu_c - 1) mu P_n / I;
+    # the striker lands after 2 mu P_n / (M g).
+    from multifric.contact import scenes as cs
+    sc = cs.build("billiards", e_n=e_n)
+    sc.body_pairs[0].law = Coulomb(mu)
+    p = sc.params
+    M, R, V, mc, g = p["M"], p["R"], p["V"], p["mu_k"], p["g"]
+    I = 0.4 * M * R * R
+    Pn = (1 + e_n) * M * V / (2 - mu * mc)
+    f = mu * Pn
+    res = mf.contact.simulate(sc, sc.t_end)
+    assert res.status == "completed"
+    hit = res.events_of("impact", "striker/ball~object/ball")
+    assert len(hit) == 1
+    th = hit[0].t
+    P = np.array(hit[0].info["impulse"])
+    assert P[0] == pytest.approx(Pn, rel=1e-12)                 # round-off of the mode solve
+    assert math.hypot(P[1], P[2]) == pytest.approx(f, rel=1e-12)
+    imp = hit[0].info["impulses"]
+    assert imp["object/ball@cloth"][0] == pytest.approx(f, rel=1e-12)
+    assert math.hypot(*imp["object/ball@cloth"][1:]) == pytest.approx(mc * f, rel=1e-12)
+    assert imp["striker/ball@cloth"] == [0.0, 0.0, 0.0]          # lifted off: open
+    # restitution adds e_n x the pair's compression impulse (its friction presses the struck
+    # ball in again) and 0 x the cloth's (inelastic plane law), so a second inelastic pass
+    # stops the struck ball at the cloth: the totals are still (1 + e_n) x compression
+    assert hit[0].info["restitution_scale"] == 1.0 and hit[0].info["passes"] == 2
+    i = int(np.searchsorted(res.t, th, side="right")) - 1
+    o = 13
+    for got, want in ((res.y[i, 7], f / M), (res.y[i, 8], V - Pn / M),
+                      (res.y[i, 12], V / R - R * f / I), (res.y[i, o + 7], 0.0),
+                      (res.y[i, o + 8], (Pn - mc * f) / M), (res.y[i, o + 12], R * (mc - 1) * f / I)):
+        assert got == pytest.approx(want, rel=1e-12, abs=1e-12 * V / R)
+    # the hop: lands after 2 mu P_n/(M g) (event location at rtol 1e-10: 1e-9 s)
+    land = res.events_of("impact", "striker/ball@cloth")
+    assert land and land[0].t - th == pytest.approx(2 * f / (M * g), abs=1e-9)
+    T0 = 0.5 * M * V * V + 0.5 * I * (V / R) ** 2
+    T1 = (0.5 * M * ((f / M) ** 2 + (V - Pn / M) ** 2) + 0.5 * I * (V / R - R * f / I) ** 2
+          + 0.5 * M * ((Pn - mc * f) / M) ** 2 + 0.5 * I * (R * (mc - 1) * f / I) ** 2)
+    assert hit[0].info["energy_lost"] == pytest.approx(T0 - T1, rel=1e-9)
+    assert T0 - T1 >= 0 and res.energy_drift <= 1e-12

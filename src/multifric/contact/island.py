@@ -364,6 +364,74 @@ def island_impulse(model, ik: IslandKin, u, cand):
     return sol.udot, {k: sol.tau[k] for k, _, _ in sol.closed}
 
 
+def _vel_slip_dirs(ik, phases, slipping, atol, sweeps=30):
+    """Post-impact slip directions of the slipping contacts ``slipping`` (velocity level).
+
+    For contact ``k`` with the others held, the friction direction ``e(th) =
+    cos th t1 + sin th t2`` must give a post-impact slip ``v_t+(th)`` along
+    ``+e``: the roots of ``n . (e x v_t+)`` (73-point scan of the angle, then
+    Brent to 1e-15 rad) with ``e . v_t+ >= 0``, the one nearest the current
+    direction; a slip that vanishes (``|v_t+| <= atol``) is a root too.  The
+    contacts are swept in turn until no direction moves by more than 1e-12
+    rad.  Returns ``("ok", None)``, ``("changed", phases)`` or ``("stick", k)``
+    (no direction opposes the slip: friction can hold the contact).
+    """
+    from scipy.optimize import brentq
+    phases = dict(phases)
+    moved_any = False
+
+    def post_slip(k, th):
+        r = ik.rows[k]
+        e = math.cos(th) * r.t1 + math.sin(th) * r.t2
+        ph = dict(phases)
+        ph[k] = (SLIP, e)
+        sol = solve_island(ik, [(kk, p, ee) for kk, (p, ee) in sorted(ph.items()) if p != OPEN])
+        a = contact_acc(ik, sol, k)
+        return e, a - r.n * float(r.n @ a)
+
+    for _ in range(sweeps):
+        moved = False
+        for k in slipping:
+            r = ik.rows[k]
+            e0 = phases[k][1]
+            th0 = math.atan2(float(e0 @ r.t2), float(e0 @ r.t1))
+            e_, at0 = post_slip(k, th0)
+            na0 = float(np.linalg.norm(at0))
+            if na0 <= atol or (float(at0 @ e_) > 0 and
+                               float(np.linalg.norm(cross(e_, at0))) <= 1e-13 * na0):
+                continue                                  # already consistent
+
+            def f(th, k=k, r=r):
+                e, at = post_slip(k, th)
+                return float(r.n @ cross(e, at)), float(e @ at), float(np.linalg.norm(at))
+            ths = th0 + np.linspace(-math.pi, math.pi, 73)
+            vals = [f(t) for t in ths]
+            best = None
+            for i in range(len(ths) - 1):
+                (c0, _, n0), (c1, _, _) = vals[i], vals[i + 1]
+                th = None
+                if n0 <= atol or c0 == 0.0:
+                    th = ths[i]
+                elif c0 * c1 < 0:
+                    th = brentq(lambda t: f(t)[0], ths[i], ths[i + 1], xtol=1e-15)
+                if th is None:
+                    continue
+                _, g, nn = f(th)
+                if g >= -atol or nn <= atol:
+                    score = math.cos(th - th0)
+                    if best is None or score > best[0]:
+                        best = (score, th)
+            if best is None:
+                return "stick", k
+            th = best[1]
+            if abs(math.remainder(th - th0, 2 * math.pi)) > 1e-12:
+                phases[k] = (SLIP, math.cos(th) * r.t1 + math.sin(th) * r.t2)
+                moved = moved_any = True
+        if not moved:
+            break
+    return ("changed", phases) if moved_any else ("ok", None)
+
+
 def find_island_mode(model, ik, cand, phases, prefer_open=(), level="acc"):
     """A consistent mode of the island (see the module doc); returns (phases, solution).
 
@@ -407,11 +475,21 @@ def find_island_mode(model, ik, cand, phases, prefer_open=(), level="acc"):
                         worst, wk = an, k
             if wk is not None:
                 viol = (wk, impulse_phase(ik.rows[wk]) if vel else initial_phase(ik.rows[wk], tol))
-        if viol is None:
+        if viol is None and vel:
+            # post-impact slip directions: each slipping contact's friction opposes its
+            # post-impact slip (roots on the angle, contacts in turn: _vel_slip_dirs)
+            slipping = [k for k, ph, e in closed if ph == SLIP and e is not None]
+            if slipping:
+                kind, out = _vel_slip_dirs(ik, phases, slipping, atol)
+                if kind == "stick":
+                    viol = (out, (STICK, None))
+                elif kind == "changed":
+                    phases = out
+                    continue
+        if viol is None and not vel:
             # slip onset: the direction must be that of the relative tangential acceleration
             for k, ph, e in closed:
-                if ph != SLIP or e is None or (not vel and
-                                               float(np.linalg.norm(ik.rows[k].vt)) > tol.v):
+                if ph != SLIP or e is None or float(np.linalg.norm(ik.rows[k].vt)) > tol.v:
                     continue
                 for _ in range(200):
                     a = contact_acc(ik, sol, k)

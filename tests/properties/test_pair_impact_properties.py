@@ -1,0 +1,120 @@
+"""Hypothesis (issue 10, point 4): random frictional body-pair impacts, whole runs.
+
+Body A - a sphere part whose mass centre is off its centre (so the pair's
+compliance couples normal and tangential impulse), random mass, principal
+inertias (triangle inequality), orientation, spin and approach velocity -
+strikes body B.  With a plane, B rests on the ground (its plane contact takes
+part in the same impulse problem, with its own friction); without one, both
+fly free in zero gravity.  Random e_n, e_t (newton or superball law for the
+pair), pair and plane friction.  Every impact of the run is checked:
+
+* every contact's normal impulse >= 0 and its tangential impulse inside its
+  cone ``|P_t| <= mu_s P_n`` (1e-9 relative + 1e-12 of the impulse scale M U:
+  the Stronge slide integrates at rtol 1e-13, the mode search stops at 1e-8 m/s);
+* no impact gains energy (``energy_lost >= -1e-12`` of the kinetic energy);
+* E + E_diss constant through the run (``energy_drift <= 1e-9``: event
+  location at rtol 1e-10 over a few impacts and contact phases);
+* without a plane: momentum of the pair conserved to 1e-12 (round-off of a
+  linear impulse +P on A and -P on B).
+"""
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import multifric as mf
+from multifric.contact import CompositeBody, ContactScene, Coulomb, SpherePart
+from multifric.contact.bodycontact import add_body_contact
+from multifric.rotation import quat_to_C
+
+from prop_helpers import n_sim_examples, unit_quaternions
+
+fl = lambda lo, hi: st.floats(lo, hi, allow_nan=False, allow_infinity=False)  # noqa: E731
+
+
+@st.composite
+def principal(draw, m, R):
+    """Principal inertias (kg m^2) obeying |I1 - I2| < I3 < I1 + I2, about 0.4 m R^2."""
+    i1, i2, f = draw(fl(0.3, 1.0)), draw(fl(0.3, 1.0)), draw(fl(0.1, 0.9))
+    i3 = abs(i1 - i2) + f * (i1 + i2 - abs(i1 - i2))
+    return np.array([i1, i2, i3]) * 0.4 * m * R * R
+
+
+@st.composite
+def pair_case(draw):
+    plane = draw(st.booleans())
+    Ra, Rb = draw(fl(0.03, 0.1)), draw(fl(0.03, 0.1))
+    ma, mb = draw(fl(0.1, 5.0)), draw(fl(0.1, 5.0))
+    Ia, Ib = draw(principal(ma, Ra)), draw(principal(mb, Rb))
+    off = np.array([draw(fl(-1, 1)) for _ in range(3)])
+    off *= draw(fl(0.0, 0.5)) * Ra / max(float(np.linalg.norm(off)), 1e-9)   # com offset
+    qa = draw(unit_quaternions())
+    d = np.array([draw(fl(0.3, 1.0)), draw(fl(-1, 1)), draw(fl(-1, 1))])
+    d /= np.linalg.norm(d)                                                    # B -> A
+    U = draw(fl(0.3, 3.0))
+    vt = np.array([draw(fl(-1, 1)) for _ in range(3)]) * draw(fl(0.0, 2.0))
+    vt -= d * (d @ vt)
+    wa = np.array([draw(fl(-40, 40)) for _ in range(3)])
+    wb = np.array([draw(fl(-20, 20)) for _ in range(3)]) * (0.0 if plane else 1.0)
+    vb = (np.zeros(3) if plane else np.array([draw(fl(-1, 1)) for _ in range(3)]))
+    law = draw(st.sampled_from(["newton", "superball"]))
+    e_n, e_t = draw(fl(0.0, 1.0)), draw(fl(-1.0, 1.0))
+    mu, mu_p = draw(fl(0.0, 1.5)), draw(fl(0.0, 1.0))
+    spec = f"newton:{e_n!r}" if law == "newton" else f"superball:{e_n!r},{e_t!r}"
+    return dict(plane=plane, Ra=Ra, Rb=Rb, ma=ma, mb=mb, Ia=Ia, Ib=Ib, off=off, qa=qa, d=d,
+                U=U, vt=vt, wa=wa, wb=wb, vb=vb, spec=spec, mu=mu, mu_p=mu_p)
+
+
+def _scene(c):
+    gap = 0.004
+    if c["plane"]:
+        sc = ContactScene()
+        sc.add_plane("ground")
+        xb = np.array([c["Rb"], 0.0, 0.0])
+    else:
+        sc = ContactScene(gravity=(0.0, 0.0, 0.0))
+        sc.add_plane("far", point=(-10.0, 0.0, 0.0))
+        xb = np.zeros(3)
+    lawp = Coulomb(c["mu_p"])
+    sc.add(CompositeBody([SpherePart(c["Rb"], name="s")], mass=c["mb"], inertia=c["Ib"],
+                         name="B"), position=xb, velocity=c["vb"], omega=c["wb"], law=lawp)
+    # A: the sphere part at the design origin, the mass centre at ``off``
+    ctr = xb + (c["Ra"] + c["Rb"] + gap) * c["d"]
+    C = quat_to_C(c["qa"])
+    va = c["vb"] - c["U"] * c["d"] + c["vt"]
+    sc.add(CompositeBody([SpherePart(c["Ra"], name="s")], mass=c["ma"], inertia=c["Ia"],
+                         com=c["off"], name="A"),
+           position=ctr + C @ c["off"], orientation=c["qa"], velocity=va, omega=c["wa"],
+           law=lawp)
+    add_body_contact(sc, "A", "B", law=Coulomb(c["mu"]), impact=c["spec"])
+    return sc
+
+
+@settings(max_examples=n_sim_examples(), deadline=None)
+@given(pair_case())
+def test_random_frictional_pair_impacts_keep_the_cone_and_the_books(c):
+    sc = _scene(c)
+    mu = {p.name: p.law.mu_s for p in sc.pairs}
+    mu[sc.body_pairs[0].name] = sc.body_pairs[0].law.mu_s
+    res = mf.contact.simulate(sc, 0.004 / c["U"] + 0.03)
+    assert res.status == "completed", res.message
+    imps = res.events_of("impact")
+    assert imps, "A must reach B"
+    mom0 = c["ma"] * (c["vb"] - c["U"] * c["d"] + c["vt"]) + c["mb"] * c["vb"]
+    scale_P = max(c["ma"], c["mb"]) * (c["U"] + float(np.linalg.norm(c["vt"])) + 1.0)
+    T_scale = float(np.max(res.E + res.E_diss)) if c["plane"] else 0.0
+    T_scale = max(T_scale, 0.5 * c["ma"] * c["U"] ** 2)
+    for ev in imps:
+        allp = ev.info.get("impulses", {ev.contact: ev.info["impulse"]})
+        for name, P in allp.items():
+            assert P[0] >= -1e-12 * scale_P, (name, P)
+            assert math.hypot(P[1], P[2]) <= mu[name] * P[0] * (1 + 1e-9) + 1e-12 * scale_P, \
+                (name, P, mu[name])
+        assert ev.info["energy_lost"] >= -1e-12 * T_scale
+    assert res.energy_drift <= 1e-9
+    assert np.all(np.diff(res.E_diss) >= -1e-12 * T_scale)      # losses only accumulate
+    if not c["plane"]:
+        mom = c["ma"] * res.body_state("A")[2][-1] + c["mb"] * res.body_state("B")[2][-1]
+        assert np.max(np.abs(mom - mom0)) <= 1e-12 * max(float(np.abs(mom0).max()), scale_P)
