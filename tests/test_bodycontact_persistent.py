@@ -252,3 +252,45 @@ def test_ball_falling_on_a_ball_settles_rolls_slips_and_leaves_keeping_the_books
     assert res.bb_phase[i, 0] != "open" and res.t[i] == lo.t  # the last closed sample
     assert abs(res.bb_tau[i, 0, 0]) <= 1e-6 * m2 * G       # tau1 fell through 0 there
     assert _closed_gap(res, sc) <= 1e-9
+
+
+def test_capsule_sliding_crosswise_along_a_capsule_ridge_then_rolling():
+    # a capsule (axis n3, radius r, mass m) lying crosswise on the ridge of a capsule that lies
+    # on the ground along n2, launched along n2 at V: the pair's kinetic friction mu m g acts
+    # at the contact r below its centre, so v = V - mu g t and r w = kappa mu g t (spin about
+    # its own axis, kappa = m r^2 / I_a); it rolls at t* = V / (mu g (1 + kappa)) with
+    # v* = V kappa / (1 + kappa).  I_a = m_cyl r^2/2 + 2/5 m_sph r^2 (uniform density).
+    rc, Lc, r, L, m, V, mu = 0.05, 0.5, 0.03, 0.08, 0.3, 0.5, 0.3
+    sc = ContactScene()
+    sc.add_plane("ground", point=(-rc, 0, 0))
+    sc.add(CompositeBody([CapsulePart((0, -Lc, 0), (0, Lc, 0), rc, mass=10.0, name="c")],
+                         name="cap"), position=(0, 0, 0), law=Coulomb(math.inf))
+    sc.add(CompositeBody([CapsulePart((0, 0, -L), (0, 0, L), r, mass=m, name="c")],
+                         name="top"), position=(rc + r, -0.3, 0), velocity=(0, V, 0))
+    add_body_contact(sc, "cap", "top", law=Coulomb(mu))
+    vcyl, vsph = math.pi * r * r * 2 * L, 4 / 3 * math.pi * r**3
+    Ia = m * (vcyl * r * r / 2 + 0.4 * vsph * r * r) / (vcyl + vsph)
+    assert sc.bodies[1].inertia[2, 2] == pytest.approx(Ia, rel=1e-12)     # mass properties
+    kappa = m * r * r / Ia
+    t_roll, v_roll = V / (mu * G * (1 + kappa)), V * kappa / (1 + kappa)
+    res = mf.contact.simulate(sc, 0.2)
+    assert res.status == "completed"
+    st = res.events_of("stick", "cap/c~top/c")
+    # event location at rtol 1e-10: 1e-9 s (measured 2e-14 s)
+    assert len(st) == 1 and st[0].t == pytest.approx(t_roll, abs=1e-9)
+    sl = res.bb_phase[:, 0] == "slip"
+    o = 13
+    assert sl.sum() > 5
+    assert np.allclose(res.y[sl, o + 8], V - mu * G * res.t[sl], rtol=0, atol=1e-9)
+    assert np.allclose(res.y[sl, o + 12] * r, kappa * mu * G * res.t[sl], rtol=0, atol=1e-9)
+    assert np.allclose(res.bb_tau[sl, 0, 0], m * G, rtol=1e-9)           # carries its weight
+    assert np.allclose(np.hypot(res.bb_tau[sl, 0, 1], res.bb_tau[sl, 0, 2]), mu * m * G,
+                       rtol=1e-9)
+    # rolling afterwards: v* and r w = v*, the friction zero (1e-9 relative: integration)
+    assert res.y[-1, o + 8] == pytest.approx(v_roll, rel=1e-9)
+    assert res.y[-1, o + 12] * r == pytest.approx(v_roll, rel=1e-9)
+    assert np.abs(res.y[:, 7:13]).max() <= 1e-12               # the lower capsule stays put
+    assert _closed_gap(res, sc) <= 1e-9
+    lost = 0.5 * m * V * V - 0.5 * m * v_roll**2 - 0.5 * Ia * (v_roll / r) ** 2
+    assert res.E_diss[-1] == pytest.approx(lost, rel=1e-8)
+    assert _drift(res, 0.5 * m * V * V) <= 1e-8
