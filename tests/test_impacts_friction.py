@@ -131,8 +131,7 @@ def test_billiards_with_ball_ball_friction_throws_the_striker_up(e_n, mu):
     # struck ball: v = (0, (P_n - mu_c mu P_n) / M), w = R (mu_c - 1) mu P_n / I;
     # the striker lands after 2 mu P_n / (M g).
     from multifric.contact import scenes as cs
-    sc = cs.build("billiards", e_n=e_n)
-    sc.body_pairs[0].law = Coulomb(mu)
+    sc = cs.build("billiards", e_n=e_n, mu_bb=mu)
     p = sc.params
     M, R, V, mc, g = p["M"], p["R"], p["V"], p["mu_k"], p["g"]
     I = 0.4 * M * R * R
@@ -168,3 +167,35 @@ def test_billiards_with_ball_ball_friction_throws_the_striker_up(e_n, mu):
           + 0.5 * M * ((Pn - mc * f) / M) ** 2 + 0.5 * I * (R * (mc - 1) * f / I) ** 2)
     assert hit[0].info["energy_lost"] == pytest.approx(T0 - T1, rel=1e-9)
     assert T0 - T1 >= 0 and res.energy_drift <= 1e-12
+
+
+def test_impact_law_on_a_body_pair_that_cannot_touch_is_one_line():
+    from multifric.contact.impacts import set_impact
+    from multifric.errors import ParameterError
+    sc = _scene(0.05, 0.3, 0.05, 0.3, 1.0, (0.0, 0.0, 0.0), 0.3, 0.0, "newton:1", 0.2)
+    sc.add(CompositeBody([SpherePart(0.05, mass=0.3, name="s")], name="C"),
+           position=(0.0, 1.0, 0.0))
+    assert set_impact(sc, "superball:0.5,0.2", body="B", other="A") == 1
+    assert sc.body_pairs[0].impact.spec == "superball:0.5,0.2" and sc.body_pairs[0].e_n == 0.5
+    for other in ("C", "nobody"):
+        with pytest.raises(ParameterError, match="cannot touch") as ei:
+            set_impact(sc, "newton:0.5", body="A", other=other)
+        assert "\n" not in str(ei.value) and "A/s~B/s" in str(ei.value)
+    with pytest.raises(ParameterError, match="e_t"):
+        add_body_contact(sc, "A", "C", impact="superball:1,2")
+
+
+def test_cli_impact_spec_reaches_the_body_pair(capsys):
+    # --impact sets every contact's impact law, body pairs included: billiards with
+    # newton:0.5 between the balls gives the struck ball (1 + e) V / 2 (equal masses)
+    from multifric.cli import main
+    assert main(["run", "billiards", "--impact", "newton:0.5", "--t-end", "0.06"]) == 0
+    out = capsys.readouterr().out
+    assert "  impulse: 0.1275\n" in out          # (1 + 0.5) M V / 2 with M = 0.17 kg, V = 1 m/s
+    from multifric.contact import scenes as cs
+    sc = cs.build("billiards")
+    res = mf.contact.simulate(sc, 0.06, impact_law="newton:0.5")
+    hit = res.events_of("impact")[0]
+    assert hit.info["impulse"][0] == pytest.approx(0.17 * 1.5 / 2, rel=1e-12)
+    assert main(["run", "billiards", "--impact", "newton:2"]) == 2
+    assert main(["run", "billiards", "--set", "e_n=0.5", "--t-end", "0.06"]) == 0

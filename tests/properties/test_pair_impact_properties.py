@@ -31,6 +31,7 @@ from multifric.rotation import quat_to_C
 
 from prop_helpers import n_sim_examples, unit_quaternions
 
+GAP = 0.004        # m, between A and B at the start
 fl = lambda lo, hi: st.floats(lo, hi, allow_nan=False, allow_infinity=False)  # noqa: E731
 
 
@@ -53,6 +54,11 @@ def pair_case(draw):
     qa = draw(unit_quaternions())
     d = np.array([draw(fl(0.3, 1.0)), draw(fl(-1, 1)), draw(fl(-1, 1))])
     d /= np.linalg.norm(d)                                                    # B -> A
+    if plane:   # A starts clear of the ground: d_x >= (Ra - Rb + 2 mm) / (Ra + Rb + gap)
+        dx = max(d[0], (Ra - Rb + 0.002) / (Ra + Rb + GAP))
+        tang = d[1:] * math.sqrt(max(1.0 - dx * dx, 0.0)) / max(float(np.linalg.norm(d[1:])),
+                                                                 1e-12)
+        d = np.array([dx, *tang]) / math.hypot(dx, *tang)
     U = draw(fl(0.3, 3.0))
     vt = np.array([draw(fl(-1, 1)) for _ in range(3)]) * draw(fl(0.0, 2.0))
     vt -= d * (d @ vt)
@@ -68,7 +74,7 @@ def pair_case(draw):
 
 
 def _scene(c):
-    gap = 0.004
+    gap = GAP
     if c["plane"]:
         sc = ContactScene()
         sc.add_plane("ground")
@@ -98,7 +104,7 @@ def test_random_frictional_pair_impacts_keep_the_cone_and_the_books(c):
     sc = _scene(c)
     mu = {p.name: p.law.mu_s for p in sc.pairs}
     mu[sc.body_pairs[0].name] = sc.body_pairs[0].law.mu_s
-    res = mf.contact.simulate(sc, 0.004 / c["U"] + 0.03)
+    res = mf.contact.simulate(sc, GAP / c["U"] + 0.03)
     assert res.status == "completed", res.message
     imps = res.events_of("impact")
     assert imps, "A must reach B"
@@ -114,7 +120,9 @@ def test_random_frictional_pair_impacts_keep_the_cone_and_the_books(c):
                 (name, P, mu[name])
         assert ev.info["energy_lost"] >= -1e-12 * T_scale
     assert res.energy_drift <= 1e-9
-    assert np.all(np.diff(res.E_diss) >= -1e-12 * T_scale)      # losses only accumulate
+    # losses only accumulate (1e-10: a closed pair's power -F . v_c includes tau1 times the
+    # integration's ~1e-11 m/s residual normal speed)
+    assert np.all(np.diff(res.E_diss) >= -1e-10 * T_scale)
     if not c["plane"]:
         mom = c["ma"] * res.body_state("A")[2][-1] + c["mb"] * res.body_state("B")[2][-1]
         assert np.max(np.abs(mom - mom0)) <= 1e-12 * max(float(np.abs(mom0).max()), scale_P)

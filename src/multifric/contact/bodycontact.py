@@ -7,12 +7,14 @@ normal ``n`` points from ``c_B`` to ``c_A``, the contact points are
 ``c_A - r_A n`` and ``c_B + r_B n``.  The engine watches every pair's gap (event ``bbtouch``);
 at a touch-down with approach speed the pair's **island** - every body
 joined to it through touching body pairs, with those bodies' closed or
-touching plane contacts - is solved in one impulse problem
-(:func:`impacts.core.poisson_simultaneous`: frictionless, Poisson's
-restitution ``e_n`` per body pair, ``e = 0`` at plane contacts, every
-normal impulse >= 0, kinetic energy never increases), or, with
-``mode="sequential"``, pair by pair (the most-approaching pair first, until
-none approaches).  After the jump each body's plane contacts get their new
+touching plane contacts - is solved in one impulse problem, each contact
+with its own friction law and impact law (:mod:`impacts.pairs`: one contact
+- the law's Stronge or Garwin impulse; several - the Poisson-Coulomb
+simultaneous impact; every normal impulse >= 0, inside its cone, kinetic
+energy never increases).  When no contact of the island has friction it is
+the frictionless LCP of :func:`impacts.core.poisson_simultaneous`
+(Poisson's ``e_n`` per contact), or, with ``mode="sequential"``, pair by
+pair (the most-approaching pair first, until none approaches; frictionless).  After the jump each body's plane contacts get their new
 mode from the engine's mode search (e.g. a billiard ball starts sliding).
 
 A pair that touches without separating *closes* and carries force under
@@ -20,9 +22,8 @@ its own friction law (``law=``): persistent contact, island.py.  A sphere
 part may also meet an ellipsoid part; the closest point is the compiled root
 search of closest.py.
 
-Not done: friction impulses at body-body impacts (the impulse is
-frictionless; the persistent contact's friction is exact Coulomb),
-ellipsoid-ellipsoid and ellipsoid-capsule pairs.
+Not done: friction in ``mode="sequential"``, ellipsoid-ellipsoid and
+ellipsoid-capsule pairs.
 """
 
 from __future__ import annotations

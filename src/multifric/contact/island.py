@@ -34,10 +34,12 @@ minimum-norm distribution (the conic largest-margin search of single
 bodies is not applied to islands).
 
 Impacts inside an island (a body pair or a plane contact of an island body
-arriving with speed) are the frictionless simultaneous Poisson impact of
-:func:`bodycontact.bb_impact`; an approach slower than ``v_rest`` (1e-3
-m/s) is perfectly inelastic and the pair closes (the Zeno guard of issue
-10, point 3, for body pairs).
+arriving with speed) are one impulse problem over every touching contact,
+each with its friction and impact law (:mod:`impacts.pairs`, via
+:func:`bodycontact.bb_impact_island`); its inelastic Coulomb step is
+:func:`island_impulse`, this module's mode search at the velocity level.
+An approach slower than ``v_rest`` (1e-3 m/s) is perfectly inelastic and
+the pair closes (the Zeno guard of issue 10, point 3, for body pairs).
 
 Keys: plane pair ``k`` is key ``k``; body pair ``j`` is key ``nc + j``
 (``nc = len(scene.pairs)``), the index into the engine's phase array.

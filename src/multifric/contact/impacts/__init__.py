@@ -14,7 +14,11 @@ spec           class                           law
 so its numbers are today's).  A law is set for a whole scene
 (``simulate(..., impact_law=...)`` or ``scene.impact_law``) or per contact
 pair (:func:`set_impact`); with several candidate contacts of different laws
-in one impact, the law of the fastest-approaching contact resolves it.
+in one impact of one body, the law of the fastest-approaching contact
+resolves it.  Body pairs carry their own law (``add_body_contact(...,
+impact=...)``, ``set_impact(..., body=A, other=B)``); an impact of an island
+(body pairs and the plane contacts of its bodies) applies each contact's own
+law, with friction (:mod:`.pairs`).
 
 Why Stronge's energetic coefficient: Newton's kinematic coefficient
 (``v_n+ = -e v_n-``) and Poisson's impulse ratio both can *create* energy
@@ -66,9 +70,29 @@ def make(spec) -> ImpactLaw:
     return factory(*nums)
 
 
-def set_impact(scene, law, body: str = None, feature: str = None, plane: str = None) -> int:
-    """Give impact ``law`` (an ImpactLaw or a spec) to every matching pair of ``scene``."""
+def set_impact(scene, law, body: str = None, feature: str = None, plane: str = None,
+               other: str = None) -> int:
+    """Give impact ``law`` (an ImpactLaw or a spec) to every matching pair of ``scene``.
+
+    With ``other``: the body pairs joining bodies ``body`` and ``other``
+    (:func:`..bodycontact.add_body_contact`; their friction stays the pair's
+    ``law``); none joins them -> a one-line ParameterError (the pair cannot touch).
+    """
     law = make(law)
+    if other is not None:
+        names = [b.name for b in scene.bodies]
+        hit = 0
+        for p in getattr(scene, "body_pairs", ()):
+            if {names[p.a], names[p.b]} == {body, other}:
+                p.impact = law
+                p.e_n = float(getattr(law, "e_n", 0.0))
+                hit += 1
+        if not hit:
+            raise ParameterError("impact pair", f"{body}~{other}", "no body pair joins them "
+                                 "(an impact law on a pair that cannot touch); body pairs: "
+                                 + (", ".join(p.name for p in getattr(scene, "body_pairs", ()))
+                                    or "none"))
+        return hit
     laws = scene.__dict__.setdefault("impact_laws", {})
     hit = 0
     for p in scene.pairs:

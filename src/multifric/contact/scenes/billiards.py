@@ -1,7 +1,10 @@
 """``billiards``: a ball rolling at V strikes an equal ball at rest head-on (issue 10).
 
 Uniform solid balls (radius R, mass M, k = 2/5) on a cloth of friction
-mu_k (mu_s = mu_k); the ball-ball contact is frictionless with e_n = 1.
+mu_k (mu_s = mu_k); the ball-ball contact is frictionless with e_n = 1
+(``mu_bb`` > 0 gives it Coulomb friction: the rolling striker's front point
+moves down against the struck ball, so the impact throws the striker up and
+presses the struck ball into the cloth; impacts/pairs.py).
 Just after the impact the striker stops but keeps its spin V/R and the
 struck ball slides at V without spin.  On the cloth the kinetic friction
 ``mu_k M g`` turns the slip ``c = v - R w`` into rolling: for the striker
@@ -30,6 +33,7 @@ def params():
         "d": Param(0.05, "m", "initial gap between the balls"),
         "mu_k": Param(0.2, "-", "ball-cloth friction (mu_s = mu_k)"),
         "e_n": Param(1.0, "-", "ball-ball restitution"),
+        "mu_bb": Param(0.0, "-", "ball-ball friction (mu_s = mu_k; 0: frictionless)"),
     }
 
 
@@ -44,7 +48,8 @@ def build(p):
         body = CompositeBody([SpherePart(R, mass=p["M"], name="ball")], name=name)
         sc.add(body, position=(R, y0, 0.0), velocity=(0.0, v, 0.0), omega=(0.0, 0.0, v / R),
                law=law)
-    add_body_contact(sc, "striker", "object", e_n=p["e_n"])
+    add_body_contact(sc, "striker", "object", e_n=p["e_n"],
+                     law=Coulomb(p["mu_bb"]) if p["mu_bb"] else None)
     return sc
 
 
