@@ -27,6 +27,7 @@ from hypothesis import strategies as st
 import multifric as mf
 from multifric.contact import CompositeBody, ContactScene, Coulomb, SpherePart
 from multifric.contact.bodycontact import add_body_contact
+from multifric.contact.world import BODY_STATES
 from multifric.rotation import quat_to_C
 
 from prop_helpers import n_sim_examples, unit_quaternions
@@ -89,7 +90,8 @@ def _scene(c):
     # A: the sphere part at the design origin, the mass centre at ``off``
     ctr = xb + (c["Ra"] + c["Rb"] + gap) * c["d"]
     C = quat_to_C(c["qa"])
-    va = c["vb"] - c["U"] * c["d"] + c["vt"]
+    # the sphere's centre moves at vb - U d + vt: the mass centre at that + omega x (C off)
+    va = c["vb"] - c["U"] * c["d"] + c["vt"] + np.cross(C @ c["wa"], C @ c["off"])
     sc.add(CompositeBody([SpherePart(c["Ra"], name="s")], mass=c["ma"], inertia=c["Ia"],
                          com=c["off"], name="A"),
            position=ctr + C @ c["off"], orientation=c["qa"], velocity=va, omega=c["wa"],
@@ -108,7 +110,7 @@ def test_random_frictional_pair_impacts_keep_the_cone_and_the_books(c):
     assert res.status == "completed", res.message
     imps = res.events_of("impact")
     assert imps, "A must reach B"
-    mom0 = c["ma"] * (c["vb"] - c["U"] * c["d"] + c["vt"]) + c["mb"] * c["vb"]
+    mom0 = c["ma"] * sc.initial_state()[BODY_STATES + 7:BODY_STATES + 10] + c["mb"] * c["vb"]
     scale_P = max(c["ma"], c["mb"]) * (c["U"] + float(np.linalg.norm(c["vt"])) + 1.0)
     T_scale = float(np.max(res.E + res.E_diss)) if c["plane"] else 0.0
     T_scale = max(T_scale, 0.5 * c["ma"] * c["U"] ** 2)

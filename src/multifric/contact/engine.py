@@ -347,8 +347,10 @@ def _make_events(model: _Model, y):
                     # event's gap would let every bounce start 1e-12 m lower than the one
                     # before; a few ulps of the contact point's coordinates suffice to keep
                     # the event function positive at the segment start
-                    floor = min(g0, 0.0) - 8 * np.finfo(float).eps * (
-                        float(np.abs(ck0.P).max()) + float(np.abs(pair.plane.point).max()))
+                    ulp = float(np.abs(ck0.P).max()) + float(np.abs(pair.plane.point).max())
+                    if ulp == 0.0:   # contact point and plane point at the origin: a floor
+                        ulp = float(np.abs(bk.x).max())   # of 0 fires at once (issue 10)
+                    floor = min(g0, 0.0) - 8 * np.finfo(float).eps * ulp
                 add(lambda t, yy, b=b, pair=pair, floor=floor:
                     ContactKin(pair, BodyKin(scene, b, yy)).gap - floor, "touch", k)
     _isl.island_events(model, y, add)               # issue 10: closed body pairs
