@@ -361,7 +361,12 @@ def island_impulse(model, ik: IslandKin, u, cand):
     Delassus matrix; ``P . v+ = P_t . v_t+ <= 0``): it never gains energy.
     """
     vk = velocity_view(ik, u)
-    phases = {k: impulse_phase(vk.rows[k]) for k in cand}
+    # the search starts with the approaching contacts closed and the others open: a resting
+    # contact takes an impulse only when the others drive it in (frictional impacts are not
+    # unique - e.g. friction at a row of balls can wedge them into a frictional table -
+    # and this picks the mode that closes no contact it does not need)
+    phases = {k: impulse_phase(vk.rows[k]) if float(vk.rows[k].n @ vk.rows[k].vc) < -model.tol.v
+              else (OPEN, None) for k in cand}
     _, sol = find_island_mode(model, vk, cand, phases, level="vel")
     return sol.udot, {k: sol.tau[k] for k, _, _ in sol.closed}
 
