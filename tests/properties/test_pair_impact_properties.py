@@ -61,9 +61,16 @@ def pair_case(draw):
                                                                  1e-12)
         d = np.array([dx, *tang]) / math.hypot(dx, *tang)
     U = draw(fl(0.3, 3.0))
-    vt = np.array([draw(fl(-1, 1)) for _ in range(3)]) * draw(fl(0.0, 2.0))
+    vt = np.array([draw(fl(-1, 1)) for _ in range(3)])
     vt -= d * (d @ vt)
+    # |vt| <= U: the centres pass within (Ra + Rb + gap)/sqrt(2) < Ra + Rb, A reaches B
+    vt *= draw(fl(0.0, 1.0)) * U / max(float(np.linalg.norm(vt)), 1e-12)
     wa = np.array([draw(fl(-40, 40)) for _ in range(3)])
+    # the centre circles the mass centre at |wa|^2 |off|: keep that below U^2 / (4 gap) so
+    # it still closes the gap (U t - a t^2/2 reaches GAP)
+    a_c = float(wa @ wa) * float(np.linalg.norm(off))
+    if a_c > U * U / (4 * GAP):
+        wa *= math.sqrt(U * U / (4 * GAP) / a_c)
     wb = np.array([draw(fl(-20, 20)) for _ in range(3)]) * (0.0 if plane else 1.0)
     vb = (np.zeros(3) if plane else np.array([draw(fl(-1, 1)) for _ in range(3)]))
     law = draw(st.sampled_from(["newton", "superball"]))

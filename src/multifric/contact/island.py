@@ -367,8 +367,84 @@ def island_impulse(model, ik: IslandKin, u, cand):
     # and this picks the mode that closes no contact it does not need)
     phases = {k: impulse_phase(vk.rows[k]) if float(vk.rows[k].n @ vk.rows[k].vc) < -model.tol.v
               else (OPEN, None) for k in cand}
-    _, sol = find_island_mode(model, vk, cand, phases, level="vel")
+    try:
+        _, sol = find_island_mode(model, vk, cand, phases, level="vel")
+    except SimulationError as e:
+        if e.status != "no consistent mode" or len(cand) > 6:
+            raise
+        sol = _vel_exhaustive(model, vk, cand)
     return sol.udot, {k: sol.tau[k] for k, _, _ in sol.closed}
+
+
+def _vel_exhaustive(model, vk, cand):
+    """The impact's consistent mode by enumeration (the active-set search cycled).
+
+    Every open / stick / slip assignment of the candidates (``3^n``, n <= 6), fewest
+    closed contacts first, then most sticking; slip directions by :func:`_slip_dirs`;
+    kept when every closed contact pushes (``P_n >= 0``), sticks inside its cone, and
+    no open candidate moves in - the conditions of :func:`system.mode_violations` at
+    the velocity level.  Returns the :class:`IslandSolution`.
+    """
+    import itertools
+    tol = model.tol
+    atol = tol.v
+    opts = []
+    for k in cand:
+        r = vk.rows[k]
+        o = [(OPEN, None), (SLIP, None)]
+        if not (r.law.frictionless or r.law.mu_s == 0.0):
+            o.insert(1, (STICK, None))
+        opts.append(o)
+    combos = sorted(itertools.product(*opts),
+                    key=lambda c: (sum(p != OPEN for p, _ in c), -sum(p == STICK for p, _ in c)))
+    for combo in combos:
+        phases = dict(zip(cand, combo))
+        try:
+            slipping = [k for k in cand if phases[k][0] == SLIP
+                        and not (vk.rows[k].law.mu_k == 0.0)]
+            if slipping:
+                st = dict(phases)
+                for k in slipping:
+                    st[k] = (STICK, None)
+                s0 = solve_island(vk, [(k, p, e) for k, (p, e) in sorted(st.items()) if p != OPEN])
+                for k in slipping:
+                    r = vk.rows[k]
+                    t_ = s0.tau[k]
+                    Ft = r.t1 * t_[1] + r.t2 * t_[2]
+                    nf = float(np.linalg.norm(Ft))
+                    phases[k] = (SLIP, -Ft / nf if nf > 0 else r.t1.copy())
+                bad = False
+                for _ in range(5):
+                    kind, out = _vel_slip_dirs(vk, phases, slipping, atol)
+                    if kind == "stick":
+                        bad = True
+                        break
+                    if kind == "ok":
+                        break
+                    phases = out
+                if bad:
+                    continue
+            closed = [(k, p, e) for k, (p, e) in sorted(phases.items()) if p != OPEN]
+            sol = solve_island(vk, closed)
+        except SimulationError:
+            continue
+        sc = sol.scale
+        ok = True
+        for k, p, e in closed:
+            t_ = sol.tau[k]
+            if t_[0] < -tol.force * sc:
+                ok = False
+            mu = vk.rows[k].law.mu_s
+            if p == STICK and math.isfinite(mu) and mu * t_[0] - math.hypot(t_[1], t_[2]) < \
+                    -tol.force * sc:
+                ok = False
+        for k in cand:
+            if phases[k][0] == OPEN and normal_acc(vk, sol, k) < -atol:
+                ok = False
+        if ok:
+            return sol
+    raise SimulationError("no consistent mode", f"island {vk.bodies}: no consistent impact "
+                          f"mode among the {len(combos)} open/stick/slip assignments")
 
 
 def _vel_slip_dirs(ik, phases, slipping, atol, sweeps=30):
