@@ -11,7 +11,9 @@ pair), pair and plane friction.  Every impact of the run is checked:
 * every contact's normal impulse >= 0 and its tangential impulse inside its
   cone ``|P_t| <= mu_s P_n`` (1e-9 relative + 1e-12 of the impulse scale M U:
   the Stronge slide integrates at rtol 1e-13, the mode search stops at 1e-8 m/s);
-* no impact gains energy (``energy_lost >= -1e-12`` of the kinetic energy);
+* no impact gains energy (``energy_lost >= -1e-12`` of the kinetic energy; and, for the
+  impulse problem alone with e_n in [0, 1], the kinetic energy recomputed from the
+  bodies' speeds);
 * E + E_diss constant through the run (``energy_drift <= 1e-9``: event
   location at rtol 1e-10 over a few impacts and contact phases);
 * without a plane: momentum of the pair conserved to 1e-12 (round-off of a
@@ -139,3 +141,55 @@ def test_random_frictional_pair_impacts_keep_the_cone_and_the_books(c):
     if not c["plane"]:
         mom = c["ma"] * res.body_state("A")[2][-1] + c["mb"] * res.body_state("B")[2][-1]
         assert np.max(np.abs(mom - mom0)) <= 1e-12 * max(float(np.abs(mom0).max()), scale_P)
+
+
+@st.composite
+def impulse_case(draw):
+    c = draw(pair_case())
+    c["e_n0"] = draw(fl(0.0, 1.0))          # any e_n here, inelastic included
+    name = c["spec"].partition(":")[0]
+    et = c["spec"].split(",")[1] if name == "superball" else None
+    c["spec"] = f"newton:{c['e_n0']!r}" if et is None else f"superball:{c['e_n0']!r},{et}"
+    return c
+
+
+@settings(max_examples=4 * n_sim_examples(), deadline=None)
+@given(impulse_case())
+def test_random_island_impulses_never_gain_energy_and_stay_in_the_cones(c):
+    # the impulse problem alone (impacts.pairs.island_impact) at the touching instant, e_n in
+    # [0, 1]: kinetic energy recomputed from the bodies' speeds (not the law's bookkeeping)
+    from multifric.contact.engine import _Model
+    from multifric.contact.impacts.pairs import island_impact
+    from multifric.contact.island import IslandKin
+    from multifric.contact.system import Tolerances
+    sc = _scene(c)
+    y = sc.initial_state().astype(float)
+    y[BODY_STATES:BODY_STATES + 3] -= GAP * c["d"]               # A touching B
+    model = _Model(sc, Tolerances())
+    nc = len(sc.pairs)
+    keys = {nc} | ({0} if c["plane"] else set())                 # the pair (+ B's floor)
+    ik = IslandKin(model, (0, 1), y, keys)
+    assert abs(ik.rows[nc].gap) <= 1e-12
+    laws = {k: (sc.body_pairs[0].impact if k == nc else mf.contact.impacts.make("inelastic"))
+            for k in ik.rows}
+    up, P, info = island_impact(model, ik, laws, 0.0)
+
+    def T(u):
+        return sum(0.5 * ik.bk[b].M * float(u[6 * i:6 * i + 3] @ u[6 * i:6 * i + 3])
+                   + 0.5 * float(u[6 * i + 3:6 * i + 6] @ ik.bk[b].Iw @ u[6 * i + 3:6 * i + 6])
+                   for b, i in ik.col.items())
+    T0 = T(ik.u)
+    assert T(up) <= T0 * (1 + 1e-12) + 1e-15                     # never gains (round-off)
+    sP = max(c["ma"], c["mb"]) * (c["U"] + 1.0)
+    for k, Pk in P.items():
+        r = ik.rows[k]
+        assert Pk[0] >= -1e-12 * sP
+        assert math.hypot(Pk[1], Pk[2]) <= r.law.mu_s * Pk[0] * (1 + 1e-9) + 1e-12 * sP
+        assert float(r.n @ (r.J @ up)) >= -1e-7               # nothing left approaching
+    # the speeds are those of the impulses: u+ = u- + W^-1 sum J^T B P
+    du = sum((ik.Winv @ ik.rows[k].J.T @ ik.rows[k].B @ P[k] for k in P), np.zeros_like(ik.u))
+    assert np.allclose(up, ik.u + du, rtol=0, atol=1e-12 * (np.abs(ik.u).max() + 1.0))
+    if not c["plane"]:
+        mom = c["ma"] * up[6:9] + c["mb"] * up[:3]               # body 0 is B, 1 is A
+        mom0 = c["ma"] * ik.u[6:9] + c["mb"] * ik.u[:3]
+        assert np.max(np.abs(mom - mom0)) <= 1e-12 * sP

@@ -124,6 +124,8 @@ def stronge(K, v_minus, e_n: float, mu_s: float, mu_k: float, max_phases: int = 
     rate_st = _stick_rate(K)
     k_stick = K[0, 0] + K[0, 1:] @ rate_st
     d_prev = None
+    turned = False
+    can_stick = math.isinf(mu_s) or np.linalg.norm(rate_st) <= mu_s * (1 + 1e-12)
     for _ in range(max_phases):
         vt = s[3:5]
         spd = float(np.linalg.norm(vt))
@@ -185,6 +187,17 @@ def stronge(K, v_minus, e_n: float, mu_s: float, mu_k: float, max_phases: int = 
                 return ss[5] - target
             ev_r.terminal, ev_r.direction = True, 1
             evs.append(ev_r)
+
+        # a slip that has turned by more than 90 degrees near its stop (K_tt anisotropic or
+        # K_tn coupling) can crawl at a small speed, its direction field singular at 0: once
+        # it has turned, its speed falling to 1e-6 |v-| ends it as a stop where it can stick
+        # (the impulse leaves that residual slip; issue 10).  Straight slips never turn.
+        v_slow = 1e-6 * scale_v if (turned and can_stick) else 10.0 * vtol
+
+        def ev_slow(pp, ss, v_slow=v_slow):
+            return math.hypot(ss[3], ss[4]) - v_slow
+        ev_slow.terminal, ev_slow.direction = True, -1
+        evs.append(ev_slow)
         # a generous bound on the remaining impulse
         span = 10.0 * (abs(s[2]) + scale_v) / max(min(np.linalg.eigvalsh(K)), 1e-300) + 1e-300
         sol = solve_ivp(rhs, (p, p + span), s, method="DOP853", rtol=1e-13,
@@ -194,13 +207,21 @@ def stronge(K, v_minus, e_n: float, mu_s: float, mu_k: float, max_phases: int = 
             raise SimulationError("impact", "Stronge impact: no end of the sliding phase found")
         i = 0 if len(sol.t_events[0]) and (not len(sol.t_events[1])
                                            or sol.t_events[0][0] <= sol.t_events[1][0]) else 1
-        p = float(sol.t_events[i][0])
-        s = sol.y_events[i][0].copy()
+        slow = False
+        if len(sol.t_events[2]) and (not len(sol.t_events[i])
+                                     or sol.t_events[2][0] < sol.t_events[i][0]):
+            p = float(sol.t_events[2][0])
+            s = sol.y_events[2][0].copy()
+            i, slow = 0, True                       # a stop
+        else:
+            p = float(sol.t_events[i][0])
+            s = sol.y_events[i][0].copy()
         d_prev = d
         if i == 0:
             # tangential speed along the reference reached zero
             sp = float(np.linalg.norm(s[3:5]))
-            if sp > 1e3 * vtol:     # the slip turned by more than 90 degrees: re-reference
+            if sp > 1e3 * vtol and not slow:  # the slip turned by > 90 degrees: re-reference
+                turned = True
                 continue
             s[3:5] = 0.0
             continue
