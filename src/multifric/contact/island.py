@@ -485,7 +485,10 @@ def _vel_slip_dirs(ik, phases, slipping, atol, sweeps=30):
                 continue                                  # already consistent
 
             def f(th, k=k, r=r):
-                e, at = post_slip(k, th)
+                try:
+                    e, at = post_slip(k, th)
+                except SimulationError:       # no consistent solve at this angle (Painleve-
+                    return math.nan, math.nan, math.nan   # like or rank-deficient): skipped
                 return float(r.n @ cross(e, at)), float(e @ at), float(np.linalg.norm(at))
             ths = th0 + np.linspace(-math.pi, math.pi, 73)
             vals = [f(t) for t in ths]
@@ -496,10 +499,15 @@ def _vel_slip_dirs(ik, phases, slipping, atol, sweeps=30):
                 if n0 <= atol or c0 == 0.0:
                     th = ths[i]
                 elif c0 * c1 < 0:
-                    th = brentq(lambda t: f(t)[0], ths[i], ths[i + 1], xtol=1e-15)
+                    try:
+                        th = brentq(lambda t: f(t)[0], ths[i], ths[i + 1], xtol=1e-15)
+                    except ValueError:        # a NaN inside the bracket
+                        th = None
                 if th is None:
                     continue
                 _, g, nn = f(th)
+                if math.isnan(g):
+                    continue
                 if g >= -atol or nn <= atol:
                     score = math.cos(th - th0)
                     if best is None or score > best[0]:
