@@ -157,7 +157,8 @@ def test_billiards_with_ball_ball_friction_throws_the_striker_up(e_n, mu):
     o = 13
     for got, want in ((res.y[i, 7], f / M), (res.y[i, 8], V - Pn / M),
                       (res.y[i, 12], V / R - R * f / I), (res.y[i, o + 7], 0.0),
-                      (res.y[i, o + 8], (Pn - mc * f) / M), (res.y[i, o + 12], R * (mc - 1) * f / I)):
+                      (res.y[i, o + 8], (Pn - mc * f) / M),
+                      (res.y[i, o + 12], R * (mc - 1) * f / I)):
         assert got == pytest.approx(want, rel=1e-12, abs=1e-12 * V / R)
     # the hop: lands after 2 mu P_n/(M g) (event location at rtol 1e-10: 1e-9 s)
     land = res.events_of("impact", "striker/ball@cloth")

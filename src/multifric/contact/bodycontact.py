@@ -14,8 +14,9 @@ simultaneous impact; every normal impulse >= 0, inside its cone, kinetic
 energy never increases).  When no contact of the island has friction it is
 the frictionless LCP of :func:`impacts.core.poisson_simultaneous`
 (Poisson's ``e_n`` per contact), or, with ``mode="sequential"``, pair by
-pair (the most-approaching pair first, until none approaches; frictionless).  After the jump each body's plane contacts get their new
-mode from the engine's mode search (e.g. a billiard ball starts sliding).
+pair (the most-approaching pair first, until none approaches; frictionless).
+After the jump each body's plane contacts get their new mode from the
+engine's mode search (e.g. a billiard ball starts sliding).
 
 A pair that touches without separating *closes* and carries force under
 its own friction law (``law=``): persistent contact, island.py.  A sphere
