@@ -34,10 +34,12 @@ minimum-norm distribution (the conic largest-margin search of single
 bodies is not applied to islands).
 
 Impacts inside an island (a body pair or a plane contact of an island body
-arriving with speed) are the frictionless simultaneous Poisson impact of
-:func:`bodycontact.bb_impact`; an approach slower than ``v_rest`` (1e-3
-m/s) is perfectly inelastic and the pair closes (the Zeno guard of issue
-10, point 3, for body pairs).
+arriving with speed) are one impulse problem over every touching contact,
+each with its friction and impact law (:mod:`impacts.pairs`, via
+:func:`bodycontact.bb_impact_island`); its inelastic Coulomb step is
+:func:`island_impulse`, this module's mode search at the velocity level.
+An approach slower than ``v_rest`` (1e-3 m/s) is perfectly inelastic and
+the pair closes (the Zeno guard of issue 10, point 3, for body pairs).
 
 Keys: plane pair ``k`` is key ``k``; body pair ``j`` is key ``nc + j``
 (``nc = len(scene.pairs)``), the index into the engine's phase array.
@@ -318,15 +320,225 @@ def initial_phase(row, tol):
     return SLIP, row.vt / sp
 
 
-def find_island_mode(model, ik, cand, phases, prefer_open=()):
-    """A consistent mode of the island (see the module doc); returns (phases, solution)."""
+def impulse_phase(row):
+    """The first phase tried for a contact at an impact: stick (Coulomb, or a regularised
+    law read as Coulomb with ``mu_s = mu_k`` at the impulse level), slip if frictionless."""
+    if row.law.frictionless or row.law.mu_s == 0.0:
+        return SLIP, None
+    return STICK, None
+
+
+def velocity_view(ik: IslandKin, u) -> IslandKin:
+    """``ik`` at the velocity level: speeds ``u`` (6m,) before the impulse, no bias, no load.
+
+    :func:`solve_island` on the view solves ``u+ = u + W^-1 X Lambda`` with the
+    closed contacts' rows on ``u+`` (``B^T J u+ = 0`` sticking, ``n . J u+ = 0``
+    slipping): the impulses ``Lambda`` (N s) of a perfectly inelastic Coulomb
+    impact, as ``system.solve_body(level="vel")`` for one body.
+    """
+    import copy
+    vk = copy.copy(ik)
+    vk.u = np.asarray(u, float)
+    vk.wQ = vk.u.copy()                 # "udot" of the view = u+
+    vk.rows = {}
+    vmax = 0.0
+    for k, r in ik.rows.items():
+        vc = r.J @ vk.u
+        vmax = max(vmax, float(np.linalg.norm(vc)))
+        vk.rows[k] = Row(k, r.J, r.n, r.t1, r.t2, np.zeros(3), 0.0, vc, r.law, r.name, r.gap)
+    vk.scale = ik.M * (vmax + 1e-3)     # impulse scale (N s), as solve_body at "vel"
+    return vk
+
+
+def island_impulse(model, ik: IslandKin, u, cand):
+    """The perfectly inelastic Coulomb impact of the island's contacts ``cand`` from speeds u.
+
+    Returns ``(u+ (6m,), {key: P (3,) on (n, t1, t2), N s})``: every candidate
+    ends open (``P = 0``, ``v_n+ >= 0``), sticking (``v+ = 0``, ``|P_t| <=
+    mu_s P_n``) or slipping (``v_n+ = 0``, ``P_t = -mu_k P_n e``, ``e`` the unit
+    post-impact slip), found by :func:`find_island_mode` at the velocity level.
+    Its energy change ``P . (v- + v+)/2 = -1/2 P D P + P . v+ <= 0`` (``D`` the
+    Delassus matrix; ``P . v+ = P_t . v_t+ <= 0``): it never gains energy.
+    """
+    vk = velocity_view(ik, u)
+    # the search starts with the approaching contacts closed and the others open: a resting
+    # contact takes an impulse only when the others drive it in (frictional impacts are not
+    # unique - e.g. friction at a row of balls can wedge them into a frictional table -
+    # and this picks the mode that closes no contact it does not need)
+    phases = {k: impulse_phase(vk.rows[k]) if float(vk.rows[k].n @ vk.rows[k].vc) < -model.tol.v
+              else (OPEN, None) for k in cand}
+    try:
+        _, sol = find_island_mode(model, vk, cand, phases, level="vel")
+    except SimulationError as e:
+        if e.status != "no consistent mode" or len(cand) > 6:
+            raise
+        sol = _vel_exhaustive(model, vk, cand)
+    return sol.udot, {k: sol.tau[k] for k, _, _ in sol.closed}
+
+
+def _vel_exhaustive(model, vk, cand):
+    """The impact's consistent mode by enumeration (the active-set search cycled).
+
+    Every open / stick / slip assignment of the candidates (``3^n``, n <= 6), fewest
+    closed contacts first, then most sticking; slip directions by :func:`_slip_dirs`;
+    kept when every closed contact pushes (``P_n >= 0``), sticks inside its cone, and
+    no open candidate moves in - the conditions of :func:`system.mode_violations` at
+    the velocity level.  Returns the :class:`IslandSolution`.
+    """
+    import itertools
+    tol = model.tol
+    atol = tol.v
+    opts = []
+    for k in cand:
+        r = vk.rows[k]
+        o = [(OPEN, None), (SLIP, None)]
+        if not (r.law.frictionless or r.law.mu_s == 0.0):
+            o.insert(1, (STICK, None))
+        opts.append(o)
+    combos = sorted(itertools.product(*opts),
+                    key=lambda c: (sum(p != OPEN for p, _ in c), -sum(p == STICK for p, _ in c)))
+    for combo in combos:
+        phases = dict(zip(cand, combo))
+        try:
+            slipping = [k for k in cand if phases[k][0] == SLIP
+                        and not (vk.rows[k].law.mu_k == 0.0)]
+            if slipping:
+                st = dict(phases)
+                for k in slipping:
+                    st[k] = (STICK, None)
+                s0 = solve_island(vk, [(k, p, e) for k, (p, e) in sorted(st.items()) if p != OPEN])
+                for k in slipping:
+                    r = vk.rows[k]
+                    t_ = s0.tau[k]
+                    Ft = r.t1 * t_[1] + r.t2 * t_[2]
+                    nf = float(np.linalg.norm(Ft))
+                    phases[k] = (SLIP, -Ft / nf if nf > 0 else r.t1.copy())
+                bad = False
+                for _ in range(5):
+                    kind, out = _vel_slip_dirs(vk, phases, slipping, atol)
+                    if kind == "stick":
+                        bad = True
+                        break
+                    if kind == "ok":
+                        break
+                    phases = out
+                if bad:
+                    continue
+            closed = [(k, p, e) for k, (p, e) in sorted(phases.items()) if p != OPEN]
+            sol = solve_island(vk, closed)
+        except SimulationError:
+            continue
+        sc = sol.scale
+        ok = True
+        for k, p, e in closed:
+            t_ = sol.tau[k]
+            if t_[0] < -tol.force * sc:
+                ok = False
+            mu = vk.rows[k].law.mu_s
+            if p == STICK and math.isfinite(mu) and mu * t_[0] - math.hypot(t_[1], t_[2]) < \
+                    -tol.force * sc:
+                ok = False
+        for k in cand:
+            if phases[k][0] == OPEN and normal_acc(vk, sol, k) < -atol:
+                ok = False
+        if ok:
+            return sol
+    raise SimulationError("no consistent mode", f"island {vk.bodies}: no consistent impact "
+                          f"mode among the {len(combos)} open/stick/slip assignments")
+
+
+def _vel_slip_dirs(ik, phases, slipping, atol, sweeps=30):
+    """Post-impact slip directions of the slipping contacts ``slipping`` (velocity level).
+
+    For contact ``k`` with the others held, the friction direction ``e(th) =
+    cos th t1 + sin th t2`` must give a post-impact slip ``v_t+(th)`` along
+    ``+e``: the roots of ``n . (e x v_t+)`` (73-point scan of the angle, then
+    Brent to 1e-15 rad) with ``e . v_t+ >= 0``, the one nearest the current
+    direction; a slip that vanishes (``|v_t+| <= atol``) is a root too.  The
+    contacts are swept in turn until no direction moves by more than 1e-12
+    rad.  Returns ``("ok", None)``, ``("changed", phases)`` or ``("stick", k)``
+    (no direction opposes the slip: friction can hold the contact).
+    """
+    from scipy.optimize import brentq
+    phases = dict(phases)
+    moved_any = False
+
+    def post_slip(k, th):
+        r = ik.rows[k]
+        e = math.cos(th) * r.t1 + math.sin(th) * r.t2
+        ph = dict(phases)
+        ph[k] = (SLIP, e)
+        sol = solve_island(ik, [(kk, p, ee) for kk, (p, ee) in sorted(ph.items()) if p != OPEN])
+        a = contact_acc(ik, sol, k)
+        return e, a - r.n * float(r.n @ a)
+
+    for _ in range(sweeps):
+        moved = False
+        for k in slipping:
+            r = ik.rows[k]
+            e0 = phases[k][1]
+            th0 = math.atan2(float(e0 @ r.t2), float(e0 @ r.t1))
+            e_, at0 = post_slip(k, th0)
+            na0 = float(np.linalg.norm(at0))
+            if na0 <= atol or (float(at0 @ e_) > 0 and
+                               float(np.linalg.norm(cross(e_, at0))) <= 1e-13 * na0):
+                continue                                  # already consistent
+
+            def f(th, k=k, r=r):
+                try:
+                    e, at = post_slip(k, th)
+                except SimulationError:       # no consistent solve at this angle (Painleve-
+                    return math.nan, math.nan, math.nan   # like or rank-deficient): skipped
+                return float(r.n @ cross(e, at)), float(e @ at), float(np.linalg.norm(at))
+            ths = th0 + np.linspace(-math.pi, math.pi, 73)
+            vals = [f(t) for t in ths]
+            best = None
+            for i in range(len(ths) - 1):
+                (c0, _, n0), (c1, _, _) = vals[i], vals[i + 1]
+                th = None
+                if n0 <= atol or c0 == 0.0:
+                    th = ths[i]
+                elif c0 * c1 < 0:
+                    try:
+                        th = brentq(lambda t: f(t)[0], ths[i], ths[i + 1], xtol=1e-15)
+                    except ValueError:        # a NaN inside the bracket
+                        th = None
+                if th is None:
+                    continue
+                _, g, nn = f(th)
+                if math.isnan(g):
+                    continue
+                if g >= -atol or nn <= atol:
+                    score = math.cos(th - th0)
+                    if best is None or score > best[0]:
+                        best = (score, th)
+            if best is None:
+                return "stick", k
+            th = best[1]
+            if abs(math.remainder(th - th0, 2 * math.pi)) > 1e-12:
+                phases[k] = (SLIP, math.cos(th) * r.t1 + math.sin(th) * r.t2)
+                moved = moved_any = True
+        if not moved:
+            break
+    return ("changed", phases) if moved_any else ("ok", None)
+
+
+def find_island_mode(model, ik, cand, phases, prefer_open=(), level="acc"):
+    """A consistent mode of the island (see the module doc); returns (phases, solution).
+
+    ``level="vel"`` (an impact; ``ik`` a :func:`velocity_view`): the same search on
+    post-impact speeds and impulses (N s), as :func:`system.find_mode` at the
+    velocity level; the slip direction of every slipping contact is iterated
+    until the post-impact slip is along it.
+    """
     tol = model.tol
     phases = dict(phases)
     for k in prefer_open:
         if k in phases:
             phases[k] = (OPEN, None)
     ftol = tol.force
-    atol = tol.acc * max(float(np.linalg.norm(model.scene.gravity)), 1.0)
+    vel = level == "vel"
+    atol = tol.v if vel else tol.acc * max(float(np.linalg.norm(model.scene.gravity)), 1.0)
     seen = {}
     max_pass = 6 * len(cand) + 10
     for _ in range(max_pass):
@@ -353,8 +565,19 @@ def find_island_mode(model, ik, cand, phases, prefer_open=()):
                     if an < worst:
                         worst, wk = an, k
             if wk is not None:
-                viol = (wk, initial_phase(ik.rows[wk], tol))
-        if viol is None:
+                viol = (wk, impulse_phase(ik.rows[wk]) if vel else initial_phase(ik.rows[wk], tol))
+        if viol is None and vel:
+            # post-impact slip directions: each slipping contact's friction opposes its
+            # post-impact slip (roots on the angle, contacts in turn: _vel_slip_dirs)
+            slipping = [k for k, ph, e in closed if ph == SLIP and e is not None]
+            if slipping:
+                kind, out = _vel_slip_dirs(ik, phases, slipping, atol)
+                if kind == "stick":
+                    viol = (out, (STICK, None))
+                elif kind == "changed":
+                    phases = out
+                    continue
+        if viol is None and not vel:
             # slip onset: the direction must be that of the relative tangential acceleration
             for k, ph, e in closed:
                 if ph != SLIP or e is None or float(np.linalg.norm(ik.rows[k].vt)) > tol.v:
@@ -541,7 +764,7 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
     appr = {k: float(r.n @ r.vc) for k, r in ik.rows.items()
             if (model.phase[k] != OPEN or r.gap <= tol.gap)}
     if appr and min(appr.values()) < -tol.v:
-        y = bb_impact_island(model, y, t, res, isl, [k for k in appr])
+        y = bb_impact_island(model, y, t, res, isl, [k for k in appr], law)
         ik = IslandKin(model, isl, y)
     cand = [k for k, r in ik.rows.items()
             if (model.phase[k] != OPEN or r.gap <= tol.gap) and float(r.n @ r.vc) <= tol.v]
