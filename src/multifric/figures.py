@@ -60,7 +60,7 @@ def _sim(scene, t_end, progress, label, **opts):
     res = simulate(scene, t_end, **opts)
     if progress:
         progress(f"  figure run {label:<28} {res.status:<10} nfev {res.nfev:>9,}  "
-                 f"wall {time.perf_counter() - t0:7.2f} s")
+                 f"wall {time.perf_counter() - t0:7.3f} s")  # ms runs: 3 decimals
     return res
 
 
