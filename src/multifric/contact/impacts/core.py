@@ -77,7 +77,8 @@ def _onset_dir(K, mu, d0):
     return best[1]
 
 
-def stronge(K, v_minus, e_n: float, mu_s: float, mu_k: float, max_phases: int = 50):
+def stronge(K, v_minus, e_n: float, mu_s: float, mu_k: float, max_phases: int = 50,
+            max_evals: int = 200_000):
     """Stronge's incremental impulse with the energetic coefficient ``e_n``.
 
     Parameters
@@ -90,6 +91,10 @@ def stronge(K, v_minus, e_n: float, mu_s: float, mu_k: float, max_phases: int = 
         Energetic coefficient in [0, 1]: ``W_restitution = -e_n^2 W_compression``.
     mu_s, mu_k : float
         Friction coefficients (``inf`` never slides).
+    max_phases, max_evals : int
+        Bounds on the stick/slip phases and on the sliding phases' right-hand-side
+        evaluations (a typical impact takes tens to a few thousand); beyond either,
+        ``SimulationError`` instead of an unbounded run.
 
     Returns
     -------
@@ -126,6 +131,7 @@ def stronge(K, v_minus, e_n: float, mu_s: float, mu_k: float, max_phases: int = 
     d_prev = None
     turned = False
     can_stick = math.isinf(mu_s) or np.linalg.norm(rate_st) <= mu_s * (1 + 1e-12)
+    budget = [0]  # right-hand-side evaluations of all sliding phases of this impact
     for _ in range(max_phases):
         vt = s[3:5]
         spd = float(np.linalg.norm(vt))
@@ -165,9 +171,18 @@ def stronge(K, v_minus, e_n: float, mu_s: float, mu_k: float, max_phases: int = 
 
         def rhs(pp, ss, mu=mu, d=d):
             # the slip direction, continued smoothly through v_t = 0 (as engine.py does):
-            # the located stop event ends the phase there
+            # the located stop event ends the phase there.  Only *near* 0: a slip that
+            # has turned away from d while still fast is followed as it is (flipping it
+            # there made the field discontinuous on the line v_t . d = 0, where a coupled
+            # K held the slip at ~2e-6 |v-| and DOP853 took > 500,000 steps in place)
             vt_ = ss[3:5]
-            m = (vt_ if vt_ @ d >= 0.0 else -vt_) + vtol * d
+            budget[0] += 1
+            if budget[0] > max_evals:
+                raise SimulationError(
+                    "impact", f"Stronge impact: sliding phase not ended within {max_evals:,} "
+                    "evaluations (K, v- too ill-conditioned)")
+            flip = vt_ @ d < 0.0 and math.hypot(vt_[0], vt_[1]) <= 1e3 * vtol
+            m = (-vt_ if flip else vt_) + vtol * d
             e = m / math.hypot(m[0], m[1])
             dPt = -mu * e
             dv = K[:, 0] + K[:, 1:] @ dPt
