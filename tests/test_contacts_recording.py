@@ -15,6 +15,7 @@ import multifric as mf  # noqa: E402
 from multifric.cli import main  # noqa: E402
 from multifric.contact import scenes as cs  # noqa: E402
 from multifric.contact.recording import IMPULSE_SHOW, TIMELINE, record_contact, to_rr  # noqa: E402
+from multifric.contact.world import BODY_STATES  # noqa: E402
 
 F32 = 4e-7   # float32 storage: relative round-off of a few operations
 
@@ -187,3 +188,28 @@ def test_rendered_hop_shows_force_only_while_closed_and_impulse_briefly(tmp_path
     assert count(ground, NORMAL_COLOR) > 50 and count(flight, NORMAL_COLOR) == 0
     assert count(just_after, IMPULSE_COLOR) > 20 and count(later, IMPULSE_COLOR) == 0
     assert count(ground, IMPULSE_COLOR) == 0
+
+
+def test_frictional_pair_impulse_arrow_carries_its_friction(tmp_path):
+    """Billiards with ball-ball friction (mu_bb): the recorded impulse arrow of the pair
+    leans off the line of centres by atan(|P_t| / P_n) of the event's impulse, not along
+    the normal only (the line of centres from the solution, independently of the
+    pair's tangent basis)."""
+    res = mf.contact.simulate(cs.build("billiards", mu_bb=0.06), 0.05)
+    path = tmp_path / "bil.rrd"
+    record_contact(res, path, rate=200.0)
+    temporal, _ = read_rrd(path)
+    (sc, bp) = res.scene, res.scene.body_pairs[0]
+    evs = [e for e in res.events if e.contact == bp.name and e.info.get("impulse")]
+    assert evs, "the balls collide"
+    P = np.asarray(evs[0].info["impulse"], float)
+    assert np.hypot(P[1], P[2]) > 1e-3 * P[0], "the pair's friction acts at the impact"
+    arrow = np.array(temporal[f"/world/impulse/{rr.escape_entity_path_part(bp.name)}"]
+                     ["Arrows3D:vectors"][0][0], float)
+    y = res.sol(evs[0].t)
+    o_a, o_b = BODY_STATES * bp.a, BODY_STATES * bp.b
+    line = to_rr(y[o_a:o_a + 3] - y[o_b:o_b + 3])
+    cosang = abs(arrow @ line) / (np.linalg.norm(arrow) * np.linalg.norm(line))
+    # float32 arrows in the file: ~1e-7 relative
+    assert math.degrees(math.acos(min(cosang, 1.0))) == pytest.approx(
+        math.degrees(math.atan2(np.hypot(P[1], P[2]), P[0])), abs=1e-4)

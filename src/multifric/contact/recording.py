@@ -47,6 +47,7 @@ import numpy as np
 
 from ..errors import ParameterError, check_positive
 from ..io import atomic_path
+from .geometry import tangent_basis
 
 __all__ = ["record_contact", "record_contact_results", "log_contact_result", "IMPULSE_SHOW",
            "to_rr", "sample"]
@@ -253,7 +254,10 @@ def log_contact_result(rec, res, root: str = "", rate: float = 240.0) -> dict:
             bpp = bpairs[e.contact]
             _, n, rA, _ = bb_kin(sc, bpp, y)
             origin = y[BODY_STATES * bpp.a:BODY_STATES * bpp.a + 3] + rA
-            vec = imp[0] * n
+            # (normal, t1, t2) on the pair's basis at the impact (island.bb_row's): the
+            # friction impulse of a frictional pair too, not its normal part only
+            t1, t2 = tangent_basis(n)
+            vec = imp[0] * n + imp[1] * t1 + imp[2] * t2
         else:
             continue
         ip = f"{w}/impulse/{esc(e.contact)}"
