@@ -86,8 +86,13 @@ def main(commits, repeat=1):
 
 
 if __name__ == "__main__":
-    args = sys.argv[1:]
-    n = 1
-    if args[:1] == ["--repeat"]:
-        n, args = int(args[1]), args[2:]
-    main(args or ["HEAD"], n)
+    import argparse
+    ap = argparse.ArgumentParser(description="first-run compile time of commits, each on a "
+                                 "fresh clone with an empty numba cache")
+    ap.add_argument("--repeat", type=int, default=1, metavar="N",
+                    help="run the commits in turn N times and report medians")
+    ap.add_argument("commits", nargs="*", default=["HEAD"])
+    a = ap.parse_args()
+    if a.repeat < 1:
+        ap.error(f"--repeat={a.repeat}: must be >= 1")
+    main(a.commits, a.repeat)

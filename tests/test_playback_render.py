@@ -455,3 +455,12 @@ def test_viewer_dies_with_a_killed_parent():
     finally:
         if parent.poll() is None:
             parent.kill()
+
+
+def test_bad_rerun_cli_path_is_named(monkeypatch, tmp_path):
+    """An override that is not an executable is an error naming the variable (falling
+    back to the launcher on PATH would orphan the viewer again)."""
+    from multifric.snapshot import ViewerUnavailable
+    monkeypatch.setenv("RERUN_CLI_PATH", str(tmp_path / "no-such-rerun"))
+    with pytest.raises(ViewerUnavailable, match="RERUN_CLI_PATH"):
+        HeadlessViewer().start()

@@ -166,7 +166,7 @@ def test_unwrap_and_linspace_shortcuts_equal_numpy():
         with np.errstate(invalid="ignore"):
             ref = np.degrees(np.unwrap(np.radians(q), axis=0))
         q0 = q.copy()
-        got = integrator._unwrap_deg(q[:, :] if nb > 1 else q[:, :1])
+        got = integrator._unwrap_deg(q)
         assert np.array_equal(q, q0, equal_nan=True)    # the input is not changed
         assert np.array_equal(ref, got, equal_nan=True), trial
         num = ~np.isnan(ref)

@@ -12,6 +12,15 @@ import numpy as np
 import pytest
 
 
+def _run_code(code, keys):
+    """Run ``code`` in a fresh interpreter; (the process, {key: rest of its line}) for
+    the stdout lines starting with one of ``keys`` ("RC ", ...)."""
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=600)
+    assert p.returncode == 0, p.stderr
+    return p, dict(ln.split(" ", 1) for ln in p.stdout.splitlines() if ln.startswith(keys))
+
+
 def test_run_sphere_imports_only_what_it_uses():
     """The paper's sphere through the real command line: no recording, plotting,
     symbolic or sweep stack, no contact engine, and no scipy.integrate / scipy.optimize
@@ -23,11 +32,7 @@ def test_run_sphere_imports_only_what_it_uses():
             "         'scipy.integrate', 'scipy.optimize', 'multifric.contact')\n"
             "print('RC', rc)\n"
             "print('HEAVY', sorted(m for m in heavy if m in sys.modules))\n")
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=600)
-    assert p.returncode == 0, p.stderr
-    lines = dict(ln.split(" ", 1) for ln in p.stdout.splitlines()
-                 if ln.startswith(("RC ", "HEAVY ")))
+    p, lines = _run_code(code, ("RC ", "HEAVY "))
     assert lines["RC"] == "0"
     assert lines["HEAVY"] == "[]"
     # it did run: the report's status line
@@ -124,11 +129,7 @@ def test_run_sphere_does_not_compile_the_stiff_solver():
         "            seen.add(m.__name__ + '.' + k)\n"
         "print('RC', rc)\n"
         "print('USED', ' '.join(sorted(seen)))\n")
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=600)
-    assert p.returncode == 0, p.stderr
-    lines = dict(ln.split(" ", 1) for ln in p.stdout.splitlines()
-                 if ln.startswith(("RC ", "USED ")))
+    p, lines = _run_code(code, ("RC ", "USED "))
     assert lines["RC"] == "0"
     used = set(lines["USED"].split())
     # the run did go through the compiled explicit solver and its outputs

@@ -283,7 +283,8 @@ def _initial_state(scene, system, project):
             y = system.project_normal(y, k, kins)
         else:
             y = system.project_normal(y, k, kins)  # remove the last round-off
-        # (kins[k] is still body k's at y: a projection changes only its own body's speeds)
+        # (kins is valid at the new y: project_normal reads only kins[k].J, which depends on
+        # the configuration - a projection changes speeds only - and takes u from y itself)
     stick_all = [Phase("stick")] * system.nc
     y_views, shared = y, []   # the views at this y, made on a law's first read of one
 
@@ -756,6 +757,8 @@ def _unwrap_deg_into(q):
     plus 2 pi where negative, +0.0 where zero; ``pi`` where that is ``-pi`` and
     d > 0) and adds the running (cumulative) sum of the corrections, +0.0 where
     there is none, to every later sample."""
+    if q.shape[0] == 0:         # no samples: nothing to unwrap (the caller has >= 1)
+        return q
     rad = math.pi / 180.0
     deg = 180.0 / math.pi
     two_pi = 2 * math.pi

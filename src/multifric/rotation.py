@@ -66,6 +66,7 @@ def _qmul_t(a, b):
 
 
 def _qmul(a, b):
+    """Quaternion product ``a b`` of two (4,) quaternions (w, x, y, z), as a (4,) array."""
     return np.array(_qmul_t(a, b))
 
 

@@ -189,6 +189,9 @@ def _viewer_binary():
     ``rerun_cli/rerun``; ``RERUN_CLI_PATH`` overrides it as in rerun's own launcher.
     """
     path = os.environ.get("RERUN_CLI_PATH")
+    if path and not (os.path.isfile(path) and os.access(path, os.X_OK)):
+        # falling back to the launcher on PATH would bring back the orphaned viewer
+        raise ViewerUnavailable("RERUN_CLI_PATH", path, "is not an executable file")
     if not path:
         try:
             import rerun_cli

@@ -144,6 +144,13 @@ class UnifiedSystem:
         ``"reduced"`` (default): Sec. VI -- slipping contacts with tau2, tau3
         eliminated (eqs 55-57, 7 unknowns), sticking contacts by Kane's
         method (3 x 3 in u1..u3).  Same results to round-off.
+
+    Attributes
+    ----------
+    W_inv : ndarray (6 nb, 6 nb), read-only
+        Inverse of the mass matrix W of eq. (28), 1/kg and 1/(kg m^2) blocks.
+        Remembered by value and shared by every system built from an equal W
+        (a sweep builds the same one per run): read it, copy it to modify it.
     """
 
     def __init__(self, scene, beta: float = 10.0, quat_gain: float = 10.0,

@@ -349,7 +349,8 @@ def _make_events(model: _Model, y):
                     # the event function positive at the segment start
                     ulp = float(np.abs(ck0.P).max()) + float(np.abs(pair.plane.point).max())
                     if ulp == 0.0:   # contact point and plane point at the origin: a floor
-                        ulp = float(np.abs(bk.x).max())   # of 0 fires at once (issue 10)
+                        ulp = float(np.abs(bk.x).max()) or 1.0  # of 0 fires at once (issue 10);
+                        # all at the origin: 1 m's ulps (1.8e-15 m)
                     floor = min(g0, 0.0) - 8 * np.finfo(float).eps * ulp
                 add(lambda t, yy, b=b, pair=pair, floor=floor:
                     ContactKin(pair, BodyKin(scene, b, yy)).gap - floor, "touch", k)

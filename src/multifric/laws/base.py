@@ -179,7 +179,13 @@ class FrictionLaw(ABC):
     # ---- the three hooks -------------------------------------------------
     @abstractmethod
     def initial_phase(self, view) -> Phase:
-        """Phase at the start of a run, from the initial contact view."""
+        """Phase at the start of a run, from the initial contact view.
+
+        ``view`` gives the attributes of a :class:`~multifric.system.ContactView`
+        (``speed``, ``v_t``, ``tau``, ``kin``) but is a lazy proxy, made on the first
+        read of one (a law that never reads it costs no solve of eq. (28) at t = 0):
+        read its attributes rather than testing ``isinstance(view, ContactView)``.
+        """
 
     @abstractmethod
     def rows(self, phase: Phase, kin):
