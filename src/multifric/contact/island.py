@@ -376,18 +376,26 @@ def island_impulse(model, ik: IslandKin, u, cand):
     return sol.udot, {k: sol.tau[k] for k, _, _ in sol.closed}
 
 
-def _vel_exhaustive(model, vk, cand):
-    """The impact's consistent mode by enumeration (the active-set search cycled).
+def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
+    """The consistent mode by enumeration (the active-set search cycled).
 
     Every open / stick / slip assignment of the candidates (``3^n``, n <= 6), fewest
-    closed contacts first, then most sticking; slip directions by :func:`_slip_dirs`;
+    closed contacts first, then most sticking; slip directions by :func:`_vel_slip_dirs`;
     kept when every closed contact pushes (``P_n >= 0``), sticks inside its cone, and
-    no open candidate moves in - the conditions of :func:`system.mode_violations` at
-    the velocity level.  Returns the :class:`IslandSolution`.
+    no open candidate moves in - the conditions of :func:`system.mode_violations`.
+    ``level="vel"`` (an impact; ``vk`` a :func:`velocity_view`): impulses and post-impact
+    speeds.  ``level="acc"`` (persistent contact): forces and accelerations; a contact
+    that slips with speed (``|v_t| > tol.v``) keeps its slip direction ``v_t/|v_t|``,
+    one slipping from rest gets its onset direction by the same root search.
+    ``budget`` (s, wall clock): the enumeration stops with ``no consistent mode``
+    after it (a guard; 2 contacts take ~0.1 s).  Returns the :class:`IslandSolution`.
     """
     import itertools
+    import time
     tol = model.tol
-    atol = tol.v
+    vel = level == "vel"
+    atol = tol.v if vel else tol.acc * max(float(np.linalg.norm(model.scene.gravity)), 1.0)
+    t_end = time.monotonic() + budget
     opts = []
     for k in cand:
         r = vk.rows[k]
@@ -398,10 +406,19 @@ def _vel_exhaustive(model, vk, cand):
     combos = sorted(itertools.product(*opts),
                     key=lambda c: (sum(p != OPEN for p, _ in c), -sum(p == STICK for p, _ in c)))
     for combo in combos:
+        if time.monotonic() > t_end:
+            break
         phases = dict(zip(cand, combo))
         try:
             slipping = [k for k in cand if phases[k][0] == SLIP
                         and not (vk.rows[k].law.mu_k == 0.0)]
+            if not vel:
+                for k in list(slipping):
+                    vt = vk.rows[k].vt
+                    sp = float(np.linalg.norm(vt))
+                    if sp > tol.v:            # slipping with speed: friction opposes v_t
+                        phases[k] = (SLIP, vt / sp)
+                        slipping.remove(k)
             if slipping:
                 st = dict(phases)
                 for k in slipping:
@@ -443,8 +460,10 @@ def _vel_exhaustive(model, vk, cand):
                 ok = False
         if ok:
             return sol
-    raise SimulationError("no consistent mode", f"island {vk.bodies}: no consistent impact "
-                          f"mode among the {len(combos)} open/stick/slip assignments")
+    what = "impact" if vel else "contact"
+    raise SimulationError("no consistent mode", f"island {vk.bodies}: no consistent {what} "
+                          f"mode among the {len(combos)} open/stick/slip assignments"
+                          + ("" if time.monotonic() <= t_end else f" (stopped after {budget} s)"))
 
 
 def _vel_slip_dirs(ik, phases, slipping, atol, sweeps=30):
@@ -578,27 +597,19 @@ def find_island_mode(model, ik, cand, phases, prefer_open=(), level="acc"):
                     phases = out
                     continue
         if viol is None and not vel:
-            # slip onset: the direction must be that of the relative tangential acceleration
-            for k, ph, e in closed:
-                if ph != SLIP or e is None or float(np.linalg.norm(ik.rows[k].vt)) > tol.v:
+            # slip onset (a contact slipping from rest): its direction must be that of the
+            # relative tangential acceleration - roots on each contact's angle, as at the
+            # velocity level (_vel_slip_dirs; the fixed-point iteration e <- a_t/|a_t| can
+            # wander off a repelling fixed point and cycle slip/stick)
+            onset = [k for k, ph, e in closed if ph == SLIP and e is not None
+                     and float(np.linalg.norm(ik.rows[k].vt)) <= tol.v]
+            if onset:
+                kind, out = _vel_slip_dirs(ik, phases, onset, atol)
+                if kind == "stick":
+                    viol = (out, (STICK, None))
+                elif kind == "changed":
+                    phases = out
                     continue
-                for _ in range(200):
-                    a = contact_acc(ik, sol, k)
-                    at = a - ik.rows[k].n * (ik.rows[k].n @ a)
-                    na = float(np.linalg.norm(at))
-                    if na <= atol:
-                        break
-                    if float(at @ e) < 0.0 and na > atol:
-                        viol = (k, (STICK, None))
-                        break
-                    if float(np.linalg.norm(cross(e, at / na))) <= 1e-13:
-                        break
-                    e = at / na
-                    phases[k] = (SLIP, e)
-                    closed = [(kk, p, ee) for kk, (p, ee) in sorted(phases.items()) if p != OPEN]
-                    sol = solve_island(ik, closed)
-                if viol is not None:
-                    break
         if viol is None:
             for k in prefer_open:
                 if phases.get(k, (OPEN,))[0] != OPEN and abs(sol.tau[k][0]) <= ftol * sc:
@@ -613,6 +624,11 @@ def find_island_mode(model, ik, cand, phases, prefer_open=(), level="acc"):
             if seen[key] > 2:
                 break
         phases[k] = new
+    if not vel and len(cand) <= 6:
+        # the active-set search cycled (e.g. closing a pair drives tau1 < 0 elsewhere and
+        # opening it lets it approach): enumerate the modes, as at the velocity level
+        sol = _vel_exhaustive(model, ik, cand, level="acc")
+        return {k: (p, e) for k, p, e in sol.closed}, sol
     raise SimulationError("no consistent mode", f"island {ik.bodies}: no consistent contact "
                           f"mode found in {max_pass} passes")
 
@@ -629,6 +645,8 @@ def _closed_of(model, ik, keys):
             e = model.dref[k]
             vt = ik.rows[k].vt
             m = (vt if vt @ e >= 0.0 else -vt) + model.v_dir * e
+            n = ik.rows[k].n
+            m = m - n * float(n @ m)        # in today's tangent plane (a pair's normal turns)
             e = m / np.linalg.norm(m)
         out.append((k, int(ph), e))
     return out
