@@ -5,7 +5,7 @@ compliance couples normal and tangential impulse), random mass, principal
 inertias (triangle inequality), orientation, spin and approach velocity -
 strikes body B.  With a plane, B rests on the ground (its plane contact takes
 part in the same impulse problem, with its own friction); without one, both
-fly free in zero gravity.  Random e_n (>= 0.2), e_t (newton or superball law for the
+fly free in zero gravity.  Random e_n (0 included), e_t (newton or superball law for the
 pair), pair and plane friction.  Every impact of the run is checked:
 
 * every contact's normal impulse >= 0 and its tangential impulse inside its
@@ -76,11 +76,10 @@ def pair_case(draw):
     wb = np.array([draw(fl(-20, 20)) for _ in range(3)]) * (0.0 if plane else 1.0)
     vb = (np.zeros(3) if plane else np.array([draw(fl(-1, 1)) for _ in range(3)]))
     law = draw(st.sampled_from(["newton", "superball"]))
-    # e_n >= 0.2: the pair separates after the impact.  (An inelastic frictional impact can
-    # leave a spinning pair sticking in free flight, whose slip onset the island's
-    # acceleration-level mode search does not always resolve: persistent contact, not
-    # the impact law; see the README's issue-10 "Not done".)
-    e_n, e_t = draw(fl(0.2, 1.0)), draw(fl(-1.0, 1.0))
+    # e_n in [0, 1]: e_n = 0 (and a Zeno-guarded slow approach) leaves the pair touching,
+    # and the run goes on in persistent contact (stick, slip from rest, lift-off)
+    e_n = draw(st.one_of(st.just(0.0), fl(0.0, 1.0)))
+    e_t = draw(fl(-1.0, 1.0))
     mu, mu_p = draw(fl(0.0, 1.5)), draw(fl(0.0, 1.0))
     spec = f"newton:{e_n!r}" if law == "newton" else f"superball:{e_n!r},{e_t!r}"
     return dict(plane=plane, Ra=Ra, Rb=Rb, ma=ma, mb=mb, Ia=Ia, Ib=Ib, off=off, qa=qa, d=d,
@@ -120,7 +119,15 @@ def test_random_frictional_pair_impacts_keep_the_cone_and_the_books(c):
     mu = {p.name: p.law.mu_s for p in sc.pairs}
     mu[sc.body_pairs[0].name] = sc.body_pairs[0].law.mu_s
     res = mf.contact.simulate(sc, GAP / c["U"] + 0.01)
-    assert res.status == "completed", res.message
+    if res.status == "painleve":
+        # a pair left slipping whose A_nn = n . J W^-1 J^T (n - mu_k e) reaches 0 (light,
+        # eccentric A, large mu): the Painleve paradox, no acceleration-level solution; a
+        # frictionless pair cannot get there (A_nn = n . J W^-1 J^T n > 0)
+        name = res.message.partition("at contact ")[2].partition(":")[0]
+        laws = {p.name: p.law for p in sc.pairs} | {sc.body_pairs[0].name: sc.body_pairs[0].law}
+        assert name in laws and laws[name].mu_k > 0 and "A_nn" in res.message, res.message
+    else:
+        assert res.status == "completed", res.message
     imps = res.events_of("impact")
     assert imps, "A must reach B"
     mom0 = c["ma"] * sc.initial_state()[BODY_STATES + 7:BODY_STATES + 10] + c["mb"] * c["vb"]

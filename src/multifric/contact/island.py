@@ -396,6 +396,7 @@ def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
     vel = level == "vel"
     atol = tol.v if vel else tol.acc * max(float(np.linalg.norm(model.scene.gravity)), 1.0)
     t_end = time.monotonic() + budget
+    painleve = None
     opts = []
     for k in cand:
         r = vk.rows[k]
@@ -443,7 +444,9 @@ def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
                     continue
             closed = [(k, p, e) for k, (p, e) in sorted(phases.items()) if p != OPEN]
             sol = solve_island(vk, closed)
-        except SimulationError:
+        except SimulationError as e:
+            if e.status == "painleve":
+                painleve = painleve or e
             continue
         sc = sol.scale
         ok = True
@@ -460,6 +463,8 @@ def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
                 ok = False
         if ok:
             return sol
+    if painleve is not None and time.monotonic() <= t_end:
+        raise painleve                # a slipping mode had A_nn <= 0 and none was consistent
     what = "impact" if vel else "contact"
     raise SimulationError("no consistent mode", f"island {vk.bodies}: no consistent {what} "
                           f"mode among the {len(combos)} open/stick/slip assignments"
@@ -497,11 +502,15 @@ def _vel_slip_dirs(ik, phases, slipping, atol, sweeps=30):
             r = ik.rows[k]
             e0 = phases[k][1]
             th0 = math.atan2(float(e0 @ r.t2), float(e0 @ r.t1))
-            e_, at0 = post_slip(k, th0)
-            na0 = float(np.linalg.norm(at0))
-            if na0 <= atol or (float(at0 @ e_) > 0 and
-                               float(np.linalg.norm(cross(e_, at0))) <= 1e-13 * na0):
-                continue                                  # already consistent
+            try:
+                e_, at0 = post_slip(k, th0)
+            except SimulationError:           # no solve along the current direction: scan
+                e_, at0 = None, None
+            if at0 is not None:
+                na0 = float(np.linalg.norm(at0))
+                if na0 <= atol or (float(at0 @ e_) > 0 and
+                                   float(np.linalg.norm(cross(e_, at0))) <= 1e-13 * na0):
+                    continue                              # already consistent
 
             def f(th, k=k, r=r):
                 try:
@@ -558,6 +567,22 @@ def find_island_mode(model, ik, cand, phases, prefer_open=(), level="acc"):
     ftol = tol.force
     vel = level == "vel"
     atol = tol.v if vel else tol.acc * max(float(np.linalg.norm(model.scene.gravity)), 1.0)
+    try:
+        return _active_set(model, ik, cand, phases, prefer_open, vel, ftol, atol)
+    except SimulationError as e:
+        # the active-set search cycled, or a candidate mode it tried had no solve (a
+        # slipping contact with A_nn <= 0): enumerate the modes (<= 6 contacts), as the
+        # impact does (island_impulse) and system.find_mode for one body
+        if vel or len(cand) > 6 or e.status not in ("no consistent mode", "painleve",
+                                                     "inconsistent"):
+            raise
+    sol = _vel_exhaustive(model, ik, cand, level="acc")
+    return {k: (p, e) for k, p, e in sol.closed}, sol
+
+
+def _active_set(model, ik, cand, phases, prefer_open, vel, ftol, atol):
+    """The bounded active-set search of :func:`find_island_mode`."""
+    tol = model.tol
     seen = {}
     max_pass = 6 * len(cand) + 10
     for _ in range(max_pass):
@@ -624,11 +649,6 @@ def find_island_mode(model, ik, cand, phases, prefer_open=(), level="acc"):
             if seen[key] > 2:
                 break
         phases[k] = new
-    if not vel and len(cand) <= 6:
-        # the active-set search cycled (e.g. closing a pair drives tau1 < 0 elsewhere and
-        # opening it lets it approach): enumerate the modes, as at the velocity level
-        sol = _vel_exhaustive(model, ik, cand, level="acc")
-        return {k: (p, e) for k, p, e in sol.closed}, sol
     raise SimulationError("no consistent mode", f"island {ik.bodies}: no consistent contact "
                           f"mode found in {max_pass} passes")
 
