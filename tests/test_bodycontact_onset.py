@@ -144,14 +144,16 @@ def test_pair_closes_after_an_inelastic_frictional_impact_in_a_consistent_mode(n
         vt = vc - n * (n @ vc)
         t1, t2 = tangent_basis(n)
         Ft = t[1] * t1 + t[2] * t2
-        # 1e-6 relative: while the slip is below v_dir the engine holds the onset direction,
-        # which the turning normal tilts out of the tangent plane by ~1e-4 rad (cos: 1e-8)
-        assert abs(np.linalg.norm(Ft) - mu * t[0]) <= 1e-6 * mu * t[0] + 1e-12 * scale
-        if np.linalg.norm(vt) > 1e-5:       # past the onset (direction held below v_dir)
-            cosang = -(Ft @ vt) / (np.linalg.norm(Ft) * np.linalg.norm(vt))
-            # 1e-6: the slip direction follows v_t; the onset direction is the root of
-            # n . (e x a_t) (Brent to 1e-15 rad), v_t turns from it over the step
-            assert cosang >= 1.0 - 1e-6, (i, cosang)
+        # 1e-9 relative (measured 8e-16): the held slip direction is projected on the
+        # tangent plane of the turning normal (before, |F_t| fell short by 1e-6)
+        assert abs(np.linalg.norm(Ft) - mu * t[0]) <= 1e-9 * mu * t[0] + 1e-12 * scale
+        sp = float(np.linalg.norm(vt))
+        if sp > 1e-4:
+            cosang = -(Ft @ vt) / (np.linalg.norm(Ft) * sp)
+            # the engine's friction direction is along sign(v_t . d) v_t + v_dir d: within
+            # v_dir/|v_t| rad of v_t (v_dir = 1e-6 m/s), 1 - cos <= (v_dir/|v_t|)^2 / 2;
+            # a wrong onset direction turns F_t away from -v_t by O(1) (measured 7e-7 at most)
+            assert 1.0 - cosang <= 0.5 * (1e-6 / sp) ** 2 + 1e-9, (i, cosang, sp)
             n_slip += 1
     assert n_slip >= 3                      # the slip was really sampled
     assert res.energy_drift <= 1e-9
