@@ -166,3 +166,34 @@ def test_pair_closes_after_an_inelastic_frictional_impact_in_a_consistent_mode(n
     assert np.max(np.abs(Pm - Pm[0])) <= 1e-12 * Ps
     Ls = Ps * (c[1] + c[2] + GAP)
     assert np.max(np.abs(Lm - Lm[0])) <= 1e-9 * Ls
+
+
+def test_slow_rebound_retouches_once_and_closes():
+    # an almost frictionless pair (mu 5e-324), e_n = 0.0286: A on top of B (B on the
+    # floor) rebounds at ~3e-4 m/s after its second impact; gravity brings it back 84 us
+    # later.  The touch event used to re-fire at the rebound instant (its root search
+    # landed on the segment start, gap 0 to round-off): "too many events".
+    e_n = 0.02857946112305943
+    c = (True, 0.0375, 0.05300058101651994, 0.4, 4.785516286727131,
+         (7.490890610897879e-05, 9.006617230827044e-05, 1.310828134915193e-04),
+         (0.00179019767226488, 0.00215243100441894, 0.0031326601838913),
+         (0.0, 4.338855971228667e-04, 4.338855971228667e-04),
+         (-0.7280453422163494, 0.6483267430702717, -0.1931743487469803, 0.11093279444399118),
+         (0.8650687450782608, 0.0, -0.5016533327794435), 0.3,
+         (-0.01504153312723151, 0.07570479319371463, -0.02593815158036255),
+         (-31.859419785529575, -5.9604644775390625e-08, -32.206826063383161), (0.0, 0.0, 0.0),
+         (0.0, 0.0, 0.0), f"newton:{e_n!r}", 5e-324, 1.62149002646157e-78)
+    sc = _scene(*c)
+    res = mf.contact.simulate(sc, GAP / c[10] + 0.01)
+    assert res.status == "completed", res.message
+    imps = res.events_of("impact", sc.body_pairs[0].name)
+    assert len(imps) == 3
+    v = [e.info["approach_speed"] for e in imps]
+    # the third approach is the second rebound e_n v2 (a parabola of 84 us: the gap's
+    # acceleration turns with A's 45 rad/s spin by ~4e-3 rad; measured 1.7e-4 relative)
+    assert v[2] == pytest.approx(e_n * v[1], rel=1e-3)
+    # below V_REST = 1e-3 m/s: inelastic, and the pair closes
+    assert v[2] < 1e-3
+    assert any(e.kind == "touch-down" and e.t == imps[2].t
+               for e in res.events_of("touch-down", sc.body_pairs[0].name))
+    assert res.energy_drift <= 1e-9

@@ -250,6 +250,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 status, message = scene.stop_when[k_or_b][0], scene.stop_when[k_or_b][2]
                 break
             if kind == "bbtouch":       # issue 10: body-body impact (bodycontact.py)
+                model._bb_refire = {k_or_b} if n_at_instant > 1 else set()
                 y = bb_impact(model, law, y, t, res, k_or_b, _event_at,
                               getattr(scene, "bb_mode", "simultaneous"))
                 continue
@@ -363,6 +364,11 @@ def _make_events(model: _Model, y):
             continue
         g0, n0 = bb_kin(scene, p, y)[:2]
         floor = 0.0 if g0 > 0.0 else g0 - 1e-12
+        if p.index in model.__dict__.get("_bb_refire", ()) and g0 <= tol.gap:
+            # the touch fired again at the instant of the last one with the pair separating
+            # (a slow rebound, gap 0 to round-off): with a floor of 0 the root search lands
+            # on the segment start over and over ("too many events"); 1e-12 m below it
+            floor = min(g0, 0.0) - 1e-12
         add(lambda t, yy, p=p, n0=n0, floor=floor: bb_event_gap(scene, p, yy, n0) - floor,
             "bbtouch", p.index)
     return events, meta
