@@ -200,3 +200,70 @@ def test_cli_impact_spec_reaches_the_body_pair(capsys):
     assert hit.info["impulse"][0] == pytest.approx(0.17 * 1.5 / 2, rel=1e-12)
     assert main(["run", "billiards", "--impact", "newton:2"]) == 2
     assert main(["run", "billiards", "--set", "e_n=0.5", "--t-end", "0.06"]) == 0
+
+
+def _pair_closed_form(ma, Ra, mb, Rb, vA, wA, vB, wB, n, e_n, mu):
+    """The module doc's closed forms for balls A, B moving (n: B -> A; newton law):
+    (vA+, wA+, vB+, wB+, (P_n, |P_t|), regime)."""
+    rA, rB = -Ra * n, Rb * n
+    IA, IB = 0.4 * ma * Ra**2, 0.4 * mb * Rb**2
+    vc = (vA + np.cross(wA, rA)) - (vB + np.cross(wB, rB))
+    U = -float(n @ vc)
+    c = vc - n * (n @ vc)
+    Kn = 1 / ma + 1 / mb
+    Kt = Kn + Ra**2 / IA + Rb**2 / IB
+    Pn = (1 + e_n) * U / Kn
+    sc_ = float(np.linalg.norm(c))
+    if Pn <= sc_ / (mu * Kt):
+        Pt, regime = -mu * Pn * c / sc_, "slip"
+    else:
+        Pt, regime = -c / Kt, "slip-stick"
+    P = Pn * n + Pt
+    return (vA + P / ma, wA + np.cross(rA, P) / IA, vB - P / mb, wB - np.cross(rB, P) / IB,
+            (Pn, float(np.linalg.norm(Pt))), regime)
+
+
+@pytest.mark.parametrize("mu", [0.05, 0.8])
+def test_sequential_frictional_row_each_pair_with_its_law(mu):
+    # bb_mode = "sequential" with friction: a spinning ball A strikes B, which touches C
+    # (all free, equal, e_n = 1).  Pair by pair: A-B takes the two-ball closed form (A's
+    # normal speed -> 0, B leaves at V spinning from the friction impulse), then B-C the
+    # same closed form from B's new state (B's contact point slips at C by its new spin):
+    # C leaves at V; no pair approaches after that.
+    R, m, V, e_n, D = 0.05, 0.3, 1.0, 1.0, 0.3
+    wA = np.array([30.0, 0.0, -20.0])
+    sc = ContactScene(gravity=(0.0, 0.0, 0.0))
+    sc.add_plane("far", point=(-10.0, 0.0, 0.0))
+    sc.add(CompositeBody([SpherePart(R, mass=m, name="s")], name="A"),
+           position=(0.0, 0.0, 0.0), velocity=(0.0, V, 0.0), omega=wA)
+    sc.add(CompositeBody([SpherePart(R, mass=m, name="s")], name="B"), position=(0.0, D, 0.0))
+    sc.add(CompositeBody([SpherePart(R, mass=m, name="s")], name="C"),
+           position=(0.0, D + 2 * R, 0.0))
+    add_body_contact(sc, "A", "B", law=Coulomb(mu), impact=f"newton:{e_n}")
+    add_body_contact(sc, "B", "C", law=Coulomb(mu), impact=f"newton:{e_n}")
+    sc.bb_mode = "sequential"
+    n = np.array([0.0, -1.0, 0.0])                     # B -> A and C -> B
+    z = np.zeros(3)
+    vA1, wA1, vB1, wB1, P1, reg1 = _pair_closed_form(m, R, m, R, np.array([0.0, V, 0.0]), wA,
+                                                     z, z, n, e_n, mu)
+    vB2, wB2, vC2, wC2, P2, reg2 = _pair_closed_form(m, R, m, R, vB1, wB1, z, z, n, e_n, mu)
+    res = mf.contact.simulate(sc, 0.3)
+    assert res.status == "completed", res.message
+    hits = res.events_of("impact")
+    assert [h.contact for h in hits] == ["A/s~B/s", "B/s~C/s"]
+    assert hits[0].t == hits[1].t == pytest.approx((D - 2 * R) / V, abs=1e-12)
+    for h, P, reg in ((hits[0], P1, reg1), (hits[1], P2, reg2)):
+        Pl = np.array(h.info["impulse"])
+        assert h.info["through_detail"] == reg
+        # 1e-9 relative: Stronge's DOP853 slide at rtol 1e-13 (as the two-ball cases above)
+        assert Pl[0] == pytest.approx(P[0], rel=1e-9)
+        assert math.hypot(Pl[1], Pl[2]) == pytest.approx(P[1], rel=1e-9, abs=1e-12 * m * V)
+        assert math.hypot(Pl[1], Pl[2]) <= mu * Pl[0] * (1 + 1e-12)
+    for body, v_cf, w_cf in (("A", vA1, wA1), ("B", vB2, wB2), ("C", vC2, wC2)):
+        _, q, v, wB_ = res.body_state(body)
+        w = quat_to_C(q[-1]) @ wB_[-1]
+        assert np.max(np.abs(v[-1] - v_cf)) <= 1e-9 * V
+        assert np.max(np.abs(w - w_cf)) <= 1e-9 * V / R
+    mom = sum(m * res.body_state(b)[2][-1] for b in "ABC")
+    assert np.max(np.abs(mom - np.array([0.0, m * V, 0.0]))) <= 1e-12 * m * V
+    assert res.energy_drift <= 1e-12

@@ -311,6 +311,10 @@ def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
         return island_event(model, law, y, t, res, bodies=island, event_at=event_at)
     nc = len(scene.pairs)
     keys = [nc + p.index if kind == "bb" else p for kind, p in names]
+    if mode == "sequential" and _frictional(model, keys):
+        # issue 10: pair by pair, each with its friction and impact law
+        y = sequential_frictional_impact(model, law, y, t, res, island, keys)
+        return island_event(model, law, y, t, res, bodies=island, event_at=event_at)
     if mode == "simultaneous" and _frictional(model, keys):
         # issue 10: each contact with its friction and impact law (impacts/pairs.py)
         y = frictional_island_impact(model, law, y, t, res, island, keys)
@@ -430,6 +434,36 @@ def frictional_island_impact(model, law, y, t, res, island, keys):
                           [float(x) for x in P[j]] for j in sorted(P)},
              **{kk: v for kk, v in info.items() if kk != "law"}}))
     return y
+
+
+def sequential_frictional_impact(model, law, y, t, res, island, keys):
+    """``bb_mode = "sequential"`` with friction: one body pair at a time.
+
+    The most approaching body pair among ``keys`` takes its own law's single-contact
+    impulse on its 3 x 3 compliance ``K = B^T J W^-1 J^T B`` (Stronge / Garwin,
+    :func:`frictional_island_impact` with that pair alone), until no pair approaches;
+    plane contacts then driven in take one simultaneous frictional impact of the
+    touching contacts (and the pair wave repeats, at most ``100 n`` pair impacts).
+    Each step never gains energy and stays in its cone, so the sequence does not.
+    Returns the new state.
+    """
+    from .island import IslandKin
+    nc = len(model.scene.pairs)
+    tol = model.tol
+    bb = [k for k in keys if k >= nc]
+    for _ in range(100 * max(len(bb), 1)):
+        ik = IslandKin(model, island, y, set(keys))
+        vn = {k: float(r.n @ r.vc) for k, r in ik.rows.items()}
+        kb = min(bb, key=lambda k: vn[k]) if bb else None
+        if kb is not None and vn[kb] < -tol.v:
+            y = frictional_island_impact(model, law, y, t, res, island, [kb])
+            continue
+        if min(vn.values()) < -tol.v:        # a plane contact driven in by the wave
+            y = frictional_island_impact(model, law, y, t, res, island, list(keys))
+            continue
+        return y
+    raise SimulationError("impact", f"island {island}: sequential impacts did not end "
+                          f"in {100 * max(len(bb), 1)} pair impacts")
 
 
 def bb_impact_island(model, y, t, res, island, keys, law=None):
