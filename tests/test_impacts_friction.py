@@ -267,3 +267,31 @@ def test_sequential_frictional_row_each_pair_with_its_law(mu):
     mom = sum(m * res.body_state(b)[2][-1] for b in "ABC")
     assert np.max(np.abs(mom - np.array([0.0, m * V, 0.0]))) <= 1e-12 * m * V
     assert res.energy_drift <= 1e-12
+
+
+def test_impact_energy_check_is_on_kinetic_energy():
+    """The impact's energy check compares kinetic energy only: a gain of 1e-8 of T is
+    caught even in a scene far above its height datum (total energy ~1e4 T there, which
+    the former total-energy check with a 1 J floor let through), and a loss is returned
+    as the E_diss increment."""
+    from multifric.contact import scenes as cs
+    from multifric.contact.bodycontact import _impact_loss
+    from multifric.contact.engine import kinetic_energy, energy
+    from multifric.contact.world import BODY_STATES
+    from multifric.errors import SimulationError
+    sc = cs.build("billiards")
+    y0 = np.zeros(BODY_STATES * len(sc.bodies) + 1)
+    for b in range(len(sc.bodies)):
+        o = BODY_STATES * b
+        y0[o + 0] = 100.0                 # 100 m up along -gravity (x; the datum is arbitrary)
+        y0[o + 3] = 1.0                   # unit quaternion
+    y0[8] = 1.0                           # the striker at 1 m/s along the cloth
+    T0 = kinetic_energy(sc, y0)
+    assert energy(sc, y0) > 1e3 * T0      # potential energy dominates the total
+    gain = y0.copy()
+    gain[7:10] *= math.sqrt(1 + 1e-8)
+    with pytest.raises(SimulationError, match="created energy"):
+        _impact_loss(sc, y0, gain, "test impact")
+    loss = y0.copy()
+    loss[7:10] *= 0.5
+    assert _impact_loss(sc, y0, loss, "test impact") == pytest.approx(0.75 * T0, rel=1e-14)

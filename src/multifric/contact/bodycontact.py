@@ -279,7 +279,6 @@ def _rows(scene, y, model, island, bbs, tol, law=None):
 
 def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
     """Resolve a body-pair touch-down at (t, y); returns the new state."""
-    from .engine import energy
     scene, tol = model.scene, model.tol
     pairs = scene.body_pairs
     if bb_kin(scene, pairs[k0], y)[0] > tol.gap:
@@ -340,17 +339,14 @@ def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
             P = P + normal_lcp(D, w)
     else:
         raise ParameterError("mode", mode, "must be 'simultaneous' or 'sequential'")
-    E0 = energy(scene, y)
     up = u + Wi @ G.T @ P
-    y = y.copy()
+    y0, y = y, y.copy()
     for i, b in enumerate(island):
         o = BODY_STATES * b
         bk = BodyKin(scene, b, y)
         y[o + 7:o + 10] = up[6 * i:6 * i + 3]
         y[o + 10:o + 13] = bk.R.T @ up[6 * i + 3:6 * i + 6]
-    dE = E0 - energy(scene, y)
-    if dE < -1e-9 * max(abs(E0), 1.0):
-        raise SimulationError("impact", f"body-body impact created energy {-dE:.3g} J")
+    dE = _impact_loss(scene, y0, y, "body-body impact")
     y[-1] += dE
     plane_imp = {scene.pairs[nm[1]].name: float(P[i]) for i, nm in enumerate(names)
                  if nm[0] == "plane" and P[i] > 0}
@@ -360,10 +356,26 @@ def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
         res.events.append(ContactEvent(
             t, "impact", p.name, scene.bodies[p.a].name, scene.bodies[p.b].name,
             {"approach_speed": -float(vn[i]), "impulse": [float(P[i]), 0.0, 0.0],
-             "energy_lost": dE, "law": f"{mode} poisson e_n={p.e_n:g} (frictionless)",
+             "energy_lost": dE, "law": f"{mode} poisson e_n={es[i]:g} (frictionless)",
              "island": [scene.bodies[b].name for b in island], "passes": passes,
              "plane_impulses": plane_imp}))
     return island_event(model, law, y, t, res, bodies=island, event_at=event_at)
+
+
+def _impact_loss(scene, y0, y1, what: str) -> float:
+    """Kinetic energy lost by an impact from state ``y0`` to ``y1``, J (>= 0).
+
+    Only speeds change at an impact, so the loss is T(y0) - T(y1); a gain above
+    round-off (1e-10 of T(y0): the impulse solves and the velocity update are
+    ~1e-15 relative) is a bug in an impact law and raises.  (The potential energy
+    is left out: with its arbitrary datum it would widen the check with height.)
+    """
+    from .engine import kinetic_energy
+    T0 = kinetic_energy(scene, y0)
+    dT = T0 - kinetic_energy(scene, y1)
+    if dT < -1e-10 * T0:
+        raise SimulationError("impact", f"{what} created energy {-dT:.3g} J")
+    return dT
 
 
 def _frictional(model, keys) -> bool:
@@ -392,7 +404,6 @@ def frictional_island_impact(model, law, y, t, res, island, keys):
     impact).  Returns the new state; logs ``impact`` events whose
     ``impulse`` is (normal, t1, t2) in N s; the energy lost goes to E_diss.
     """
-    from .engine import energy
     from .impacts.pairs import island_impact, pair_law, plane_law
     from .island import V_REST, IslandKin
     scene, tol = model.scene, model.tol
@@ -404,11 +415,8 @@ def frictional_island_impact(model, law, y, t, res, island, keys):
     kmin = min(vn, key=vn.get)
     zeno = V_REST if kmin >= nc else float(getattr(laws[kmin], "v_rest", 0.0))
     up, P, info = island_impact(model, ik, laws, zeno)
-    E0 = energy(scene, y)
-    y = _set_speeds(y, ik, up)
-    dE = E0 - energy(scene, y)
-    if dE < -1e-9 * max(abs(E0), 1.0):
-        raise SimulationError("impact", f"island impact created energy {-dE:.3g} J")
+    y0, y = y, _set_speeds(y, ik, up)
+    dE = _impact_loss(scene, y0, y, "island impact")
     y[-1] += dE
     for k in sorted(P):
         Pk = P[k]
@@ -475,7 +483,6 @@ def bb_impact_island(model, y, t, res, island, keys, law=None):
     impact law (a body pair's, a plane pair's from ``law``), all 0 when the
     fastest approach is below V_REST.  Returns the new state; logs ``impact`` events.
     """
-    from .engine import energy
     from .impacts.pairs import coefficients, pair_law, plane_law
     from .island import V_REST, IslandKin
     scene, tol = model.scene, model.tol
@@ -493,16 +500,9 @@ def bb_impact_island(model, y, t, res, island, keys, law=None):
         es = np.zeros_like(es)
     D = G @ ik.Winv @ G.T
     P, passes = poisson_simultaneous(D, vn, es, tol.v)
-    E0 = energy(scene, y)
     up = ik.u + ik.Winv @ G.T @ P
-    y = y.copy()
-    for i, b in enumerate(ik.bodies):
-        o = BODY_STATES * b
-        y[o + 7:o + 10] = up[6 * i:6 * i + 3]
-        y[o + 10:o + 13] = ik.bk[b].R.T @ up[6 * i + 3:6 * i + 6]
-    dE = E0 - energy(scene, y)
-    if dE < -1e-9 * max(abs(E0), 1.0):
-        raise SimulationError("impact", f"island impact created energy {-dE:.3g} J")
+    y0, y = y, _set_speeds(y, ik, up)
+    dE = _impact_loss(scene, y0, y, "island impact")
     y[-1] += dE
     for i, k in enumerate(ks):
         if P[i] <= 0 or vn[i] >= -tol.v:

@@ -154,6 +154,16 @@ class _Model:
         return dy
 
 
+def kinetic_energy(scene: ContactScene, y: np.ndarray) -> float:
+    """Kinetic energy of all bodies, J: sum of 1/2 m v.v + 1/2 w.I w (what an impact changes)."""
+    T = 0.0
+    for b, body in enumerate(scene.bodies):
+        o = BODY_STATES * b
+        v, w = y[o + 7:o + 10], y[o + 10:o + 13]
+        T += 0.5 * body.mass * (v @ v) + 0.5 * w @ body.inertia @ w
+    return float(T)
+
+
 def energy(scene: ContactScene, y: np.ndarray) -> float:
     """Kinetic + gravitational energy, J (zero height at the world origin)."""
     E = 0.0
