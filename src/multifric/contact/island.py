@@ -420,6 +420,7 @@ def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
                     if sp > tol.v:            # slipping with speed: friction opposes v_t
                         phases[k] = (SLIP, vt / sp)
                         slipping.remove(k)
+            onset = list(slipping)        # directions found below (from rest / impulse)
             if slipping:
                 st = dict(phases)
                 for k in slipping:
@@ -431,16 +432,13 @@ def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
                     Ft = r.t1 * t_[1] + r.t2 * t_[2]
                     nf = float(np.linalg.norm(Ft))
                     phases[k] = (SLIP, -Ft / nf if nf > 0 else r.t1.copy())
-                bad = False
+                kind = "changed"
                 for _ in range(5):
                     kind, out = _vel_slip_dirs(vk, phases, slipping, atol)
-                    if kind == "stick":
-                        bad = True
-                        break
-                    if kind == "ok":
+                    if kind != "changed":
                         break
                     phases = out
-                if bad:
+                if kind != "ok":      # friction can hold one, or the directions did not settle
                     continue
             closed = [(k, p, e) for k, (p, e) in sorted(phases.items()) if p != OPEN]
             sol = solve_island(vk, closed)
@@ -461,6 +459,15 @@ def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
         for k in cand:
             if phases[k][0] == OPEN and normal_acc(vk, sol, k) < -atol:
                 ok = False
+            elif ok and k in onset:
+                # friction opposes the slip it leaves (the energy argument rests on it):
+                # the contact's tangential v_t+ (velocity level) or a_t (onset from rest)
+                # along +e; a contact sliding with speed has e = v_t/|v_t| by construction
+                r = vk.rows[k]
+                a = contact_acc(vk, sol, k)
+                at = a - r.n * float(r.n @ a)
+                if float(np.linalg.norm(at)) > atol and float(phases[k][1] @ at) < -atol:
+                    ok = False
         if ok:
             return sol
     if painleve is not None and time.monotonic() <= t_end:
