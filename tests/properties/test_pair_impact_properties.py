@@ -192,7 +192,10 @@ def test_random_island_impulses_never_gain_energy_and_stay_in_the_cones(c):
         r = ik.rows[k]
         assert Pk[0] >= -1e-12 * sP
         assert math.hypot(Pk[1], Pk[2]) <= r.law.mu_s * Pk[0] * (1 + 1e-9) + 1e-12 * sP
-        assert float(r.n @ (r.J @ up)) >= -1e-7               # nothing left approaching
+        # nothing left approaching: the solver's passes stop once no contact approaches
+        # faster than tol.v = 1e-8 m/s; 1e-7 is 10x that as margin for the round-off of
+        # the recomputed r.n . (J u+) on random masses and offsets
+        assert float(r.n @ (r.J @ up)) >= -1e-7
     # the speeds are those of the impulses: u+ = u- + W^-1 sum J^T B P
     du = sum((ik.Winv @ ik.rows[k].J.T @ ik.rows[k].B @ P[k] for k in P), np.zeros_like(ik.u))
     assert np.allclose(up, ik.u + du, rtol=0, atol=1e-12 * (np.abs(ik.u).max() + 1.0))

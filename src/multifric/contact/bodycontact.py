@@ -55,7 +55,9 @@ class BodyPair:
     fb: object
     e_n: float
     name: str
-    law: object = None      # friction law of the persistent contact (island.py); None: none
+    law: object = None      # friction law of the pair, in persistent contact (island.py) and
+    #                         at its impacts (impacts.pairs); add_body_contact sets it
+    #                         (frictionless() when none is given)
     impact: object = None   # impact law of the pair (impacts.pairs); default newton:e_n
 
 
