@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import copy
-import math
 
 import numpy as np
 
 from ..impact import InelasticCoulomb
 from ..system import SLIP, STICK, cross, jac
-from .core import delta_T, stronge
+from .core import delta_T, inelastic_passes, restitution_scale, stronge
 
 __all__ = ["contact_G", "body_Winv", "resolve_body"]
 
@@ -85,22 +84,23 @@ def resolve_body(law, scene, b, bk, cks, cand, tol, single):
     R = sum((G[k].T @ (e_n * imp_c[k]) for k in imp_c), np.zeros(6))
     du = Wi @ R
     # T(u_c + s du) <= T0: quadratic in s, take the largest s in [0, 1]
-    a = _ke(bk, du)
     bq = float(u_c[:3] @ du[:3]) * bk.M + float(u_c[3:] @ np.linalg.solve(bk.Iwinv, du[3:]))
-    s = 1.0
-    if Tc + bq + a > T0 and a > 0:
-        s = max(0.0, (-bq + math.sqrt(max(bq * bq + 4 * a * (T0 - Tc), 0.0))) / (2 * a))
+    s = restitution_scale(T0, Tc, _ke(bk, du), bq)
     u = u_c + s * du
     imp = {k: (1.0 + s * e_n) * imp_c[k] for k in imp_c}
-    passes = 1
-    for _ in range(10):
-        b2, c2 = with_u(bk, cks, u)
-        if min(float(c2[k].n @ c2[k].vc) for k in cand) >= -tol.v:
-            break
-        u, _, imp2 = InelasticCoulomb().resolve(scene, b, b2, c2, cand, tol)
+
+    def approaching(uu):
+        _, c2 = with_u(bk, cks, uu)
+        return min(float(c2[k].n @ c2[k].vc) for k in cand) < -tol.v
+
+    def resolve(uu):
+        b2, c2 = with_u(bk, cks, uu)
+        uu, _, imp2 = InelasticCoulomb().resolve(scene, b, b2, c2, cand, tol)
         for k, P in imp2.items():
             imp[k] = imp.get(k, 0.0) + P
-        passes += 1
+        return uu
+    # a contact still approaching after 10 passes is left to the engine's next touch event
+    u, passes, _ = inelastic_passes(u, approaching, resolve, 10)
     for k in imp:
         law.info[k] = {"law": law.spec, "simultaneous": len(imp), "restitution_scale": s,
                        "passes": passes}

@@ -302,6 +302,35 @@ def normal_lcp(D, vn):
     return P
 
 
+def restitution_scale(T0: float, Tc: float, a: float, bq: float) -> float:
+    """Largest ``s`` in [0, 1] with ``T(u_c + s du) = Tc + s bq + s^2 a <= T0`` (J).
+
+    The Poisson restitution ``du`` added to the compression's end state ``u_c``
+    (kinetic energy ``Tc``) is scaled down only if in full (``s = 1``) it would end
+    above the pre-impact energy ``T0``; ``a = T(du)``, ``bq = u_c^T W du``.
+    """
+    if Tc + bq + a > T0 and a > 0:
+        return max(0.0, (-bq + math.sqrt(max(bq * bq + 4 * a * (T0 - Tc), 0.0))) / (2 * a))
+    return 1.0
+
+
+def inelastic_passes(u, approaching, resolve, max_passes: int):
+    """Inelastic impacts after a restitution while a contact still approaches.
+
+    ``approaching(u) -> bool``; ``resolve(u) -> u`` (one inelastic Coulomb impact,
+    accumulating its impulses itself).  At most ``max_passes`` of them.
+    Returns ``(u, passes, settled)``; ``passes`` counts the restitution's own pass
+    too (1 when none was needed), ``settled`` is False if contacts still approach.
+    """
+    passes = 1
+    while approaching(u):
+        if passes > max_passes:
+            return u, passes, False
+        u = resolve(u)
+        passes += 1
+    return u, passes, True
+
+
 def poisson_simultaneous(D, vn, e, tol_v: float, max_passes: int = 20):
     """Simultaneous frictionless impact of ``m`` contacts (Poisson restitution by LCP).
 

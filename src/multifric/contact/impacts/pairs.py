@@ -62,7 +62,7 @@ import numpy as np
 
 from ...errors import SimulationError
 from ..impact import InelasticCoulomb
-from .core import delta_T, stronge
+from .core import delta_T, inelastic_passes, restitution_scale, stronge
 
 __all__ = ["pair_law", "plane_law", "coefficients", "frictional", "island_impact"]
 
@@ -183,23 +183,22 @@ def island_impact(model, ik, laws, zeno_v):
     up = u_c
     if R:
         du = ik.Winv @ sum((G[k].T @ R[k] for k in R), np.zeros_like(u0))
-        a = _ke(ik, du)
-        bq = _cross_W(ik, u_c, du)                          # u_c^T W du
-        if Tc + bq + a > T0 and a > 0:
-            s = max(0.0, (-bq + math.sqrt(max(bq * bq + 4 * a * (T0 - Tc), 0.0))) / (2 * a))
+        s = restitution_scale(T0, Tc, _ke(ik, du), _cross_W(ik, u_c, du))  # u_c^T W du
         up = u_c + s * du
     P = {k: Pc.get(k, np.zeros(3)) + s * R.get(k, np.zeros(3)) for k in keys}
+
     # 3. inelastic passes while a contact approaches
-    passes = 1
-    for _ in range(20):
-        if min(float(ik.rows[k].n @ (ik.rows[k].J @ up)) for k in keys) >= -model.tol.v:
-            break
-        up, P2 = island_impulse(model, ik, up, keys)
+    def approaching(uu):
+        return min(float(ik.rows[k].n @ (ik.rows[k].J @ uu)) for k in keys) < -model.tol.v
+
+    def resolve(uu):
+        uu, P2 = island_impulse(model, ik, uu, keys)
         for k, p2 in P2.items():
             P[k] = P[k] + p2
-        passes += 1
-    else:
+        return uu
+    up, passes, settled = inelastic_passes(up, approaching, resolve, 20)
+    if not settled:
         raise SimulationError("impact", f"island {ik.bodies}: contacts still approach after "
-                              f"{passes} inelastic passes")
+                              f"{passes - 1} inelastic passes")
     return up, P, {"law": "simultaneous poisson-coulomb", "passes": passes,
                    "restitution_scale": s}
