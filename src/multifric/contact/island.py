@@ -56,7 +56,7 @@ from ..rotation import quat_to_C
 from .geometry import tangent_basis
 from .result import ContactEvent
 from .system import (OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, BodySolution, ContactKin,
-                     cross, jac, switch_kinds)
+                     active_set_step, cross, jac, switch_kinds)
 from .world import BODY_STATES
 
 __all__ = ["islands", "island_of", "island_view", "island_power", "island_events",
@@ -642,20 +642,11 @@ def _active_set(model, ik, cand, phases, prefer_open, vel, ftol, atol):
                 elif kind == "changed":
                     phases = out
                     continue
-        if viol is None:
-            for k in prefer_open:
-                if phases.get(k, (OPEN,))[0] != OPEN and abs(sol.tau[k][0]) <= ftol * sc:
-                    viol = (k, (OPEN, None))
-                    break
-        if viol is None:
+        step = active_set_step(phases, viol, sol, prefer_open, ftol * sc, seen)
+        if step == "done":
             return phases, sol
-        k, new = viol
-        if new[0] != phases[k][0]:
-            key = (k, new[0], tuple(sorted((kk, p[0]) for kk, p in phases.items())))
-            seen[key] = seen.get(key, 0) + 1
-            if seen[key] > 2:
-                break
-        phases[k] = new
+        if step == "cycle":
+            break
     raise SimulationError("no consistent mode", f"island {ik.bodies}: no consistent contact "
                           f"mode found in {max_pass} passes")
 

@@ -689,6 +689,33 @@ def exhaustive_mode(scene, b, bk, cks, cand, phases, tol, level="acc", prefer_op
                           f"candidate contacts at level {level!r} (exhaustive search)")
 
 
+def active_set_step(phases: dict, viol, sol, prefer_open, fmin: float, seen: dict) -> str:
+    """One step of the active-set mode search, shared by a body (:func:`active_set_mode`)
+    and an island (``island.find_island_mode``).
+
+    ``viol``: ``(k, new phase)`` of the first violated condition, or None; with none,
+    a closed contact named in ``prefer_open`` whose normal force is within ``fmin`` (N)
+    of 0 is opened (the event asked for it).  Updates ``phases`` in place.  Returns
+    ``"done"`` (``phases`` are consistent), ``"cycle"`` (a phase change seen for the
+    third time from the same modes: the search is cycling) or ``"next"``.
+    """
+    if viol is None:
+        for k in prefer_open:
+            if phases.get(k, (OPEN,))[0] != OPEN and abs(sol.tau[k][0]) <= fmin:
+                viol = (k, (OPEN, None))
+                break
+    if viol is None:
+        return "done"
+    k, new = viol
+    if new[0] != phases[k][0]:   # a phase change (not a direction refinement)
+        key = (k, new[0], tuple(sorted((kk, p[0]) for kk, p in phases.items())))
+        seen[key] = seen.get(key, 0) + 1
+        if seen[key] > 2:
+            return "cycle"
+    phases[k] = new
+    return "next"
+
+
 def active_set_mode(scene: ContactScene, b: int, bk: BodyKin, cks: dict, cand: list,
                     phases: dict, tol: Tolerances, level: str = "acc", prefer_open=(),
                     tq: dict = None):
@@ -771,21 +798,11 @@ def active_set_mode(scene: ContactScene, b: int, bk: BodyKin, cks: dict, cand: l
                     if marg and min(marg.values()) < -ftol * sc and not (
                             sol.redundant and sol.margin >= -ftol):
                         continue
-        if viol is None:
-            # prefer opening force-free contacts named by the event
-            for k in prefer_open:
-                if phases.get(k, (OPEN,))[0] != OPEN and abs(sol.tau[k][0]) <= ftol * sc:
-                    viol = (k, (OPEN, None))
-                    break
-        if viol is None:
+        step = active_set_step(phases, viol, sol, prefer_open, ftol * sc, seen)
+        if step == "done":
             return phases, sol
-        k, new = viol
-        if new[0] != phases[k][0]:   # a phase change (not a direction refinement)
-            key = (k, new[0], tuple(sorted((kk, p[0]) for kk, p in phases.items())))
-            seen[key] = seen.get(key, 0) + 1
-            if seen[key] > 2:
-                break
-        phases[k] = new
+        if step == "cycle":
+            break
     raise SimulationError("no consistent mode",
                           f"body {scene.bodies[b].name!r}: no consistent contact mode found in "
                           f"{max_pass} passes at the velocity/acceleration level {level!r} "
