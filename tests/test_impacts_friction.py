@@ -43,25 +43,9 @@ def _closed_form(Ra, ma, Rb, mb, V, wA, D, b, e_n, e_t, mu):
     L = Ra + Rb
     yA = D - math.sqrt(L * L - b * b)
     n = np.array([0.0, yA - D, -b]) / L                # B -> A
-    rA, rB = -Ra * n, Rb * n
-    IA, IB = 0.4 * ma * Ra**2, 0.4 * mb * Rb**2
-    vA, wA = np.array([0.0, V, 0.0]), np.array(wA, float)
-    vc = vA + np.cross(wA, rA)
-    U = -float(n @ vc)
-    c = vc - n * (n @ vc)
-    Kn = 1 / ma + 1 / mb
-    Kt = Kn + Ra**2 / IA + Rb**2 / IB
-    Pn = (1 + e_n) * U / Kn
-    sc_ = float(np.linalg.norm(c))
-    if e_t is not None and (1 + e_t) * sc_ / Kt <= mu * Pn:
-        Pt, regime = -(1 + e_t) * c / Kt, "grip"
-    elif Pn <= sc_ / (mu * Kt):
-        Pt, regime = -mu * Pn * c / sc_, "slip"
-    else:
-        Pt, regime = -c / Kt, "slip-stick"
-    P = Pn * n + Pt
-    return (yA / V, vA + P / ma, wA + np.cross(rA, P) / IA, -P / mb, -np.cross(rB, P) / IB,
-            (Pn, float(np.linalg.norm(Pt))), regime)
+    z = np.zeros(3)
+    return (yA / V, *_pair_closed_form(ma, Ra, mb, Rb, np.array([0.0, V, 0.0]),
+                                        np.array(wA, float), z, z, n, e_n, mu, e_t))
 
 
 CASES = [
@@ -202,9 +186,9 @@ def test_cli_impact_spec_reaches_the_body_pair(capsys):
     assert main(["run", "billiards", "--set", "e_n=0.5", "--t-end", "0.06"]) == 0
 
 
-def _pair_closed_form(ma, Ra, mb, Rb, vA, wA, vB, wB, n, e_n, mu):
-    """The module doc's closed forms for balls A, B moving (n: B -> A; newton law):
-    (vA+, wA+, vB+, wB+, (P_n, |P_t|), regime)."""
+def _pair_closed_form(ma, Ra, mb, Rb, vA, wA, vB, wB, n, e_n, mu, e_t=None):
+    """The module doc's closed forms for balls A, B moving (n: B -> A; newton law, or
+    superball with ``e_t``): (vA+, wA+, vB+, wB+, (P_n, |P_t|), regime)."""
     rA, rB = -Ra * n, Rb * n
     IA, IB = 0.4 * ma * Ra**2, 0.4 * mb * Rb**2
     vc = (vA + np.cross(wA, rA)) - (vB + np.cross(wB, rB))
@@ -214,7 +198,9 @@ def _pair_closed_form(ma, Ra, mb, Rb, vA, wA, vB, wB, n, e_n, mu):
     Kt = Kn + Ra**2 / IA + Rb**2 / IB
     Pn = (1 + e_n) * U / Kn
     sc_ = float(np.linalg.norm(c))
-    if Pn <= sc_ / (mu * Kt):
+    if e_t is not None and (1 + e_t) * sc_ / Kt <= mu * Pn:
+        Pt, regime = -(1 + e_t) * c / Kt, "grip"
+    elif Pn <= sc_ / (mu * Kt):
         Pt, regime = -mu * Pn * c / sc_, "slip"
     else:
         Pt, regime = -c / Kt, "slip-stick"
