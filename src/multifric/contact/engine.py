@@ -82,6 +82,9 @@ class _Model:
         # "near" a stop: direction held at tdir, as the Coulomb slip's (v_dir)
         self.tnear = np.zeros(nc, bool)
         self.has_tq = any(any(torque_elements(p.law)[:2]) for p in scene.pairs)
+        # issue 10: the body pair whose touch fired again at the instant of its last
+        # impact (a slow rebound, gap 0 to round-off): _make_events arms it lower
+        self.bb_refire = set()
 
     def tq(self, b, cks):
         """k -> (roll_phase, roll_dir, spin_phase, spin_sign) for solve_body (issue 11)."""
@@ -260,7 +263,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 status, message = scene.stop_when[k_or_b][0], scene.stop_when[k_or_b][2]
                 break
             if kind == "bbtouch":       # issue 10: body-body impact (bodycontact.py)
-                model._bb_refire = {k_or_b} if n_at_instant > 1 else set()
+                model.bb_refire = {k_or_b} if n_at_instant > 1 else set()
                 y = bb_impact(model, law, y, t, res, k_or_b, _event_at,
                               getattr(scene, "bb_mode", "simultaneous"))
                 continue
@@ -375,7 +378,7 @@ def _make_events(model: _Model, y):
             continue
         g0, n0 = bb_kin(scene, p, y)[:2]
         floor = 0.0 if g0 > 0.0 else g0 - 1e-12
-        if p.index in model.__dict__.get("_bb_refire", ()) and g0 <= tol.gap:
+        if p.index in model.bb_refire and g0 <= tol.gap:
             # the touch fired again at the instant of the last one with the pair separating
             # (a slow rebound, gap 0 to round-off): with a floor of 0 the root search lands
             # on the segment start over and over ("too many events"); 1e-12 m below it
