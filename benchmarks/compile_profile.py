@@ -5,6 +5,11 @@ from numba's ``numba:compile`` events, for one multifric command.
 Run with an empty cache, e.g.:
     rm -rf /tmp/nc && NUMBA_CACHE_DIR=/tmp/nc python benchmarks/compile_profile.py run sphere
 The table goes to stderr, sorted by exclusive time (top 25), after the command's own output.
+
+``--statements`` (first argument) adds the numba IR statements each function had when
+numba typed it (after its ``inline="always"`` callees were copied in, so a helper
+inlined at k call sites counts k times) and their total: numba's compile work is
+roughly proportional to it (``benchmarks/numba_op_cost.py``: a few ms per statement).
 """
 import collections
 import sys
@@ -32,7 +37,25 @@ class _Listener(ev.Listener):
             stack[-1][2] += dt
 
 
+def _count_statements():
+    """Count the IR statements of every function numba types (per function name)."""
+    from numba.core import typeinfer
+    build = typeinfer.TypeInferer.build_constraint
+
+    def counted(self):
+        stmts[self.func_id.func_qualname] += sum(len(b.body) for b in self.blocks.values())
+        return build(self)
+    typeinfer.TypeInferer.build_constraint = counted
+
+
+stmts = collections.Counter()
+
+
 def main(argv):
+    statements = bool(argv) and argv[0] == "--statements"
+    if statements:
+        argv = argv[1:]
+        _count_statements()
     ev.register("numba:compile", _Listener())
     from multifric import cli
     t0 = time.process_time()
@@ -42,9 +65,13 @@ def main(argv):
         pass
     print(f"CPU total {time.process_time() - t0:.2f} s (imports after numba's included)",
           file=sys.stderr)
-    print("  excl s   incl s  compiles  function", file=sys.stderr)
+    print("  excl s   incl s  compiles  " + ("statements  " if statements else "") + "function",
+          file=sys.stderr)
     for k, v in sorted(excl.items(), key=lambda x: -x[1])[:25]:
-        print(f"{v:8.2f} {incl[k]:8.2f}  x{cnt[k]:<7d} {k}", file=sys.stderr)
+        n = f"{stmts.get(k, 0):10d}  " if statements else ""
+        print(f"{v:8.2f} {incl[k]:8.2f}  x{cnt[k]:<7d} {n}{k}", file=sys.stderr)
+    if statements:
+        print(f"typed IR statements in all: {sum(stmts.values())}", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -16,6 +16,14 @@ other processes on the same cores still move it by +-20-30 %: with ``--repeat N`
 commits are run in turn N times (interleaved, so each sees the same load drift) and the
 medians are printed after the single runs.  The load average is printed beside each run.
 Slow: ~1-2 min per commit and repeat on a 2-core machine.
+
+``--second-clone``: the same commands in a *second* fresh clone of each commit, after a
+first one ran them, with the caches of a user's machine: ``NUMBA_CACHE_DIR`` unset (numba
+caches where the commit tells it to) and one ``MULTIFRIC_CACHE_DIR`` for both clones,
+empty before the first.  Up to dc8b63c and beyond, numba cached beside the sources, so
+the second clone compiled everything again; since the shared cache
+(``multifric._cachestamp.install_shared_cache``, one folder per version of the sources)
+it loads what the first clone compiled.
 """
 
 import os
@@ -36,11 +44,16 @@ def _child_cpu():
     return r.ru_utime + r.ru_stime
 
 
-def first_run(src: Path, argv, tmp: Path):
-    """(wall s, CPU s, return code) of ``multifric argv`` from ``src`` with empty caches."""
-    cache = Path(tempfile.mkdtemp(dir=tmp))
-    env = dict(os.environ, PYTHONPATH=str(src), NUMBA_CACHE_DIR=str(cache / "numba"),
-               MULTIFRIC_CACHE_DIR=str(cache / "multifric"))
+def first_run(src: Path, argv, tmp: Path, root: Path | None = None):
+    """(wall s, CPU s, return code) of ``multifric argv`` from ``src`` with empty caches,
+    or (``root`` given) with ``MULTIFRIC_CACHE_DIR=root`` and ``NUMBA_CACHE_DIR`` unset."""
+    if root is None:
+        cache = Path(tempfile.mkdtemp(dir=tmp))
+        env = dict(os.environ, PYTHONPATH=str(src), NUMBA_CACHE_DIR=str(cache / "numba"),
+                   MULTIFRIC_CACHE_DIR=str(cache / "multifric"))
+    else:
+        env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+        env.update(PYTHONPATH=str(src), MULTIFRIC_CACHE_DIR=str(root))
     code = ("import sys, multifric\n"
             f"assert multifric.__file__.startswith({str(src)!r}), multifric.__file__\n"
             "from multifric.cli import main\n"
@@ -52,6 +65,31 @@ def first_run(src: Path, argv, tmp: Path):
     if p.returncode:
         print(p.stderr[-2000:], file=sys.stderr)
     return wall, cpu, p.returncode
+
+
+def _clone(commit, dest):
+    subprocess.run(["git", "clone", "-q", str(REPO), str(dest)], check=True)
+    subprocess.run(["git", "-C", str(dest), "checkout", "-q", commit], check=True)
+    return subprocess.run(["git", "-C", str(dest), "rev-parse", "--short", "HEAD"],
+                          check=True, capture_output=True, text=True).stdout.strip()
+
+
+def second_clone(commits):
+    """Each commit: clone A runs the commands (empty cache root), then clone B."""
+    tmp = Path(tempfile.mkdtemp(prefix="mf-compile-"))
+    print("| commit | command | first clone CPU s / wall s | second clone CPU s / wall s |")
+    print("|---|---|---:|---:|")
+    for commit in commits:
+        root = tmp / f"cache-{commit}"
+        rev = _clone(commit, tmp / f"a-{commit}")
+        _clone(commit, tmp / f"b-{commit}")
+        for argv in COMMANDS:
+            cells = []
+            for side in ("a", "b"):
+                wall, cpu, rc = first_run(tmp / f"{side}-{commit}" / "src", argv, tmp, root)
+                cells.append(f"{cpu:.1f} / {wall:.1f}" + ("" if rc == 0 else f" (exit {rc})"))
+            print(f"| {rev} | `multifric {' '.join(argv)}` | {cells[0]} | {cells[1]} |",
+                  flush=True)
 
 
 def main(commits, repeat=1):
@@ -91,8 +129,13 @@ if __name__ == "__main__":
                                  "fresh clone with an empty numba cache")
     ap.add_argument("--repeat", type=int, default=1, metavar="N",
                     help="run the commits in turn N times and report medians")
+    ap.add_argument("--second-clone", action="store_true",
+                    help="time a second fresh clone after a first, with a user's caches")
     ap.add_argument("commits", nargs="*", default=["HEAD"])
     a = ap.parse_args()
     if a.repeat < 1:
         ap.error(f"--repeat={a.repeat}: must be >= 1")
-    main(a.commits, a.repeat)
+    if a.second_clone:
+        second_clone(a.commits)
+    else:
+        main(a.commits, a.repeat)

@@ -55,10 +55,14 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from .plugin import NG
+from ._cachestamp import install_shared_cache as _install_shared_cache
 from ._cachestamp import refresh as _refresh_numba_cache
 
 # before any compiled function here or in the loops that inline it is loaded
-# from numba's cache: drop that cache if any of their sources changed
+# from numba's cache: cache them in the folder shared by every copy of these
+# sources, and (for numba's in-tree cache, if that is used instead) drop the
+# cache if any of their sources changed
+_install_shared_cache()
 _refresh_numba_cache()
 
 BP_ADDR = 18
