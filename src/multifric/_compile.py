@@ -57,8 +57,10 @@ class CompileWatch(_ev.Listener):
             self._t0 = time.perf_counter()
             if not self.announced:
                 self.announced = True
+                from ._cachestamp import _INSTALLED
+                where = f" in {_INSTALLED[0]}" if _INSTALLED else ""
                 print(f"multifric: compiling the numba kernel (first run with an empty cache; "
-                      f"{COMPILE_ESTIMATE}; cached for later runs)",
+                      f"{COMPILE_ESTIMATE}; cached{where} for later runs)",
                       file=self.stream or sys.stderr, flush=True)
         self._depth += 1
 
