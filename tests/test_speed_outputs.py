@@ -182,6 +182,18 @@ def test_argparse_errors_are_one_line_exit_2(argv, capsys):
     assert err.count("\n") == 1 and "error:" in err and "usage:" not in err
 
 
+@pytest.mark.parametrize("cmd", ["run", "bench", "list", "reproduce"])
+def test_unknown_option_names_the_command_and_its_help(cmd, capsys):
+    # the error comes from the command the option was given to, pointing at its --help
+    argv = [cmd] + (["sphere"] if cmd in ("run", "bench") else []) + ["--bogus=1"]
+    with pytest.raises(SystemExit) as ex:
+        main(argv)
+    assert ex.value.code == 2
+    err = capsys.readouterr().err
+    assert err == (f"multifric {cmd}: error: unrecognized arguments: --bogus=1 "
+                   f"(see multifric {cmd} --help)\n")
+
+
 def test_negative_numbers_in_all_notations_are_values(capsys):
     # -.5, -2 and -1E-2 are values; each reaches its parameter's check
     for opt, val, name in (("--mu-s", "-.5", "mu_s"), ("--t-end", "-2", "t_end"),

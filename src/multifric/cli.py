@@ -561,15 +561,19 @@ def build_parser():
         prog="multifric",
         description="Rigid bodies on rough planes under Coulomb friction (Mitiguy & Banerjee 1999).")
     sub = ap.add_subparsers(dest="cmd", required=True)
+    ap.commands = {}
     for name, (add, _, hlp) in COMMANDS.items():
         p = sub.add_parser(name, help=hlp, description=hlp)
         add(p)
+        ap.commands[name] = p
     return ap
 
 
 def main(argv=None) -> int:
     ap = build_parser()
-    args = ap.parse_args(argv)
+    args, extra = ap.parse_known_args(argv)
+    if extra:   # named by the command they were given to, with its --help
+        ap.commands[args.cmd].error(f"unrecognized arguments: {' '.join(extra)}")
     handler = COMMANDS[args.cmd][1]
     try:
         return handler(args)
