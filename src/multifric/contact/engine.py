@@ -85,6 +85,8 @@ class _Model:
         # issue 10: the body pair whose touch fired again at the instant of its last
         # impact (a slow rebound, gap 0 to round-off): _make_events arms it lower
         self.bb_refire = set()
+        self.has_bb = bool(getattr(scene, "body_pairs", ()))
+        self.go_implicit = False    # the next segment by Radau (a stiff slip, see simulate)
 
     def tq(self, b, cks):
         """k -> (roll_phase, roll_dir, spin_phase, spin_sign) for solve_body (issue 11)."""
@@ -227,9 +229,35 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             y = _event_at(model, law, b, y, t, res, cause=None, initial=True)
         while t < t_end:
             events, meta = _make_events(model, y)
-            sol = solve_ivp(model.rhs, (t, t_end), y, method=method, rtol=rtol, atol=atol,
+            meth = method
+            if method == "DOP853" and model.has_bb:
+                # issue 10: a slowly slipping island contact makes the slip direction stiff
+                # (island.stiff_slips): DOP853 for at most STIFF_STEPS steps (runs within
+                # them are unchanged), then Radau until each such slip reaches 2 v_sw
+                stiff = _isl.stiff_slips(model, y)
+                if stiff and model.go_implicit:
+                    meth = STIFF_METHOD
+                    for k, bodies, v_sw in stiff:
+                        fn = (lambda t, yy, k=k, bodies=bodies, v=2.0 * v_sw: float(
+                            np.linalg.norm(_isl.island_solve(model, bodies, yy)[0].rows[k].vt))
+                            - v)
+                        fn.terminal, fn.direction = True, 1.0
+                        events.append(fn)
+                        meta.append(("stiffslip", k))
+                elif stiff:
+                    events.append(_StepBudget(STIFF_STEPS))
+                    meta.append(("stiffbudget", -1))
+                model.go_implicit = False
+            fun, calls = model.rhs, None
+            if meth != method:      # every RHS call counted (Jacobians' too; sol.nfev omits
+                calls = [0]         # Radau's and BDF's finite-difference ones)
+
+                def fun(t, yy, calls=calls):
+                    calls[0] += 1
+                    return model.rhs(t, yy)
+            sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
                             events=events or None, dense_output=True, max_step=max_step)
-            nfev += sol.nfev
+            nfev += sol.nfev if calls is None else calls[0]
             steps += max(len(sol.t) - 1, 0)
             res._add_segment(sol.t, sol.y, model, sol.sol)
             if sol.status == -1:
@@ -262,6 +290,11 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             if kind == "stop":          # issue 11: a scene's stop condition (e.g. lying flat)
                 status, message = scene.stop_when[k_or_b][0], scene.stop_when[k_or_b][2]
                 break
+            if kind == "stiffslip":     # the slip left the stiff range: back to `method`
+                continue
+            if kind == "stiffbudget":   # DOP853 at its stability limit: Radau from here
+                model.go_implicit = True
+                continue
             if kind == "bbtouch":       # issue 10: body-body impact (bodycontact.py)
                 model.bb_refire = {k_or_b} if n_at_instant > 1 else set()
                 y = bb_impact(model, law, y, t, res, k_or_b, _event_at,
@@ -278,6 +311,35 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
         status, message = e.status, str(e)
     res._finish(status, message, nfev, steps, time.perf_counter() - wall0, t)
     return res
+
+
+STIFF_METHOD = "LSODA"
+STIFF_STEPS = 100   # DOP853 steps a segment with a stiff slip takes before Radau takes over
+
+
+class _StepBudget:
+    """A terminal event that ends a segment at the end of its ``n``-th accepted step.
+
+    solve_ivp evaluates an event once at the segment start and once at each accepted
+    step's end (and, in a root search, only the events that changed sign); after
+    ``n`` steps it returns ``t_trip - t`` with ``t_trip`` that step's end: a sign change
+    whose root is the step end itself.  Until then it is 1 (no event, no effect on the
+    integration: a run within the budget is bit-identical to one without it).
+    """
+
+    terminal, direction = True, -1.0
+
+    def __init__(self, n):
+        self.n, self.calls, self.t_trip = int(n), 0, None
+
+    def __call__(self, t, y):
+        if self.t_trip is None:
+            self.calls += 1
+            if self.calls > self.n + 1:          # the first call is at the segment start
+                self.t_trip = float(t)
+            else:
+                return 1.0
+        return self.t_trip - float(t)
 
 
 def _make_events(model: _Model, y):

@@ -60,7 +60,7 @@ from .system import (OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, BodySolution,
 from .world import BODY_STATES
 
 __all__ = ["islands", "island_of", "island_view", "island_power", "island_events",
-           "island_event", "bb_history", "V_REST"]
+           "island_event", "bb_history", "V_REST", "stiff_slips"]
 
 V_REST = 1e-3      # m/s: a body-pair approach below this closes the pair (Zeno guard)
 
@@ -718,6 +718,53 @@ def island_power(model, y) -> float:
     return P
 
 
+STIFF_RATE = 1e4   # 1/s: a slip direction relaxing faster than this is a stiff segment
+# a slip-stop event below v_dir restarts the contact's mode search from stick (island_event);
+# False gives the rule before (keep slipping along v_t/|v_t|), for benchmarks/pair_impact_runs.py
+SLOW_STOP_FROM_REST = True
+
+
+def stiff_slips(model, y) -> list:
+    """The closed, slowly slipping island contacts whose slip direction is stiff.
+
+    A Coulomb slip's friction direction follows ``v_t/|v_t|`` (below ``v_dir`` the
+    engine's ``sign(v_t . d) v_t + v_dir d``): a slip direction off its equilibrium by
+    ``delta`` turns back at the rate ``lambda = a_f / max(|v_t|, v_dir)``, ``a_f =
+    mu_k tau1 ||G_tt||`` the friction's tangential acceleration of the contact points
+    (``G = B^T J W^-1 J^T B``, 1/kg; ``||G_tt||`` its tangential 2 x 2 block's 2-norm).
+    An explicit integrator's step is then bounded by its stability, ``h ~ 6/lambda``,
+    whatever the tolerance: a slow slip onset (a cone reached at a small rate, ``|v_t|``
+    growing as ``c s^2``) costs ``~ a_f / (3 sqrt(c v_dir))`` DOP853 steps, which has no
+    bound as ``c -> 0`` (a run of the pair-impact property: 792 steps of 2.5e-7 s).
+
+    Returns ``[(key, bodies, v_sw)]``: each contact slipping at ``|v_t| < v_sw = a_f /
+    STIFF_RATE`` (m/s), i.e. ``lambda > STIFF_RATE``, and not slowing down
+    (``v_t . a_t >= 0``, or ``|v_t| <= v_dir``: an onset, a slip from rest); the engine integrates such a
+    segment with an implicit method (Radau) until every one of them reaches ``2 v_sw``.
+    """
+    out = []
+    done = set()
+    for b, bodies in islands(model).items():
+        if bodies in done:
+            continue
+        done.add(bodies)
+        ik, sol = island_solve(model, bodies, y)
+        for k, ph, e in sol.closed:
+            r = ik.rows[k]
+            if ph != SLIP or e is None or r.law.mu_k == 0.0:
+                continue
+            G = r.B.T @ r.J @ ik.Winv @ r.J.T @ r.B
+            a_f = r.law.mu_k * max(float(sol.tau[k][0]), 0.0) * float(np.linalg.norm(G[1:, 1:], 2))
+            v_sw = a_f / STIFF_RATE
+            # a slip speeding up (or from rest): a slip slowing down reaches its stop (or
+            # re-aims its held direction) in a few DOP853 steps of log(|v_t| / v_dir)
+            a = contact_acc(ik, sol, k)
+            sp = float(np.linalg.norm(r.vt))
+            if sp < v_sw and (sp <= model.v_dir or float(r.vt @ a) >= 0.0):
+                out.append((k, bodies, v_sw))
+    return out
+
+
 def island_events(model, y, add):
     """Register the closed body pairs' events (lift-off, cone, slip stop) with ``add``."""
     nc = _nc(model)
@@ -852,6 +899,16 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
         if sp > 100 * tol.v:
             model.dref[k] = ik.rows[k].vt / sp
             return y
+        law_k = ik.rows[k].law
+        if (SLOW_STOP_FROM_REST and k in phases and sp <= model.v_dir
+                and not (law_k.frictionless or law_k.mu_s == 0.0)):
+            # the slip's direction turned across its held d at a speed below v_dir, where
+            # the friction is held along d (not -v_t/|v_t|): a slip there can circle at a
+            # constant tiny speed, its friction at 90 deg to v_t, re-aimed every few ns for
+            # ever (a run of the pair-impact property: 5e-8 m/s, an event every ~50 ns).
+            # Coulomb's answer at ~0 speed is the mode from rest: stick if the cone holds
+            # the contact, else the search's slip opposite to the sticking force
+            phases[k] = (STICK, None)
     new, sol = find_island_mode(model, ik, cand, phases, prefer_open)
     for k in ik.rows:
         ph, e = new.get(k, (OPEN, None))
