@@ -335,7 +335,7 @@ class _StepBudget:
     def __call__(self, t, y):
         if self.t_trip is None:
             self.calls += 1
-            if self.calls > self.n + 1:          # the first call is at the segment start
+            if self.calls > self.n:     # call 1 is at the segment start, call n + 1 at step n
                 self.t_trip = float(t)
             else:
                 return 1.0

@@ -1,0 +1,149 @@
+"""Bounded cost after an e_n = 0 frictional body-pair impact (issue 10's known limit).
+
+Two draws of the whole-run pair-impact property (tests/properties/
+test_pair_impact_properties.py, its strategy run by benchmarks/pair_impact_runs.py) that
+ran 12,519 RHS calls (11 s) and more than 60 s for 10 ms of simulated time:
+
+* ``slow-onset`` (seed 0, draw 438): after the impact the pair reaches its cone and slips
+  from rest, the slip speed growing as ~75 s^2 m/s^3.  The friction direction then relaxes
+  at ``mu_k tau1 ||G_tt|| / max(|v_t|, v_dir)`` ~ 2e7 /s: DOP853 ran at its stability
+  limit, 792 steps of 2.5e-7 s.  Now: 100 DOP853 steps, then LSODA until the slip is fast
+  (``island.stiff_slips``).
+* ``circling-stop`` (seed 1, draw 439): the pair's slip stops at ~1e-7 m/s, below v_dir,
+  where the engine holds the friction along the slip's onset direction d.  The held
+  friction turned the tiny slip by 90 deg, the slip-stop event re-aimed d, and again, every
+  ~50 ns for ever.  Now a slip stop below v_dir restarts the contact from stick.
+
+Checks: the run completes; Coulomb's conditions at every closed sample of the pair
+(tau1 >= 0, sticking in the cone, slipping with ``|F_t| = mu tau1``), the closed pair's gap
+at 0, nothing left approaching at the end, E + E_diss constant; and bounds on the cost
+counters (nfev, events) - not on the wall time - that the old code exceeds severalfold.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import multifric as mf
+from multifric.contact.bodycontact import bb_kin
+from multifric.contact.engine import _StepBudget
+from multifric.rotation import quat_to_C
+
+from test_bodycontact_onset import GAP, _scene
+
+# (on a floor?, Ra, Rb, ma, mb, Ia, Ib, mass-centre offset of A, qa, d (B -> A), U, vt,
+#  wa, wb, vb, impact spec, mu pair, mu floor): the property's draws, exact floats
+CASES = {
+    "slow-onset": (
+        True, 0.09999999999999999, 0.1, 3.32687615830111, 0.7249842156284759,
+        (0.0125736331737507, 0.009502551296804437, 0.020175674211194247),
+        (0.0027400134992481414, 0.002070771309353798, 0.004396630546731179),
+        (-0.006101146338802634, 0.004494022162791885, -0.02047066555769597),
+        (0.36065602283082215, -0.38071382634122664, 0.7373860330392468, -0.4257300246718792),
+        (0.25364191388055785, -0.668430131328996, 0.6991902023444758), 0.3,
+        (0.006315393861709786, 0.08968930300285884, 0.08345251950522338),
+        (9.846658814570246, -12.678249547440004, 4.534784159054619e-163), (0.0, 0.0, -0.0),
+        (0.0, 0.0, 0.0), "superball:0.0,7.171615664643725e-80", 1.103441690361693,
+        0.18063153487315667),
+    "circling-stop": (
+        True, 0.052278452727551265, 0.07692017890541904, 0.5, 1.5,
+        (0.00019661846941480826, 0.0003044033414065762, 0.00035350289189141126),
+        (0.0012769699759642718, 0.0019769960000010243, 0.0022958808534386753),
+        (6.2921169859854976e-198, -1.0776141123215246e-296, -3.0161044024253245e-198),
+        (-0.4051646109167122, 0.8603195139262284, 3.519096211325244e-82, 0.30934119030359913),
+        (0.4786127582320472, 0.7287871849460547, 0.4896928289406708), 0.625,
+        (-0.035744258035098994, -0.06988611302381076, 0.1389437571584799),
+        (-35.460736106970465, 32.25623496911682, 3.6312202271514494e-152), (0.0, 0.0, 0.0),
+        (0.0, 0.0, 0.0), "newton:0.0", 0.5, 3.6312202271514494e-152),
+}
+# measured on this code: slow-onset 2,826 RHS calls, 6 events; circling-stop 1,854 and 6.
+# Before: 12,519 and (circling-stop) > 60 s, an event every ~50 ns (10,000 events in 0.5 ms)
+NFEV_MAX = {"slow-onset": 5000, "circling-stop": 4000}
+EVENTS_MAX = 20
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_slow_post_impact_runs_end_in_bounded_cost_keeping_coulomb_and_the_books(name):
+    c = CASES[name]
+    sc = _scene(*c)
+    mu = c[16]
+    res = mf.contact.simulate(sc, GAP / c[10] + 0.01)
+    assert res.status == "completed", res.message
+    assert res.t_final == pytest.approx(GAP / c[10] + 0.01, rel=1e-15)
+    assert res.nfev <= NFEV_MAX[name], res.nfev
+    assert res.n_events <= EVENTS_MAX, [(e.t, e.kind) for e in res.events]
+    pair = sc.body_pairs[0]
+    assert res.events_of("impact", pair.name)
+    tau, phase = res.bb_tau[:, 0], res.bb_phase[:, 0]
+    scale = max(c[3], c[4]) * 10.0          # N: the forces here are 1-13 N
+    closed = np.nonzero(phase != "open")[0]
+    assert closed.size > 3
+    for i in closed:
+        t = tau[i]
+        assert t[0] >= -1e-9 * scale        # tau1 >= 0 (the search's tol.force)
+        if phase[i] == "stick":
+            assert math.hypot(t[1], t[2]) <= mu * t[0] + 1e-9 * scale
+        else:
+            # 1e-9 relative (the onset tests measure 8e-16)
+            assert abs(math.hypot(t[1], t[2]) - mu * t[0]) <= 1e-9 * mu * t[0] + 1e-12 * scale
+        # closed: the gap stays at 0 to the integration tolerance (rtol 1e-10 of ~0.2 m)
+        assert abs(bb_kin(sc, pair, res.y[i])[0]) <= 1e-9
+    # nothing approaching at the end: the pair's and B's floor contact's normal speeds are
+    # >= -1e-7 m/s (10x the engine's tol.v = 1e-8 m/s, margin for the recomputation)
+    y = res.y[-1]
+    gap, n, ra, rb = bb_kin(sc, pair, y)
+    vel = []
+    for b, r in ((pair.a, ra), (pair.b, rb)):
+        _, q, v, wB = (a[-1] for a in res.body_state(b))
+        vel.append(v + np.cross(quat_to_C(q) @ wB, r))
+    assert gap > 1e-9 or float(n @ (vel[0] - vel[1])) >= -1e-7
+    kB = res.k("B/s@ground")
+    assert res.gap[-1, kB] > 1e-9 or abs(res.y[-1, 7]) <= 1e-7   # B's v_x (floor normal x)
+    # E + E_diss constant (event location at rtol 1e-10; measured <= 5e-12)
+    assert res.energy_drift <= 1e-9
+    assert np.all(np.diff(res.E_diss) >= -1e-10 * float(np.max(res.E + res.E_diss)))
+
+
+def test_circling_stop_sticks_where_the_slip_stops():
+    # the slow stop's outcome: the pair sticks once (no slip re-aimed below v_dir), and the
+    # slip speed at that stick is below v_dir = 1e-6 m/s
+    c = CASES["circling-stop"]
+    sc = _scene(*c)
+    res = mf.contact.simulate(sc, GAP / c[10] + 0.01)
+    pair = sc.body_pairs[0].name
+    st = res.events_of("stick", pair)
+    assert len(st) == 1
+    i = int(np.searchsorted(res.t, st[0].t, side="left"))
+    sl = res.bb_phase[:, 0] == "slip"
+    assert sl[:i].any() and not sl[i + 1:].any()
+    y = res.y[i]
+    gap, n, ra, rb = bb_kin(sc, sc.body_pairs[0], y)
+    vel = []
+    for b, r in ((sc.body_pairs[0].a, ra), (sc.body_pairs[0].b, rb)):
+        _, q, v, wB = (a[i] for a in res.body_state(b))
+        vel.append(v + np.cross(quat_to_C(q) @ wB, r))
+    vc = vel[0] - vel[1]
+    assert float(np.linalg.norm(vc - n * (n @ vc))) <= 1e-6
+
+
+def test_step_budget_event_ends_at_a_step_end_and_changes_nothing_before():
+    # the budget event is evaluated at step ends only: with it, DOP853 takes the very same
+    # steps (bit-identical states) and stops at the end of the n-th one
+    def f(t, y):
+        return np.array([y[1], -y[0] - 0.1 * y[1] * y[0] ** 2])
+
+    ref = solve_ivp(f, (0.0, 20.0), [1.0, 0.0], method="DOP853", rtol=1e-10, atol=1e-12)
+    n = 7
+    assert len(ref.t) > n + 5
+    got = solve_ivp(f, (0.0, 20.0), [1.0, 0.0], method="DOP853", rtol=1e-10, atol=1e-12,
+                    events=[_StepBudget(n)])
+    assert got.status == 1
+    assert np.array_equal(got.t[:n + 1], ref.t[:n + 1])
+    assert np.array_equal(got.y[:, :n + 1], ref.y[:, :n + 1])
+    assert got.t_events[0][0] == ref.t[n]
+    assert got.t[-1] == ref.t[n]
+    free = solve_ivp(f, (0.0, 20.0), [1.0, 0.0], method="DOP853", rtol=1e-10, atol=1e-12,
+                     events=[_StepBudget(10 ** 6)])
+    assert free.status == 0 and np.array_equal(free.y, ref.y)
