@@ -30,6 +30,12 @@ the slip speed is far below it: without it, the direction's dynamics
 (rate ~ mu g / |v_t|) make the first steps after a slip onset ~1e-11 s.
 The direction is exact when the slip does not turn (every built-in scene);
 otherwise it differs from v_t/|v_t| by at most ~v_dir/|v_t| rad.
+
+The direction's rate ``mu_k tau1 ||G_tt|| / max(|v_t|, v_dir)`` stays: a slow slip
+onset in an island (a body pair reaching its cone at a small rate) kept DOP853 at its
+stability limit for thousands of steps.  Such a segment (:func:`island.stiff_slips`)
+gets ``STIFF_STEPS`` DOP853 steps (a run within them is unchanged), then
+``STIFF_METHOD`` (LSODA) until the slip is fast; single bodies never switch.
 """
 
 from __future__ import annotations
@@ -86,7 +92,7 @@ class _Model:
         # impact (a slow rebound, gap 0 to round-off): _make_events arms it lower
         self.bb_refire = set()
         self.has_bb = bool(getattr(scene, "body_pairs", ()))
-        self.go_implicit = False    # the next segment by Radau (a stiff slip, see simulate)
+        self.go_implicit = False    # the next segment by STIFF_METHOD (a stiff slip: simulate)
 
     def tq(self, b, cks):
         """k -> (roll_phase, roll_dir, spin_phase, spin_sign) for solve_body (issue 11)."""
@@ -233,7 +239,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             if method == "DOP853" and model.has_bb:
                 # issue 10: a slowly slipping island contact makes the slip direction stiff
                 # (island.stiff_slips): DOP853 for at most STIFF_STEPS steps (runs within
-                # them are unchanged), then Radau until each such slip reaches 2 v_sw
+                # them are unchanged), then STIFF_METHOD until each such slip reaches 2 v_sw
                 stiff = _isl.stiff_slips(model, y)
                 if stiff and model.go_implicit:
                     meth = STIFF_METHOD
@@ -292,7 +298,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 break
             if kind == "stiffslip":     # the slip left the stiff range: back to `method`
                 continue
-            if kind == "stiffbudget":   # DOP853 at its stability limit: Radau from here
+            if kind == "stiffbudget":   # DOP853 at its stability limit: LSODA from here
                 model.go_implicit = True
                 continue
             if kind == "bbtouch":       # issue 10: body-body impact (bodycontact.py)
@@ -313,8 +319,12 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
     return res
 
 
+# issue 10: a segment whose island slips slowly (island.stiff_slips) runs STIFF_STEPS DOP853
+# steps, then STIFF_METHOD.  LSODA (Adams / BDF, switching on detected stiffness) because on
+# the property's slow draws it was the cheapest of Radau, BDF and LSODA (2,826 RHS calls
+# against 4,300 and 2,482) while BDF moved the final states by 2e-9 (LSODA 4e-10, Radau 5e-12)
 STIFF_METHOD = "LSODA"
-STIFF_STEPS = 100   # DOP853 steps a segment with a stiff slip takes before Radau takes over
+STIFF_STEPS = 100
 
 
 class _StepBudget:

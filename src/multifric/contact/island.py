@@ -740,7 +740,8 @@ def stiff_slips(model, y) -> list:
     Returns ``[(key, bodies, v_sw)]``: each contact slipping at ``|v_t| < v_sw = a_f /
     STIFF_RATE`` (m/s), i.e. ``lambda > STIFF_RATE``, and not slowing down
     (``v_t . a_t >= 0``, or ``|v_t| <= v_dir``: an onset, a slip from rest); the engine integrates such a
-    segment with an implicit method (Radau) until every one of them reaches ``2 v_sw``.
+    segment, past a budget of DOP853 steps, with a stiff method (LSODA) until every one
+    of them reaches ``2 v_sw`` (engine.STIFF_STEPS, engine.STIFF_METHOD).
     """
     out = []
     done = set()
