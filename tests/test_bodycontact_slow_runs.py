@@ -147,3 +147,49 @@ def test_step_budget_event_ends_at_a_step_end_and_changes_nothing_before():
     free = solve_ivp(f, (0.0, 20.0), [1.0, 0.0], method="DOP853", rtol=1e-10, atol=1e-12,
                      events=[_StepBudget(10 ** 6)])
     assert free.status == 0 and np.array_equal(free.y, ref.y)
+
+
+# seed 5, draw 450: a heavy eccentric ball A (1.1 kg) strikes a light ball B (0.1 kg) that
+# sticks on the floor; A is left slipping on B.  The old code stopped "inconsistent" at the
+# impact instant: a trial stage of DOP853's first step (too long a step) had no solution.
+JAM = (True, 0.05464346518820669, 0.05787541383613949, 1.1, 0.1,
+       (0.0009174727205144915, 0.001226995002511491, 0.00076575844118136),
+       (9.356474312611483e-05, 0.00012513012066738712, 7.80927762142181e-05),
+       (0.009736260227913813, -0.01278870638448116, 0.010293105029294168),
+       (0.3457055790513516, 0.6191650902258645, 0.19035209154733337, -0.6788875642563521),
+       (0.36970394167451937, -0.7339960161267396, -0.5697094380650531), 0.9,
+       (0.0690041614309091, 0.11729074240389104, -0.10633460345295233),
+       (33.31532151679603, -0.013368173397452665, -1e-05), (0.0, 0.0, -0.0), (0.0, 0.0, 0.0),
+       "superball:0.0,-0.5704265035807196", 1.2785627215548745, 0.7701759400306547)
+
+
+def test_coupled_painleve_jam_is_a_located_stop_after_the_real_trajectory():
+    sc = _scene(*JAM)
+    mu, mu_p = JAM[16], JAM[17]
+    res = mf.contact.simulate(sc, GAP / JAM[10] + 0.01)
+    pair = sc.body_pairs[0].name
+    t_imp = res.events_of("impact", pair)[0].t
+    # the run integrates the slip on past the impact (the old stop was at t_imp itself)
+    # until the coupled system jams: the slip's normal compliance with B's floor contact
+    # held, A_nn - A_no A_oo^-1 A_on, falls to 0 (the slipping row's own A_nn is 12.9 1/kg)
+    assert res.status == "painleve", res.message
+    assert res.t_final - t_imp > 5e-4                     # measured 1.03e-3 s
+    assert f"Painleve case at contact {pair}:" in res.message
+    assert "B/s@ground (stick)" in res.message and "t = 0.0053" in res.message
+    a_eff = float(res.message.split("A_nn = ")[1].split(" ")[0])
+    own = float(res.message.split("own A_nn = ")[1].split(" ")[0])
+    # reached to round-off: |A_eff| <= 1e-6 of the row's own (measured -1.6e-8 of 12.9)
+    assert a_eff <= 0.0 and abs(a_eff) <= 1e-6 * own
+    # on the way the forces grow without bound (tau1 ~ 1 / A_eff): dynamic jamming
+    sl = res.bb_phase[:, 0] == "slip"
+    tau1 = res.bb_tau[sl, 0, 0]
+    assert tau1[0] < 2.0 and tau1[-1] > 1e6                # N (measured 0.95 -> 8.6e6)
+    assert res.nfev <= 4000                                # measured 1,564
+    # Coulomb up to the stop: the pair slips with |F_t| = mu tau1, B sticks in its cone
+    t = res.bb_tau[sl, 0]
+    assert np.allclose(np.hypot(t[:, 1], t[:, 2]), mu * t[:, 0], rtol=1e-9, atol=0)
+    kB = res.k("B/s@ground")
+    tf = res.tau[sl, kB]
+    assert np.all(tf[:, 0] > 0)
+    assert np.all(np.hypot(tf[:, 1], tf[:, 2]) <= mu_p * tf[:, 0] * (1 + 1e-12))
+    assert res.energy_drift <= 1e-9                        # measured 3.8e-15

@@ -93,6 +93,7 @@ class _Model:
         self.bb_refire = set()
         self.has_bb = bool(getattr(scene, "body_pairs", ()))
         self.go_implicit = False    # the next segment by STIFF_METHOD (a stiff slip: simulate)
+        self.rhs_error = None       # (t, SimulationError) of the last inconsistent island RHS
 
     def tq(self, b, cks):
         """k -> (roll_phase, roll_dir, spin_phase, spin_sign) for solve_body (issue 11)."""
@@ -146,11 +147,23 @@ class _Model:
                                    tq=self.tq(b, cks))
 
     def rhs(self, t, y):
+        if self.rhs_error is not None and not np.all(np.isfinite(y)):
+            return np.full_like(y, math.nan)    # a later stage of a step already rejected
         dy = np.zeros_like(y)
         ediss = 0.0
         for b in range(self.scene.nb):
             o = BODY_STATES * b
-            bk, cks, sol = self.solve(b, y)
+            try:
+                bk, cks, sol = self.solve(b, y)
+            except SimulationError as e:
+                if e.status != "inconsistent" or not _isl.island_of(self, b):
+                    raise
+                # an island's closed contacts with no solution at this state: at a trial
+                # stage of a step (too long a step past a singular configuration) the NaN
+                # makes DOP853 reject the step and shorten it; simulate reports the stop,
+                # located, only if the integration cannot step on (issue 10)
+                self.rhs_error = (float(t), e)
+                return np.full_like(y, math.nan)
             dy[o:o + 3] = bk.v
             dy[o + 3:o + 7] = _quat_rate(y[o + 3:o + 7], bk.wB)
             dy[o + 7:o + 10] = sol.udot[:3]
@@ -267,8 +280,25 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             steps += max(len(sol.t) - 1, 0)
             res._add_segment(sol.t, sol.y, model, sol.sol)
             if sol.status == -1:
+                if model.rhs_error is not None:     # the island has no solution ahead
+                    te, e = model.rhs_error
+                    status, where = e.status, ""
+                    jam = getattr(e, "painleve_at", None)
+                    if jam is not None:
+                        # the coupled Painleve case: a frictional slip whose normal
+                        # compliance, the island's other closed contacts held, fell to 0
+                        # (its forces grew without bound on the way: dynamic jamming)
+                        status = "painleve"
+                        where = (f"Painleve case at contact {jam[0]}: A_nn = {jam[1]:.3g} "
+                                 f"<= 0 with the island's other closed contacts held (the "
+                                 f"row's own A_nn = {jam[2]:.3g} 1/kg): ")
+                    message = (f"{where}{e} - at t = {te:.12g} s, {te - sol.t[-1]:.3g} s past "
+                               f"the last step (t = {sol.t[-1]:.12g} s); the integration "
+                               f"cannot step on ({sol.message})")
+                    break
                 status, message = "failed", sol.message
                 break
+            model.rhs_error = None
             if sol.status == 0:
                 t = t_end
                 y = sol.y[:, -1]

@@ -272,8 +272,10 @@ def solve_island(ik: IslandKin, closed) -> IslandSolution:
     lam -= Vt[:rank].T @ ((Uu.T @ (A @ lam - rhsA))[:rank] / s[:rank])
     res = A @ lam - rhsA
     if np.linalg.norm(res) > 1e-8 * (np.linalg.norm(rhsA) + ik.scale / ik.M):
-        raise SimulationError("inconsistent", f"island {ik.bodies}: the closed contacts' "
-                              f"constraints are inconsistent (residual {np.linalg.norm(res):.3g})")
+        msg, jam = _inconsistent_message(ik, closed, offsets, A, s, res, rhsA)
+        err = SimulationError("inconsistent", msg)
+        err.painleve_at = jam           # (contact name, effective A_nn, own A_nn) or None
+        raise err
     sol.udot = ik.wQ + WX @ lam
     sol.lam, sol.offsets, sol.A = lam, offsets, A
     for (key, phase, e), o in zip(closed, offsets):
@@ -286,6 +288,36 @@ def solve_island(ik: IslandKin, closed) -> IslandSolution:
         sol.tau[key] = t
         sol.F[key] = r.B @ t
     return sol
+
+
+def _inconsistent_message(ik, closed, offsets, A, s, res, rhsA) -> str:
+    """The located, numbered message of an island whose closed-contact system has no solution.
+
+    Names each closed contact with its phase, the residual against the right-hand side,
+    the extreme singular values of ``A = Y W^-1 X`` (1/kg) and, for each slipping contact,
+    its effective normal compliance with the other contacts held, the Schur complement
+    ``A_nn - A_no A_oo^+ A_on`` (1/kg): <= 0 is the Painleve-like case of the coupled
+    system (the slip's friction makes the normal force unable to hold the gap shut,
+    though the slipping row's own ``A_nn`` is positive).  Returns ``(message, jam)``,
+    ``jam = (name, effective A_nn, own A_nn)`` of the first such frictional slip, or None.
+    """
+    jam = None
+    names = ", ".join(f"{ik.rows[k].name} ({PHASE_NAMES[int(p)]})" for k, p, _ in closed)
+    parts = [f"island {ik.bodies}: the closed contacts' constraints are inconsistent "
+             f"(residual {np.linalg.norm(res):.3g} of {np.linalg.norm(rhsA):.3g} m/s^2; "
+             f"contacts {names}; singular values of A {s[0]:.3g} .. {s[-1]:.3g} 1/kg)"]
+    for (k, p, _), o in zip(closed, offsets):
+        if p not in (SLIP, REG) or A.shape[0] == 1:
+            parts.append(f"A_nn at {ik.rows[k].name} {A[o, o]:.3g}" if p in (SLIP, REG) else "")
+            continue
+        rest = [i for i in range(A.shape[0]) if i != o]
+        a_eff = A[o, o] - A[o, rest] @ np.linalg.pinv(A[np.ix_(rest, rest)]) @ A[rest, o]
+        parts.append(f"at {ik.rows[k].name} (slip) A_nn {A[o, o]:.3g}, with the others held "
+                     f"{a_eff:.3g} 1/kg" + (" <= 0: no consistent normal force" if a_eff <= 0
+                                            else ""))
+        if a_eff <= 0 and ik.rows[k].law.mu_k > 0 and jam is None:
+            jam = (ik.rows[k].name, float(a_eff), float(A[o, o]))
+    return "; ".join(p for p in parts if p), jam
 
 
 def contact_acc(ik, sol, key):
