@@ -58,7 +58,7 @@ CASES = {
         (-35.460736106970465, 32.25623496911682, 3.6312202271514494e-152), (0.0, 0.0, 0.0),
         (0.0, 0.0, 0.0), "newton:0.0", 0.5, 3.6312202271514494e-152),
 }
-# measured on this code: slow-onset 2,826 RHS calls, 6 events; circling-stop 1,854 and 6.
+# measured on this code: slow-onset 2,563 RHS calls, 6 events; circling-stop 1,839 and 6.
 # Before: 12,519 and (circling-stop) > 60 s, an event every ~50 ns (10,000 events in 0.5 ms)
 NFEV_MAX = {"slow-onset": 5000, "circling-stop": 4000}
 EVENTS_MAX = 20
@@ -101,7 +101,7 @@ def test_slow_post_impact_runs_end_in_bounded_cost_keeping_coulomb_and_the_books
     assert gap > 1e-9 or float(n @ (vel[0] - vel[1])) >= -1e-7
     kB = res.k("B/s@ground")
     assert res.gap[-1, kB] > 1e-9 or abs(res.y[-1, 7]) <= 1e-7   # B's v_x (floor normal x)
-    # E + E_diss constant (event location at rtol 1e-10; measured <= 5e-12)
+    # E + E_diss constant (event location at rtol 1e-10; measured <= 3.2e-12)
     assert res.energy_drift <= 1e-9
     assert np.all(np.diff(res.E_diss) >= -1e-10 * float(np.max(res.E + res.E_diss)))
 
