@@ -350,9 +350,10 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
 
 
 # issue 10: a segment whose island slips slowly (island.stiff_slips) runs STIFF_STEPS DOP853
-# steps, then STIFF_METHOD.  LSODA (Adams / BDF, switching on detected stiffness) because on
-# the property's slow draws it was the cheapest of Radau, BDF and LSODA (2,826 RHS calls
-# against 4,300 and 2,482) while BDF moved the final states by 2e-9 (LSODA 4e-10, Radau 5e-12)
+# steps, then STIFF_METHOD.  LSODA (Adams / BDF, switching on detected stiffness): on the
+# slowest property draw and on the ball-falling-on-a-ball test it took 2,826 and 2,904 RHS
+# calls, Radau 4,300 and 13,190, BDF 2,482 and 3,808; it moved the final states by <= 4.6e-10
+# (BDF 2.1e-9, Radau 1.9e-10).  (Measured with a 101-step budget, Jacobians counted.)
 STIFF_METHOD = "LSODA"
 STIFF_STEPS = 100
 

@@ -290,7 +290,7 @@ def solve_island(ik: IslandKin, closed) -> IslandSolution:
     return sol
 
 
-def _inconsistent_message(ik, closed, offsets, A, s, res, rhsA) -> str:
+def _inconsistent_message(ik, closed, offsets, A, s, res, rhsA) -> tuple:
     """The located, numbered message of an island whose closed-contact system has no solution.
 
     Names each closed contact with its phase, the residual against the right-hand side,
@@ -771,9 +771,9 @@ def stiff_slips(model, y) -> list:
 
     Returns ``[(key, bodies, v_sw)]``: each contact slipping at ``|v_t| < v_sw = a_f /
     STIFF_RATE`` (m/s), i.e. ``lambda > STIFF_RATE``, and not slowing down
-    (``v_t . a_t >= 0``, or ``|v_t| <= v_dir``: an onset, a slip from rest); the engine integrates such a
-    segment, past a budget of DOP853 steps, with a stiff method (LSODA) until every one
-    of them reaches ``2 v_sw`` (engine.STIFF_STEPS, engine.STIFF_METHOD).
+    (``v_t . a_t >= 0``, or ``|v_t| <= v_dir``: an onset, a slip from rest); the engine
+    integrates such a segment, past a budget of DOP853 steps, with a stiff method (LSODA)
+    until every one of them reaches ``2 v_sw`` (engine.STIFF_STEPS, engine.STIFF_METHOD).
     """
     out = []
     done = set()
@@ -787,7 +787,8 @@ def stiff_slips(model, y) -> list:
             if ph != SLIP or e is None or r.law.mu_k == 0.0:
                 continue
             G = r.B.T @ r.J @ ik.Winv @ r.J.T @ r.B
-            a_f = r.law.mu_k * max(float(sol.tau[k][0]), 0.0) * float(np.linalg.norm(G[1:, 1:], 2))
+            a_f = (r.law.mu_k * max(float(sol.tau[k][0]), 0.0)
+                   * float(np.linalg.norm(G[1:, 1:], 2)))      # m/s^2
             v_sw = a_f / STIFF_RATE
             # a slip speeding up (or from rest): a slip slowing down reaches its stop (or
             # re-aims its held direction) in a few DOP853 steps of log(|v_t| / v_dir)
