@@ -30,6 +30,12 @@ the slip speed is far below it: without it, the direction's dynamics
 (rate ~ mu g / |v_t|) make the first steps after a slip onset ~1e-11 s.
 The direction is exact when the slip does not turn (every built-in scene);
 otherwise it differs from v_t/|v_t| by at most ~v_dir/|v_t| rad.
+
+The direction's rate ``mu_k tau1 ||G_tt|| / max(|v_t|, v_dir)`` stays: a slow slip
+onset in an island (a body pair reaching its cone at a small rate) kept DOP853 at its
+stability limit for thousands of steps.  Such a segment (:func:`island.stiff_slips`)
+gets ``STIFF_STEPS`` DOP853 steps (a run within them is unchanged), then
+``STIFF_METHOD`` (LSODA) until the slip is fast; single bodies never switch.
 """
 
 from __future__ import annotations
@@ -85,6 +91,9 @@ class _Model:
         # issue 10: the body pair whose touch fired again at the instant of its last
         # impact (a slow rebound, gap 0 to round-off): _make_events arms it lower
         self.bb_refire = set()
+        self.has_bb = bool(getattr(scene, "body_pairs", ()))
+        self.go_implicit = False    # the next segment by STIFF_METHOD (a stiff slip: simulate)
+        self.rhs_error = None       # (t, SimulationError) of the last inconsistent island RHS
 
     def tq(self, b, cks):
         """k -> (roll_phase, roll_dir, spin_phase, spin_sign) for solve_body (issue 11)."""
@@ -138,11 +147,23 @@ class _Model:
                                    tq=self.tq(b, cks))
 
     def rhs(self, t, y):
+        if self.rhs_error is not None and not np.all(np.isfinite(y)):
+            return np.full_like(y, math.nan)    # a later stage of a step already rejected
         dy = np.zeros_like(y)
         ediss = 0.0
         for b in range(self.scene.nb):
             o = BODY_STATES * b
-            bk, cks, sol = self.solve(b, y)
+            try:
+                bk, cks, sol = self.solve(b, y)
+            except SimulationError as e:
+                if e.status != "inconsistent" or not _isl.island_of(self, b):
+                    raise
+                # an island's closed contacts with no solution at this state: at a trial
+                # stage of a step (too long a step past a singular configuration) the NaN
+                # makes DOP853 reject the step and shorten it; simulate reports the stop,
+                # located, only if the integration cannot step on (issue 10)
+                self.rhs_error = (float(t), e)
+                return np.full_like(y, math.nan)
             dy[o:o + 3] = bk.v
             dy[o + 3:o + 7] = _quat_rate(y[o + 3:o + 7], bk.wB)
             dy[o + 7:o + 10] = sol.udot[:3]
@@ -227,14 +248,57 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             y = _event_at(model, law, b, y, t, res, cause=None, initial=True)
         while t < t_end:
             events, meta = _make_events(model, y)
-            sol = solve_ivp(model.rhs, (t, t_end), y, method=method, rtol=rtol, atol=atol,
+            meth = method
+            if method == "DOP853" and model.has_bb:
+                # issue 10: a slowly slipping island contact makes the slip direction stiff
+                # (island.stiff_slips): DOP853 for at most STIFF_STEPS steps (runs within
+                # them are unchanged), then STIFF_METHOD until each such slip reaches 2 v_sw
+                stiff = _isl.stiff_slips(model, y)
+                if stiff and model.go_implicit:
+                    meth = STIFF_METHOD
+                    for k, bodies, v_sw in stiff:
+                        fn = (lambda t, yy, k=k, bodies=bodies, v=2.0 * v_sw: float(
+                            np.linalg.norm(_isl.island_solve(model, bodies, yy)[0].rows[k].vt))
+                            - v)
+                        fn.terminal, fn.direction = True, 1.0
+                        events.append(fn)
+                        meta.append(("stiffslip", k))
+                elif stiff:
+                    events.append(_StepBudget(STIFF_STEPS))
+                    meta.append(("stiffbudget", -1))
+                model.go_implicit = False
+            fun, calls = model.rhs, None
+            if meth != method:      # every RHS call counted (Jacobians' too; sol.nfev omits
+                calls = [0]         # Radau's and BDF's finite-difference ones)
+
+                def fun(t, yy, calls=calls):
+                    calls[0] += 1
+                    return model.rhs(t, yy)
+            sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
                             events=events or None, dense_output=True, max_step=max_step)
-            nfev += sol.nfev
+            nfev += sol.nfev if calls is None else calls[0]
             steps += max(len(sol.t) - 1, 0)
             res._add_segment(sol.t, sol.y, model, sol.sol)
             if sol.status == -1:
+                if model.rhs_error is not None:     # the island has no solution ahead
+                    te, e = model.rhs_error
+                    status, where = e.status, ""
+                    jam = getattr(e, "painleve_at", None)
+                    if jam is not None:
+                        # the coupled Painleve case: a frictional slip whose normal
+                        # compliance, the island's other closed contacts held, fell to 0
+                        # (its forces grew without bound on the way: dynamic jamming)
+                        status = "painleve"
+                        where = (f"Painleve case at contact {jam[0]}: A_nn = {jam[1]:.3g} "
+                                 f"<= 0 with the island's other closed contacts held (the "
+                                 f"row's own A_nn = {jam[2]:.3g} 1/kg): ")
+                    message = (f"{where}{e} - at t = {te:.12g} s, {te - sol.t[-1]:.3g} s past "
+                               f"the last step (t = {sol.t[-1]:.12g} s); the integration "
+                               f"cannot step on ({sol.message})")
+                    break
                 status, message = "failed", sol.message
                 break
+            model.rhs_error = None
             if sol.status == 0:
                 t = t_end
                 y = sol.y[:, -1]
@@ -262,6 +326,11 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             if kind == "stop":          # issue 11: a scene's stop condition (e.g. lying flat)
                 status, message = scene.stop_when[k_or_b][0], scene.stop_when[k_or_b][2]
                 break
+            if kind == "stiffslip":     # the slip left the stiff range: back to `method`
+                continue
+            if kind == "stiffbudget":   # DOP853 at its stability limit: LSODA from here
+                model.go_implicit = True
+                continue
             if kind == "bbtouch":       # issue 10: body-body impact (bodycontact.py)
                 model.bb_refire = {k_or_b} if n_at_instant > 1 else set()
                 y = bb_impact(model, law, y, t, res, k_or_b, _event_at,
@@ -278,6 +347,40 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
         status, message = e.status, str(e)
     res._finish(status, message, nfev, steps, time.perf_counter() - wall0, t)
     return res
+
+
+# issue 10: a segment whose island slips slowly (island.stiff_slips) runs STIFF_STEPS DOP853
+# steps, then STIFF_METHOD.  LSODA (Adams / BDF, switching on detected stiffness): on the
+# slowest property draw and on the ball-falling-on-a-ball test it took 2,826 and 2,904 RHS
+# calls, Radau 4,300 and 13,190, BDF 2,482 and 3,808; it moved the final states by <= 4.6e-10
+# (BDF 2.1e-9, Radau 1.9e-10).  (Measured with a 101-step budget, Jacobians counted.)
+STIFF_METHOD = "LSODA"
+STIFF_STEPS = 100
+
+
+class _StepBudget:
+    """A terminal event that ends a segment at the end of its ``n``-th accepted step.
+
+    solve_ivp evaluates an event once at the segment start and once at each accepted
+    step's end (and, in a root search, only the events that changed sign); after
+    ``n`` steps it returns ``t_trip - t`` with ``t_trip`` that step's end: a sign change
+    whose root is the step end itself.  Until then it is 1 (no event, no effect on the
+    integration: a run within the budget is bit-identical to one without it).
+    """
+
+    terminal, direction = True, -1.0
+
+    def __init__(self, n):
+        self.n, self.calls, self.t_trip = int(n), 0, None
+
+    def __call__(self, t, y):
+        if self.t_trip is None:
+            self.calls += 1
+            if self.calls > self.n:     # call 1 is at the segment start, call n + 1 at step n
+                self.t_trip = float(t)
+            else:
+                return 1.0
+        return self.t_trip - float(t)
 
 
 def _make_events(model: _Model, y):
