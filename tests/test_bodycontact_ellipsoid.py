@@ -9,7 +9,7 @@ from scipy.optimize import minimize
 
 import multifric as mf
 from multifric.contact import CompositeBody, ContactScene, Coulomb, EllipsoidPart, SpherePart
-from multifric.contact.bodycontact import add_body_contact
+from multifric.contact.bodycontact import add_body_contact, bb_kin
 from multifric.contact.closest import ellipsoid_closest
 from multifric.errors import ParameterError
 from multifric.rotation import quat_to_C
@@ -103,15 +103,28 @@ def test_sphere_resting_on_an_ellipsoid_on_the_ground():
     assert np.abs(res.y[-1] - res.y[0]).max() <= 1e-12
 
 
-def test_ellipsoid_pairs_that_cannot_touch_and_overlap():
+def test_ellipsoid_pairs_touch_or_overlap_and_a_torus_part_cannot_touch():
+    # ellipsoid-ellipsoid pairs are accepted (bb_kin's support-function search,
+    # test_bodycontact_ellipsoid_pairs.py); overlapping starts and parts with no pair
+    # geometry (a torus) are one-line errors
+    from multifric.contact import TorusPart
     sc = ContactScene()
     sc.add_plane("ground", point=(-1, 0, 0))
     sc.add(CompositeBody([EllipsoidPart((0.1, 0.2, 0.3), mass=1.0, name="e")], name="A"))
     sc.add(CompositeBody([EllipsoidPart((0.1, 0.2, 0.3), mass=1.0, name="e")], name="B"),
            position=(0, 0, 2.0))
     sc.add(CompositeBody([SpherePart(0.05, mass=1.0, name="s")], name="C"), position=(0.12, 0, 0))
-    with pytest.raises(ParameterError, match="cannot touch") as ei:
-        add_body_contact(sc, "A", "B")
+    sc.add(CompositeBody([EllipsoidPart((0.1, 0.2, 0.3), mass=1.0, name="e")], name="D"),
+           position=(0.15, 0, 0))
+    sc.add(CompositeBody([TorusPart(0.1, 0.02, axis=(0, 0, 1), mass=1.0, name="t")], name="T"),
+           position=(0, 0, -2.0))
+    p = add_body_contact(sc, "A", "B")
+    assert bb_kin(sc, p, sc.initial_state())[0] == pytest.approx(2.0 - 0.6, abs=1e-15)
+    with pytest.raises(ParameterError, match="must name one sphere or capsule part") as ei:
+        add_body_contact(sc, "A", "T")
     assert "\n" not in str(ei.value)
     with pytest.raises(ParameterError, match=r"'A' and 'C' start overlapping by depth 0.03 m"):
         add_body_contact(sc, "A", "C")
+    # depth 0.2 - 0.15 along x (the tips' curvature radii, >= 0.8 m, exceed it)
+    with pytest.raises(ParameterError, match=r"'A' and 'D' start overlapping by depth 0.05 m"):
+        add_body_contact(sc, "A", "D")

@@ -1,8 +1,9 @@
 """Body-body contact (issue 10, point 4): sphere, capsule and ellipsoid pairs; impacts.
 
-A :class:`BodyPair` joins a sphere or capsule part of body A and one of body
-B.  With ``c_A, c_B`` the closest points of their cores (centre or segment,
-:func:`bb_kin`, closed form) the gap is ``|c_A - c_B| - (r_A + r_B)``, the
+A :class:`BodyPair` joins a sphere, capsule or ellipsoid part of body A and one
+of body B.  With ``c_A, c_B`` the closest points of their cores (centre,
+segment or the ellipsoid itself, :func:`bb_kin`: one geometry function per pair
+of kinds, ``_CORES``) the gap is ``|c_A - c_B| - (r_A + r_B)``, the
 normal ``n`` points from ``c_B`` to ``c_A``, the contact points are
 ``c_A - r_A n`` and ``c_B + r_B n``.  The engine watches every pair's gap (event ``bbtouch``);
 at a touch-down with approach speed the pair's **island** - every body
@@ -19,12 +20,9 @@ After the jump each body's plane contacts get their new mode from the
 engine's mode search (e.g. a billiard ball starts sliding).
 
 A pair that touches without separating *closes* and carries force under
-its own friction law (``law=``): persistent contact, island.py.  A sphere
-part may also meet an ellipsoid part; the closest point is the compiled root
-search of closest.py.
-
-Not done: friction in ``mode="sequential"``, ellipsoid-ellipsoid and
-ellipsoid-capsule pairs.
+its own friction law (``law=``): persistent contact, island.py.  Sphere-ellipsoid:
+the compiled root search of closest.py; ellipsoid-ellipsoid and ellipsoid-capsule:
+the support-function separation, by Newton on the sphere of directions (bb_kin).
 """
 
 from __future__ import annotations
@@ -86,7 +84,7 @@ def _world(scene, b, sh, y):
     o = BODY_STATES * b
     C = quat_to_C(y[o + 3:o + 7])
     x = y[o:o + 3]
-    return x, x + C @ sh.p, x + C @ sh.q
+    return x, x + C @ sh.p, x + C @ sh.q, C
 
 
 def _closest_on_segment(P, A, B):
@@ -118,46 +116,234 @@ def _closest_segments(P1, Q1, P2, Q2):
     return P1 + s * d1, P2 + t * d2
 
 
+# ------------------------------------------------------------------ pair geometry
+# Every part is a convex *core* swollen by its radius: a sphere is a point + r, a capsule a
+# segment + r, an ellipsoid itself + 0.  A core function takes the world parts of A and B,
+# (shape, P, Q, C) with P, Q the core's world points and C the body's world rotation, and
+# returns (signed core distance m, unit normal n (3,) B -> A, core point of A, core point
+# of B) (world, m); bb_kin subtracts the radii.  _CORES maps an ordered pair of kinds to its
+# function; the swapped order is handled once, in bb_kin, by flipping n and the points.
+
+def _core_point_point(A, B):
+    """Sphere-sphere: the centres."""
+    ca, cb = A[1], B[1]
+    d = ca - cb
+    dist = float(np.linalg.norm(d))
+    return dist, d / dist, ca, cb
+
+
+def _core_point_segment(A, B):
+    """Sphere-capsule: the centre's closest point on the capsule's segment."""
+    ca, cb = A[1], _closest_on_segment(A[1], B[1], B[2])
+    d = ca - cb
+    dist = float(np.linalg.norm(d))
+    return dist, d / dist, ca, cb
+
+
+def _core_segment_segment(A, B):
+    """Capsule-capsule: the closest points of the two segments."""
+    ca, cb = _closest_segments(A[1], A[2], B[1], B[2])
+    d = ca - cb
+    dist = float(np.linalg.norm(d))
+    return dist, d / dist, ca, cb
+
+
+def _core_ellipsoid_point(A, B):
+    """Ellipsoid-sphere: the sphere centre's closest point on the ellipsoid, by the compiled
+    root search of closest.py; the distance is signed (< 0 with the centre inside)."""
+    from .closest import ellipsoid_closest
+    se, ce, Ce = A[0], A[1], A[3] @ A[0].R
+    cs = B[1]
+    x, lam, _ = ellipsoid_closest(Ce.T @ (cs - ce), se.axes)
+    xw = ce + Ce @ x
+    ne = Ce @ (x / se.axes**2)
+    ne /= np.linalg.norm(ne)                 # outward normal at the closest point
+    dist = float(ne @ (cs - xw))
+    return dist, -ne, xw, cs
+
+
+def _tangents(n):
+    """(3, 2): two unit vectors normal to unit n and to each other (any such pair)."""
+    i = int(np.argmin(np.abs(n)))
+    e = np.zeros(3)
+    e[i] = 1.0
+    t1 = np.cross(n, e)
+    t1 /= np.linalg.norm(t1)
+    return np.column_stack([t1, np.cross(n, t1)])
+
+
+def _ellipsoid_M(W):
+    """World ``M = C R diag(a^2) R^T C^T`` (m^2) of an ellipsoid part: ``h(n) = sqrt(n' M n)``."""
+    Ce = W[3] @ W[0].R
+    return (Ce * W[0].axes**2) @ Ce.T
+
+
+#: Newton steps (rad) below which one more step ends the search (quadratic convergence:
+#: the next step is ~1e-16 rad, the round-off of the tangential gradient)
+_NEWTON_LAST = 1e-8
+
+
+def _support_max(d, MA, MB, n):
+    """Maximise ``f(n) = n.d - h_A(n) - h_B(n)`` over unit ``n`` by Newton on the sphere.
+
+    ``h(n) = sqrt(n' M n)`` (``M`` None: a point, ``h = 0``); ``d`` (3,) m, ``n`` (3,) the
+    start.  Returns ``(f m, n (3,), H (2, 2) m, T (3, 2))``: the maximum, its direction,
+    the Riemannian Hessian ``-T'(H_A + H_B)T - f I`` in the tangent basis ``T`` at ``n``
+    (``H_M = (M - M n n' M / h^2) / h``, the Hessian of ``h``).  Steps are capped at
+    0.5 rad, and where the Hessian is not negative definite (far from the maximum with
+    ``f < 0``) the ``- f I`` term is dropped: an ascent direction either way.
+    """
+    last = False
+    for _ in range(100):
+        T = _tangents(n)
+        grad = d.copy()
+        H3 = np.zeros((3, 3))
+        for M in (MA, MB):
+            if M is None:
+                continue
+            m = M @ n
+            h = math.sqrt(float(n @ m))
+            grad -= m / h
+            H3 += (M - np.outer(m, m) / (h * h)) / h
+        f = float(n @ grad)
+        H = -(T.T @ H3 @ T) - f * np.eye(2)
+        if last:
+            return f, n, H, T
+        if not (H[0, 0] < 0.0 and H[0, 0] * H[1, 1] - H[0, 1] * H[1, 0] > 0.0):
+            H = -(T.T @ H3 @ T) - max(f, 0.0) * np.eye(2)
+        dn = np.linalg.solve(H, -(T.T @ grad))
+        step = float(np.linalg.norm(dn))
+        if step > 0.5:
+            dn *= 0.5 / step
+        n = n + T @ dn
+        n /= np.linalg.norm(n)
+        last = step <= _NEWTON_LAST
+    raise SimulationError("body contact", "the support-function Newton search did not "
+                          "converge in 100 steps")
+
+
+def _unit_or_x(v):
+    nv = float(np.linalg.norm(v))
+    return v / nv if nv > 0.0 else np.array([1.0, 0.0, 0.0])
+
+
+def _core_ellipsoid_ellipsoid(A, B):
+    """Ellipsoid-ellipsoid: the support-function separation (see bb_kin), from the centre line."""
+    MA, MB = _ellipsoid_M(A), _ellipsoid_M(B)
+    d = A[1] - B[1]
+    f, n, _, _ = _support_max(d, MA, MB, _unit_or_x(d))
+    mA, mB = MA @ n, MB @ n
+    return f, n, A[1] - mA / math.sqrt(float(n @ mA)), B[1] + mB / math.sqrt(float(n @ mB))
+
+
+def _core_ellipsoid_segment(A, B):
+    """Ellipsoid-capsule: ``min over s in [0, 1]`` of the separation ``D(s)`` of the ellipsoid
+    and the segment point ``c(s) = P + s e`` (the support maximum, see bb_kin).
+
+    ``D`` is convex in ``s`` (the signed distance to a convex set is convex), with
+    ``D'(s) = -n.e`` and ``D''(s) = -(T'e)' H^-1 (T'e) > 0`` (implicit differentiation of
+    the inner maximum, ``H`` its tangent Hessian): a minimum at an end (``D'(0) >= 0`` or
+    ``D'(1) <= 0``), else Newton on ``D' = 0`` inside its sign bracket (bisection when a
+    step leaves it), each inner search warm-started from the last ``n``.
+    """
+    MA, cA = _ellipsoid_M(A), A[1]
+    P, e = B[1], B[2] - B[1]
+
+    def at(s, n):
+        f, n, H, T = _support_max(cA - (P + s * e), MA, None, n)
+        return f, n, -float(n @ e), H, T
+
+    ee = float(e @ e)
+    if ee == 0.0:
+        f, n, *_ = at(0.0, _unit_or_x(cA - P))
+        return f, n, cA - MA @ n / math.sqrt(float(n @ MA @ n)), P
+    f, n, g, H, T = at(0.0, _unit_or_x(cA - P))
+    s = 0.0
+    if g < 0.0:
+        f1, n1, g1, H1, T1 = at(1.0, _unit_or_x(cA - P - e))
+        if g1 <= 0.0:
+            f, n, s = f1, n1, 1.0
+        else:
+            lo, hi = 0.0, 1.0
+            s = min(0.9, max(0.1, float((cA - P) @ e) / ee))
+            f, n, g, H, T = at(s, n if f >= f1 else n1)
+            last = False
+            for _ in range(100):
+                if g > 0.0:
+                    hi = s
+                else:
+                    lo = s
+                if last or g == 0.0:
+                    break
+                te = T.T @ e
+                D2 = -float(te @ np.linalg.solve(H, te))
+                s2 = s - g / D2 if D2 > 0.0 else 0.5 * (lo + hi)
+                if not lo <= s2 <= hi:
+                    s2 = 0.5 * (lo + hi)
+                if s2 == s:                  # the step is below the resolution of s
+                    break
+                last = abs(s2 - s) <= _NEWTON_LAST
+                s = s2
+                f, n, g, H, T = at(s, n)
+            else:
+                raise SimulationError("body contact", "the ellipsoid-capsule search did not "
+                                      "converge in 100 steps")
+    mA = MA @ n
+    return f, n, cA - mA / math.sqrt(float(n @ mA)), P + s * e
+
+
+_CORES = {
+    ("sphere", "sphere"): _core_point_point,
+    ("sphere", "capsule"): _core_point_segment,
+    ("capsule", "capsule"): _core_segment_segment,
+    ("ellipsoid", "sphere"): _core_ellipsoid_point,
+    ("ellipsoid", "ellipsoid"): _core_ellipsoid_ellipsoid,
+    ("ellipsoid", "capsule"): _core_ellipsoid_segment,
+}
+
+
 def bb_kin(scene, pair: BodyPair, y):
     """(gap m, n (3,) B -> A, lever r_A (3,), lever r_B (3,)) of a body pair at state y.
 
-    Closed forms: sphere-sphere (centres), sphere-capsule (the sphere centre's
-    closest point on the capsule's segment), capsule-capsule (closest points
-    of the two segments); the gap is the distance of those points minus both
-    radii, the normal their unit difference.
+    Each part is a convex core swollen by its radius (sphere: centre + r; capsule:
+    segment + r; ellipsoid: itself + 0).  The pair's core function (``_CORES``, one per
+    unordered pair of kinds; the swapped order flips ``n`` and the points) gives the
+    cores' signed distance ``d``, ``n`` and their closest points ``c_A, c_B``; the gap is
+    ``d - r_A - r_B``, the contact points ``c_A - r_A n`` and ``c_B + r_B n``, the levers
+    those minus the mass centres.
+
+    Closed forms: sphere-sphere (centres), sphere-capsule (the sphere centre's closest
+    point on the capsule's segment), capsule-capsule (closest points of the two
+    segments).  Sphere-ellipsoid: the centre's closest point on the ellipsoid (the
+    compiled root search of closest.py).
+
+    Ellipsoid-ellipsoid and ellipsoid-capsule: the support-function separation of two
+    convex sets (Boyd & Vandenberghe, *Convex Optimization*, 2004, sec. 8.2.1, the dual
+    of the distance problem; for overlapping sets the same maximum is minus the
+    penetration depth, Cameron & Culley, ICRA 1986)::
+
+        d = max over |n| = 1 of  n.(c_A - c_B) - h_A(-n) - h_B(n),
+
+    ``h`` the support function about the part's centre: ``h(n) = sqrt(n' M n)``,
+    ``M = R diag(a^2) R'`` for an ellipsoid (world axes R, semi-axes a), ``0`` for a
+    point.  The maximiser is the normal ``n`` (B -> A) and the support points
+    ``c_A - M_A n / h_A(n)``, ``c_B + M_B n / h_B(n)`` are the closest points; ``f`` is
+    smooth and, for smooth strictly convex parts near touching, has a negative
+    definite Hessian on the sphere, so Newton on the sphere of directions
+    (:func:`_support_max`, started on the centre line) converges quadratically: it
+    stops one step after a step below 1e-8 rad, i.e. at the round-off (~1e-16).  A
+    capsule's core (the segment) minimises that over the segment's points
+    (:func:`_core_ellipsoid_segment`).
     """
     sa, sb = pair.fa, pair.fb
-    xa, Pa, Qa = _world(scene, pair.a, sa, y)
-    xb, Pb, Qb = _world(scene, pair.b, sb, y)
-    if sa.kind == "ellipsoid" or sb.kind == "ellipsoid":
-        # sphere-ellipsoid: the sphere centre's closest point on the ellipsoid by the
-        # compiled root search (closest.py); the ellipsoid's "core" is that surface point
-        from .closest import ellipsoid_closest
-        se, be, ce, cs = (sa, pair.a, Pa, Pb) if sa.kind == "ellipsoid" else (sb, pair.b, Pb, Pa)
-        o = BODY_STATES * be
-        Ce = quat_to_C(y[o + 3:o + 7]) @ se.R
-        x, lam, _ = ellipsoid_closest(Ce.T @ (cs - ce), se.axes)
-        xw = ce + Ce @ x
-        ne = Ce @ (x / se.axes**2)
-        ne /= np.linalg.norm(ne)                 # outward normal at the closest point
-        dist = float(ne @ (cs - xw))             # signed: < 0 with the centre inside
-        rs = sa.radius + sb.radius               # the sphere's (the ellipsoid's is 0)
-        gap = dist - rs
-        if sa.kind == "ellipsoid":               # n points from B (sphere) to A
-            n = -ne
-            return gap, n, xw - xa, cs + rs * n - xb
-        return gap, ne, cs - rs * ne - xa, xw - xb
-    elif sa.kind == "sphere" and sb.kind == "sphere":
-        ca, cb = Pa, Pb
-    elif sa.kind == "sphere":
-        ca, cb = Pa, _closest_on_segment(Pa, Pb, Qb)
-    elif sb.kind == "sphere":
-        cb, ca = Pb, _closest_on_segment(Pb, Pa, Qa)
+    xa, Pa, Qa, Ca = _world(scene, pair.a, sa, y)
+    xb, Pb, Qb, Cb = _world(scene, pair.b, sb, y)
+    core = _CORES.get((sa.kind, sb.kind))
+    if core is not None:
+        dist, n, ca, cb = core((sa, Pa, Qa, Ca), (sb, Pb, Qb, Cb))
     else:
-        ca, cb = _closest_segments(Pa, Qa, Pb, Qb)
-    d = ca - cb
-    dist = float(np.linalg.norm(d))
-    n = d / dist
+        dist, n, cb, ca = _CORES[(sb.kind, sa.kind)]((sb, Pb, Qb, Cb), (sa, Pa, Qa, Ca))
+        n = -n
     gap = dist - sa.radius - sb.radius
     return gap, n, ca - sa.radius * n - xa, cb + sb.radius * n - xb
 
@@ -188,8 +374,7 @@ def _feature(scene, body, part):
     parts = [p for p in bd.parts if part is None or p.name == part]
     if len(parts) != 1 or not isinstance(parts[0], (SpherePart, CapsulePart, EllipsoidPart)):
         raise ParameterError(f"body {body!r} part", part,
-                             "must name one sphere or capsule part (or an ellipsoid part, "
-                             "against a sphere)")
+                             "must name one sphere or capsule part, or an ellipsoid part")
     pt = parts[0]
     if isinstance(pt, EllipsoidPart):
         c = pt.centre - bd.com
@@ -202,7 +387,11 @@ def _feature(scene, body, part):
 
 def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b: str = None,
                      e_n: float = 1.0, law=None, impact=None) -> BodyPair:
-    """Let a sphere or capsule part of ``body_a`` touch one of ``body_b``.
+    """Let a sphere, capsule or ellipsoid part of ``body_a`` touch one of ``body_b``.
+
+    Every pair of those kinds can touch (:func:`bb_kin`: closed forms for sphere and
+    capsule pairs, a root search for sphere-ellipsoid, the support-function Newton
+    search for ellipsoid-ellipsoid and ellipsoid-capsule).
 
     Parameters
     ----------
@@ -231,10 +420,10 @@ def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b
         raise ParameterError("body pair", (body_a, body_b), "must join two different bodies")
     a, fa = _feature(scene, body_a, part_a)
     b, fb = _feature(scene, body_b, part_b)
-    if "ellipsoid" in (fa.kind, fb.kind) and "sphere" not in (fa.kind, fb.kind):
+    if (fa.kind, fb.kind) not in _CORES and (fb.kind, fa.kind) not in _CORES:
         raise ParameterError("body pair", f"{body_a}/{fa.name}~{body_b}/{fb.name}",
                              f"cannot touch: no contact geometry for {fa.kind}-{fb.kind} "
-                             "(sphere-sphere, sphere-capsule, capsule-capsule, sphere-ellipsoid)")
+                             f"({', '.join('-'.join(k) for k in _CORES)})")
     from .impacts import NewtonCoulomb, make
     from .island import V_REST
     e = check_coefficient("e_n", e_n)
