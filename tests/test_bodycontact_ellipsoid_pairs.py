@@ -17,6 +17,7 @@ from multifric.contact.bodycontact import BodyPair, _feature, add_body_contact, 
 from multifric.rotation import quat_to_C
 
 BS = 13                      # states per body
+G = 9.81
 
 
 def _rq(rng):
@@ -350,3 +351,43 @@ def test_pancake_ellipsoid_dropped_on_a_resting_ellipsoid_settles_and_slips():
     assert max(gaps) <= 1e-10                                          # measured 3e-12 m
     # E + E_diss: measured drift 6e-14 of the energy scale
     assert res.energy_drift <= 1e-11
+
+
+def test_puck_sliding_along_a_capsule_rail_slips_then_sticks():
+    # a flat ellipsoid (the puck, 0.5 kg) launched at 0.3 m/s along a capsule rail lying on
+    # the ground, pair Coulomb 0.3: at the start the pair carries the puck's weight and
+    # slip friction mu m g against the motion, the (static) rail's two end spheres hold
+    # it with ground friction summing to -mu m g and normals summing to (m_r + m_p) g.
+    # The friction pitches the puck (it rocks on its flat bottom); it sticks near
+    # V / (mu g) = 0.102 s.  Invariants: cone, tau1 >= 0, closed gap, E + E_diss.
+    rc, mp, mr, mu, V = 0.05, 0.5, 5.0, 0.3, 0.3
+    sc = ContactScene()
+    sc.add_plane("ground")
+    sc.add(CompositeBody([CapsulePart((0, -0.3, 0), (0, 0.3, 0), rc, mass=mr, name="c")],
+                         name="rail"), position=(rc, 0, 0), law=Coulomb(0.5))
+    sc.add(CompositeBody([EllipsoidPart((0.02, 0.1, 0.1), mass=mp, name="e")], name="puck"),
+           position=(2 * rc + 0.02, 0, 0), velocity=(0, V, 0))
+    add_body_contact(sc, "rail", "puck", law=Coulomb(mu))
+    res = mf.contact.simulate(sc, 0.15)
+    assert res.status == "completed"
+    kinds = [(e.kind, e.contact) for e in res.events]
+    assert kinds == [("stick", "rail/c:a@ground"), ("stick", "rail/c:b@ground"),
+                     ("slip", "rail/c~puck/e"), ("stick", "rail/c~puck/e")]
+    t_stick = res.events[-1].t
+    assert 0.9 * V / (mu * G) < t_stick < 1.1 * V / (mu * G)          # measured 0.1061 s
+    # t = 0 forces: 1e-12 relative (round-off of the island solve)
+    mg = mp * G
+    assert res.bb_tau[0, 0] == pytest.approx([mg, mu * mg, 0.0], rel=1e-12, abs=1e-12)
+    ka, kb = res.k("rail/c:a@ground"), res.k("rail/c:b@ground")
+    tg = res.tau[0, ka] + res.tau[0, kb]
+    assert tg[0] == pytest.approx((mr + mp) * G, rel=1e-12)
+    assert tg[1] == pytest.approx(-mu * mg, rel=1e-12)
+    closed = res.bb_phase[:, 0] != "open"
+    assert closed.all()
+    tau = res.bb_tau[:, 0]
+    assert tau[:, 0].min() > 0.0                                       # measured >= 4.7 N
+    assert (np.hypot(tau[:, 1], tau[:, 2]) - mu * tau[:, 0]).max() <= 1e-12
+    assert max(abs(bb_kin(sc, sc.body_pairs[0], y)[0]) for y in res.y) <= 1e-11   # 1.2e-13 m
+    # the puck's kinetic energy 1/2 m V^2 goes to friction, but for its rocking at the end
+    assert 0.9 * 0.5 * mp * V**2 < res.E_diss[-1] < 0.5 * mp * V**2
+    assert res.energy_drift <= 1e-12                                   # measured 1.4e-14
