@@ -162,16 +162,6 @@ def _core_ellipsoid_point(A, B):
     return dist, -ne, xw, cs
 
 
-def _tangents(n):
-    """(3, 2): two unit vectors normal to unit n and to each other (any such pair)."""
-    i = int(np.argmin(np.abs(n)))
-    e = np.zeros(3)
-    e[i] = 1.0
-    t1 = np.cross(n, e)
-    t1 /= np.linalg.norm(t1)
-    return np.column_stack([t1, np.cross(n, t1)])
-
-
 def _ellipsoid_M(W):
     """World ``M = C R diag(a^2) R^T C^T`` (m^2) of an ellipsoid part: ``h(n) = sqrt(n' M n)``."""
     Ce = W[3] @ W[0].R
@@ -191,35 +181,16 @@ def _support_max(d, MA, MB, n):
     the Riemannian Hessian ``-T'(H_A + H_B)T - f I`` in the tangent basis ``T`` at ``n``
     (``H_M = (M - M n n' M / h^2) / h``, the Hessian of ``h``).  Steps are capped at
     0.5 rad, and where the Hessian is not negative definite (far from the maximum with
-    ``f < 0``) the ``- f I`` term is dropped: an ascent direction either way.
+    ``f < 0``) the ``- f I`` term is dropped: an ascent direction either way.  Compiled
+    (closest.py ``_support_newton``, numba ``cache=True``).
     """
-    last = False
-    for _ in range(100):
-        T = _tangents(n)
-        grad = d.copy()
-        H3 = np.zeros((3, 3))
-        for M in (MA, MB):
-            if M is None:
-                continue
-            m = M @ n
-            h = math.sqrt(float(n @ m))
-            grad -= m / h
-            H3 += (M - np.outer(m, m) / (h * h)) / h
-        f = float(n @ grad)
-        H = -(T.T @ H3 @ T) - f * np.eye(2)
-        if last:
-            return f, n, H, T
-        if not (H[0, 0] < 0.0 and H[0, 0] * H[1, 1] - H[0, 1] * H[1, 0] > 0.0):
-            H = -(T.T @ H3 @ T) - max(f, 0.0) * np.eye(2)
-        dn = np.linalg.solve(H, -(T.T @ grad))
-        step = float(np.linalg.norm(dn))
-        if step > 0.5:
-            dn *= 0.5 / step
-        n = n + T @ dn
-        n /= np.linalg.norm(n)
-        last = step <= _NEWTON_LAST
-    raise SimulationError("body contact", "the support-function Newton search did not "
-                          "converge in 100 steps")
+    from .closest import _support_newton
+    f, n, H, T, steps = _support_newton(d, MA, MA if MB is None else MB, MB is not None,
+                                        np.ascontiguousarray(n, dtype=float), _NEWTON_LAST)
+    if steps < 0:
+        raise SimulationError("body contact", "the support-function Newton search did not "
+                              "converge in 100 steps")
+    return f, n, H, T
 
 
 def _unit_or_x(v):

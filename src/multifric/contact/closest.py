@@ -85,3 +85,86 @@ def ellipsoid_closest(c, axes):
     x0, x1, x2, lam, it = _closest(float(c[0]), float(c[1]), float(c[2]),
                                    float(axes[0]), float(axes[1]), float(axes[2]))
     return np.array([x0, x1, x2]), lam, it
+
+
+@njit(cache=True)
+def _support_newton(d, MA, MB, two, n0, last_step):
+    """Compiled :func:`bodycontact._support_max` (the method is described there).
+
+    Returns ``(f, n (3,), H (2, 2), T (3, 2), steps)``; ``steps = -1`` when 100 steps
+    did not converge.
+    """
+    n = n0.copy()
+    T = np.empty((3, 2))
+    H = np.empty((2, 2))
+    grad = np.empty(3)
+    H3 = np.empty((3, 3))
+    m = np.empty(3)
+    last = False
+    for it in range(100):
+        # tangent basis at n (any orthonormal pair: the result does not depend on it)
+        i = 0
+        if abs(n[1]) < abs(n[i]):
+            i = 1
+        if abs(n[2]) < abs(n[i]):
+            i = 2
+        e0, e1, e2 = 0.0, 0.0, 0.0
+        if i == 0:
+            e0 = 1.0
+        elif i == 1:
+            e1 = 1.0
+        else:
+            e2 = 1.0
+        a0 = n[1] * e2 - n[2] * e1
+        a1 = n[2] * e0 - n[0] * e2
+        a2 = n[0] * e1 - n[1] * e0
+        na = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+        T[0, 0], T[1, 0], T[2, 0] = a0 / na, a1 / na, a2 / na
+        T[0, 1] = n[1] * T[2, 0] - n[2] * T[1, 0]
+        T[1, 1] = n[2] * T[0, 0] - n[0] * T[2, 0]
+        T[2, 1] = n[0] * T[1, 0] - n[1] * T[0, 0]
+        for r in range(3):
+            grad[r] = d[r]
+            for c in range(3):
+                H3[r, c] = 0.0
+        for k in range(2 if two else 1):
+            M = MA if k == 0 else MB
+            for r in range(3):
+                m[r] = M[r, 0] * n[0] + M[r, 1] * n[1] + M[r, 2] * n[2]
+            h2 = n[0] * m[0] + n[1] * m[1] + n[2] * m[2]
+            h = math.sqrt(h2)
+            for r in range(3):
+                grad[r] -= m[r] / h
+                for c in range(3):
+                    H3[r, c] += (M[r, c] - m[r] * m[c] / h2) / h
+        f = n[0] * grad[0] + n[1] * grad[1] + n[2] * grad[2]
+        for a in range(2):
+            for b in range(2):
+                s = 0.0
+                for r in range(3):
+                    for c in range(3):
+                        s += T[r, a] * H3[r, c] * T[c, b]
+                H[a, b] = -s - (f if a == b else 0.0)
+        if last:
+            return f, n, H, T, it
+        h00, h01, h10, h11 = H[0, 0], H[0, 1], H[1, 0], H[1, 1]
+        if not (h00 < 0.0 and h00 * h11 - h01 * h10 > 0.0):
+            fm = max(f, 0.0)
+            h00 += f - fm
+            h11 += f - fm
+        g0 = T[0, 0] * grad[0] + T[1, 0] * grad[1] + T[2, 0] * grad[2]
+        g1 = T[0, 1] * grad[0] + T[1, 1] * grad[1] + T[2, 1] * grad[2]
+        det = h00 * h11 - h01 * h10
+        dn0 = -(h11 * g0 - h01 * g1) / det
+        dn1 = -(-h10 * g0 + h00 * g1) / det
+        step = math.sqrt(dn0 * dn0 + dn1 * dn1)
+        if step > 0.5:
+            dn0 *= 0.5 / step
+            dn1 *= 0.5 / step
+        for r in range(3):
+            n[r] += T[r, 0] * dn0 + T[r, 1] * dn1
+        nn = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+        for r in range(3):
+            n[r] /= nn
+        last = step <= last_step
+    return math.nan, n, H, T, -1
