@@ -5,8 +5,8 @@ Run:  python benchmarks/bodypair_geometry.py [--quick]
 Two free bodies in random orientations (fixed seed, the same poses for every
 pair kind); each pair kind is called once first (numba's compile or cache
 load), then ``bb_kin`` over the poses; median of 5 repeats.  Also the support
-searches per call (ellipsoid-capsule: one per segment point tried) and their
-Newton steps.  Timings are noisy on a shared machine: compare the ratios
+searches per call and their Newton steps, and the point-ellipsoid root searches
+per call (ellipsoid-capsule: one per segment point tried).  Timings are noisy on a shared machine: compare the ratios
 printed in one run.
 """
 
@@ -44,13 +44,17 @@ def main(quick=False):
                               CapsulePart((0, -.1, .02), (.03, .12, 0), 0.03, mass=1.0)),
     }
     quats = rng.normal(size=(n, 2, 4))
-    orig = cl._support_newton
-    steps = []
+    orig, orig_root = cl._support_newton, cl.ellipsoid_closest
+    steps, roots = [], []
 
     def counted(*a):
         r = orig(*a)
         steps.append(r[4])
         return r
+
+    def counted_root(*a):
+        roots.append(1)
+        return orig_root(*a)
     rows = []
     for name, (pa, pb) in kinds.items():
         sc, p = _pair(pa, pb, (0.3, 0.05, -0.02))
@@ -67,17 +71,19 @@ def main(quick=False):
                 bc.bb_kin(sc, p, y)
             ts.append((time.perf_counter() - t) / n)
         steps.clear()
-        cl._support_newton = counted
+        roots.clear()
+        cl._support_newton, cl.ellipsoid_closest = counted, counted_root
         for y in ys:
             bc.bb_kin(sc, p, y)
-        cl._support_newton = orig
+        cl._support_newton, cl.ellipsoid_closest = orig, orig_root
         rows.append((name, statistics.median(ts), len(steps) / n,
-                     float(np.mean(steps)) if steps else 0.0))
+                     float(np.mean(steps)) if steps else 0.0, len(roots) / n))
     base = rows[0][1]
-    print("| pair | s / call | ratio to sphere-capsule | support searches / call | Newton steps / search |")
-    print("|---|---|---|---|---|")
-    for name, t, s, k in rows:
-        print(f"| {name} | {t:.3g} | {t / base:.2f} | {s:.2f} | {k:.2f} |")
+    print("| pair | s / call | ratio to sphere-capsule | support searches / call | "
+          "Newton steps / search | closest-point root searches / call |")
+    print("|---|---|---|---|---|---|")
+    for name, t, s, k, nr in rows:
+        print(f"| {name} | {t:.3g} | {t / base:.2f} | {s:.2f} | {k:.2f} | {nr:.2f} |")
     return rows
 
 

@@ -391,3 +391,76 @@ def test_puck_sliding_along_a_capsule_rail_slips_then_sticks():
     # the puck's kinetic energy 1/2 m V^2 goes to friction, but for its rocking at the end
     assert 0.9 * 0.5 * mp * V**2 < res.E_diss[-1] < 0.5 * mp * V**2
     assert res.energy_drift <= 1e-12                                   # measured 1.4e-14
+
+
+@pytest.mark.parametrize("kind", ["ellipsoid", "capsule"])
+def test_thin_parts_and_overlaps_converge_within_sampled_bounds(kind):
+    # semi-axes 5 mm - 0.3 m (aspect ratios to 60), centres 0-0.8 m apart (overlaps
+    # included): every search converges (before the line search 121 of 1282 separated
+    # ellipsoid pairs did not).  Bounds independent of the search: (1) the separation is
+    # the maximum over directions of f(n), unique when positive: >= f on 4000 sampled
+    # directions; (2) a sampled point of B (of the capsule's segment) inside A means
+    # overlap: gap < 0 (< -r); (3) a positive gap is <= the distance of any two sampled
+    # surface points; (4) KKT at the contact points when separated
+    rng = np.random.default_rng(41 if kind == "ellipsoid" else 42)
+    U = rng.normal(size=(4000, 3))
+    U /= np.linalg.norm(U, axis=1)[:, None]
+    worst_kkt, n_sep, n_in = 0.0, 0, 0
+    for _ in range(200):
+        axA = np.exp(rng.uniform(math.log(0.005), math.log(0.3), 3))
+        RA = quat_to_C(_rq(rng))
+        if kind == "ellipsoid":
+            pb = EllipsoidPart(np.exp(rng.uniform(math.log(0.005), math.log(0.3), 3)),
+                               R=quat_to_C(_rq(rng)), mass=1.0, name="p")
+        else:
+            pb = CapsulePart(rng.normal(size=3) * 0.2, rng.normal(size=3) * 0.2,
+                             rng.uniform(0.002, 0.05), mass=1.0, name="p")
+        xb = rng.normal(size=3)
+        xb *= rng.uniform(0.0, 0.8) / np.linalg.norm(xb)
+        sc, p = _scene(EllipsoidPart(axA, R=RA, mass=1.0, name="p"), pb, xb)
+        y = sc.initial_state().copy()
+        for o in (3, BS + 3):
+            y[o:o + 4] = _rq(rng)
+        gap, n, ra, rb = bb_kin(sc, p, y)
+        CA = quat_to_C(y[3:7]) @ RA
+        MA = CA @ np.diag(axA**2) @ CA.T
+        iA = np.linalg.inv(MA)
+        hA = np.sqrt(np.einsum("ij,jk,ik->i", U, MA, U))
+        CB = quat_to_C(y[BS + 3:BS + 7])
+        if kind == "ellipsoid":
+            CBe = CB @ pb.R
+            MB = CBe @ np.diag(pb.axes**2) @ CBe.T
+            cB = y[BS:BS + 3] + CB @ (pb.centre - sc.bodies[1].com)
+            f = U @ (y[0:3] - cB) - hA - np.sqrt(np.einsum("ij,jk,ik->i", U, MB, U))
+            XB = cB + U @ np.linalg.cholesky(MB).T
+            inner, r = XB, 0.0
+        else:
+            com = sc.bodies[1].com
+            P, Q = y[BS:BS + 3] + CB @ (pb.a - com), y[BS:BS + 3] + CB @ (pb.b - com)
+            r = pb.radius
+            f = (U @ y[0:3] - np.maximum(U @ P, U @ Q) - hA) - r
+            inner = P + np.linspace(0, 1, 2000)[:, None] * (Q - P)
+            XB = inner[::20, None, :] + r * U[None, :40, :]
+            XB = XB.reshape(-1, 3)
+        if f.max() > 0.0:
+            assert gap >= f.max() - 1e-15          # round-off of the sampled f
+        dA = inner - y[0:3]
+        if np.einsum("ij,jk,ik->i", dA, iA, dA).min() < 1.0:
+            n_in += 1
+            assert gap < -r
+        if gap <= 0.0:
+            continue
+        n_sep += 1
+        XA = y[0:3] + U[:1000] @ np.linalg.cholesky(MA).T
+        XB = XB[:4000:4]
+        dmin = float(np.sqrt(np.min(np.sum(XA**2, 1)[:, None] + np.sum(XB**2, 1)[None]
+                                    - 2 * XA @ XB.T)))
+        assert gap <= dmin + 1e-9                  # 1e-9: the expanded form's round-off
+        xA, xB = y[0:3] + ra, y[BS:BS + 3] + rb
+        nA = iA @ (xA - y[0:3])
+        worst_kkt = max(worst_kkt, abs((xA - y[0:3]) @ nA - 1.0),
+                        float(np.abs(nA / np.linalg.norm(nA) + n).max()),
+                        float(np.abs(xA - xB - gap * n).max()) / axA.max())
+    assert n_sep >= 100 and n_in >= 5, (n_sep, n_in)
+    # measured 4.7e-13 over 3000 such poses (thin parts: the conditioning of M)
+    assert worst_kkt <= 1e-11

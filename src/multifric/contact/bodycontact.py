@@ -20,9 +20,10 @@ After the jump each body's plane contacts get their new mode from the
 engine's mode search (e.g. a billiard ball starts sliding).
 
 A pair that touches without separating *closes* and carries force under
-its own friction law (``law=``): persistent contact, island.py.  Sphere-ellipsoid:
-the compiled root search of closest.py; ellipsoid-ellipsoid and ellipsoid-capsule:
-the support-function separation, by Newton on the sphere of directions (bb_kin).
+its own friction law (``law=``): persistent contact, island.py.  Sphere-ellipsoid and
+ellipsoid-capsule: the compiled root search of closest.py (over the segment for a
+capsule); ellipsoid-ellipsoid: the support-function separation, by Newton on the
+sphere of directions (bb_kin).
 """
 
 from __future__ import annotations
@@ -180,13 +181,18 @@ def _support_max(d, MA, MB, n):
     start.  Returns ``(f m, n (3,), H (2, 2) m, T (3, 2))``: the maximum, its direction,
     the Riemannian Hessian ``-T'(H_A + H_B)T - f I`` in the tangent basis ``T`` at ``n``
     (``H_M = (M - M n n' M / h^2) / h``, the Hessian of ``h``).  Steps are capped at
-    0.5 rad, and where the Hessian is not negative definite (far from the maximum with
-    ``f < 0``) the ``- f I`` term is dropped: an ascent direction either way.  Compiled
+    0.5 rad and halved until ``f`` does not decrease (beyond round-off), and where the
+    Hessian is not negative definite (far from the maximum with ``f < 0``) the ``- f I``
+    term is dropped: an ascent direction either way.  A start that fails in 100 steps is
+    retried from the direction of ``d``.  Compiled
     (closest.py ``_support_newton``, numba ``cache=True``).
     """
     from .closest import _support_newton
-    f, n, H, T, steps = _support_newton(d, MA, MA if MB is None else MB, MB is not None,
-                                        np.ascontiguousarray(n, dtype=float), _NEWTON_LAST)
+    args = (d, MA, MA if MB is None else MB, MB is not None)
+    f, n, H, T, steps = _support_newton(*args, np.ascontiguousarray(n, dtype=float),
+                                        _NEWTON_LAST)
+    if steps < 0:                   # a warm start far off (deep overlap): the centre line
+        f, n, H, T, steps = _support_newton(*args, _unit_or_x(d), _NEWTON_LAST)
     if steps < 0:
         raise SimulationError("body contact", "the support-function Newton search did not "
                               "converge in 100 steps")
@@ -208,59 +214,64 @@ def _core_ellipsoid_ellipsoid(A, B):
 
 
 def _core_ellipsoid_segment(A, B):
-    """Ellipsoid-capsule: ``min over s in [0, 1]`` of the separation ``D(s)`` of the ellipsoid
-    and the segment point ``c(s) = P + s e`` (the support maximum, see bb_kin).
+    """Ellipsoid-capsule: ``min over s in [0, 1]`` of the signed distance ``D(s)`` from the
+    segment point ``c(s) = P + s e`` to the ellipsoid (the root search of closest.py, exact
+    inside and outside).
 
     ``D`` is convex in ``s`` (the signed distance to a convex set is convex), with
-    ``D'(s) = -n.e`` and ``D''(s) = -(T'e)' H^-1 (T'e) > 0`` (implicit differentiation of
-    the inner maximum, ``H`` its tangent Hessian): a minimum at an end (``D'(0) >= 0`` or
-    ``D'(1) <= 0``), else Newton on ``D' = 0`` inside its sign bracket (bisection when a
-    step leaves it), each inner search warm-started from the last ``n``.
+    ``D'(s) = n_e.e`` (``n_e`` the outward normal at the closest point): a minimum at an
+    end (``D'(0) >= 0`` or ``D'(1) <= 0``), else the root of ``D'`` by the Illinois
+    regula falsi inside its sign bracket, to the resolution of ``s`` (~20 root searches).
+    (The support-function search of :func:`_support_max` over ``s`` was faster but, with
+    the segment deep inside the ellipsoid, where the maximum over directions is not
+    concave, could end on a wrong local maximum.)
     """
-    MA, cA = _ellipsoid_M(A), A[1]
+    from .closest import ellipsoid_closest
+    se, cA, Ce = A[0], A[1], A[3] @ A[0].R
     P, e = B[1], B[2] - B[1]
 
-    def at(s, n):
-        f, n, H, T = _support_max(cA - (P + s * e), MA, None, n)
-        return f, n, -float(n @ e), H, T
+    def at(s):
+        c = P + s * e
+        x, lam, _ = ellipsoid_closest(Ce.T @ (c - cA), se.axes)
+        xw = cA + Ce @ x
+        ne = Ce @ (x / se.axes**2)
+        ne /= np.linalg.norm(ne)
+        return float(ne @ (c - xw)), ne, xw, c, float(ne @ e)
 
-    ee = float(e @ e)
-    if ee == 0.0:
-        f, n, *_ = at(0.0, _unit_or_x(cA - P))
-        return f, n, cA - MA @ n / math.sqrt(float(n @ MA @ n)), P
-    f, n, g, H, T = at(0.0, _unit_or_x(cA - P))
-    s = 0.0
-    if g < 0.0:
-        f1, n1, g1, H1, T1 = at(1.0, _unit_or_x(cA - P - e))
-        if g1 <= 0.0:
-            f, n, s = f1, n1, 1.0
+    r = at(0.0)
+    if float(e @ e) > 0.0 and r[4] < 0.0:
+        r1 = at(1.0)
+        if r1[4] <= 0.0:
+            r = r1
         else:
-            lo, hi = 0.0, 1.0
-            s = min(0.9, max(0.1, float((cA - P) @ e) / ee))
-            f, n, g, H, T = at(s, n if f >= f1 else n1)
-            last = False
-            for _ in range(100):
-                if g > 0.0:
-                    hi = s
-                else:
-                    lo = s
-                if last or g == 0.0:
+            a, ga, b, gb, side, s = 0.0, r[4], 1.0, r1[4], 0, -1.0
+            for _ in range(200):
+                s2 = (a * gb - b * ga) / (gb - ga)
+                if not a < s2 < b:
+                    s2 = 0.5 * (a + b)
+                if s2 == s:
                     break
-                te = T.T @ e
-                D2 = -float(te @ np.linalg.solve(H, te))
-                s2 = s - g / D2 if D2 > 0.0 else 0.5 * (lo + hi)
-                if not lo <= s2 <= hi:
-                    s2 = 0.5 * (lo + hi)
-                if s2 == s:                  # the step is below the resolution of s
-                    break
-                last = abs(s2 - s) <= _NEWTON_LAST
                 s = s2
-                f, n, g, H, T = at(s, n)
+                r = at(s)
+                if r[4] == 0.0:
+                    break
+                if r[4] > 0.0:
+                    b, gb = s, r[4]
+                    if side == 1:
+                        ga *= 0.5
+                    side = 1
+                else:
+                    a, ga = s, r[4]
+                    if side == -1:
+                        gb *= 0.5
+                    side = -1
+                if b - a <= 2e-16:
+                    break
             else:
                 raise SimulationError("body contact", "the ellipsoid-capsule search did not "
-                                      "converge in 100 steps")
-    mA = MA @ n
-    return f, n, cA - mA / math.sqrt(float(n @ mA)), P + s * e
+                                      "converge in 200 steps")
+    D, ne, xw, c, _ = r
+    return D, -ne, xw, c
 
 
 _CORES = {
@@ -288,23 +299,23 @@ def bb_kin(scene, pair: BodyPair, y):
     segments).  Sphere-ellipsoid: the centre's closest point on the ellipsoid (the
     compiled root search of closest.py).
 
-    Ellipsoid-ellipsoid and ellipsoid-capsule: the support-function separation of two
-    convex sets (Boyd & Vandenberghe, *Convex Optimization*, 2004, sec. 8.2.1, the dual
+    Ellipsoid-ellipsoid: the support-function separation of two convex sets (Boyd & Vandenberghe, *Convex Optimization*, 2004, sec. 8.2.1, the dual
     of the distance problem; for overlapping sets the same maximum is minus the
     penetration depth, Cameron & Culley, ICRA 1986)::
 
         d = max over |n| = 1 of  n.(c_A - c_B) - h_A(-n) - h_B(n),
 
     ``h`` the support function about the part's centre: ``h(n) = sqrt(n' M n)``,
-    ``M = R diag(a^2) R'`` for an ellipsoid (world axes R, semi-axes a), ``0`` for a
-    point.  The maximiser is the normal ``n`` (B -> A) and the support points
-    ``c_A - M_A n / h_A(n)``, ``c_B + M_B n / h_B(n)`` are the closest points; ``f`` is
-    smooth and, for smooth strictly convex parts near touching, has a negative
-    definite Hessian on the sphere, so Newton on the sphere of directions
+    ``M = R diag(a^2) R'`` for an ellipsoid (world axes R, semi-axes a).  The maximiser is the normal ``n`` (B -> A) and the support points
+    ``c_A - M_A n / h_A(n)``, ``c_B + M_B n / h_B(n)`` are the closest points; the
+    objective is smooth and, for separated or nearly touching parts, has a negative
+    definite Hessian on the sphere and a unique maximum, so Newton on the sphere of directions
     (:func:`_support_max`, started on the centre line) converges quadratically: it
-    stops one step after a step below 1e-8 rad, i.e. at the round-off (~1e-16).  A
-    capsule's core (the segment) minimises that over the segment's points
-    (:func:`_core_ellipsoid_segment`).
+    stops one step after a step below 1e-8 rad, i.e. at the round-off (~1e-16).
+
+    Ellipsoid-capsule: the minimum over the segment's points of their signed distance
+    to the ellipsoid (closest.py's root search; convex in the segment parameter,
+    :func:`_core_ellipsoid_segment`).
     """
     sa, sb = pair.fa, pair.fb
     xa, Pa, Qa, Ca = _world(scene, pair.a, sa, y)
@@ -361,8 +372,8 @@ def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b
     """Let a sphere, capsule or ellipsoid part of ``body_a`` touch one of ``body_b``.
 
     Every pair of those kinds can touch (:func:`bb_kin`: closed forms for sphere and
-    capsule pairs, a root search for sphere-ellipsoid, the support-function Newton
-    search for ellipsoid-ellipsoid and ellipsoid-capsule).
+    capsule pairs, a root search for sphere-ellipsoid and (along the segment)
+    ellipsoid-capsule, the support-function Newton search for ellipsoid-ellipsoid).
 
     Parameters
     ----------

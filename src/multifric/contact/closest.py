@@ -88,6 +88,19 @@ def ellipsoid_closest(c, axes):
 
 
 @njit(cache=True)
+def _support_f(d, MA, MB, two, n):
+    """``f(n) = n.d - sqrt(n' MA n) [- sqrt(n' MB n)]`` (m)."""
+    f = n[0] * d[0] + n[1] * d[1] + n[2] * d[2]
+    for k in range(2 if two else 1):
+        M = MA if k == 0 else MB
+        h2 = 0.0
+        for r in range(3):
+            h2 += n[r] * (M[r, 0] * n[0] + M[r, 1] * n[1] + M[r, 2] * n[2])
+        f -= math.sqrt(h2)
+    return f
+
+
+@njit(cache=True)
 def _support_newton(d, MA, MB, two, n0, last_step):
     """Compiled :func:`bodycontact._support_max` (the method is described there).
 
@@ -161,10 +174,23 @@ def _support_newton(d, MA, MB, two, n0, last_step):
         if step > 0.5:
             dn0 *= 0.5 / step
             dn1 *= 0.5 / step
+            step = 0.5
+        # backtracking: accept the first halving that does not decrease f beyond its
+        # round-off (a Newton step near the maximum is accepted whole)
+        tol = 4e-16 * (abs(d[0]) + abs(d[1]) + abs(d[2]) + abs(f) + math.sqrt(
+            MA[0, 0] + MA[1, 1] + MA[2, 2]) + math.sqrt(MB[0, 0] + MB[1, 1] + MB[2, 2]))
+        for ls in range(40):
+            for r in range(3):
+                m[r] = n[r] + T[r, 0] * dn0 + T[r, 1] * dn1
+            nn = math.sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2])
+            for r in range(3):
+                m[r] /= nn
+            if _support_f(d, MA, MB, two, m) >= f - tol:
+                break
+            dn0 *= 0.5
+            dn1 *= 0.5
+            step *= 0.5
         for r in range(3):
-            n[r] += T[r, 0] * dn0 + T[r, 1] * dn1
-        nn = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
-        for r in range(3):
-            n[r] /= nn
+            n[r] = m[r]
         last = step <= last_step
     return math.nan, n, H, T, -1
