@@ -6,8 +6,8 @@ Two free bodies in random orientations (fixed seed, the same poses for every
 pair kind); each pair kind is called once first (numba's compile or cache
 load), then ``bb_kin`` over the poses; median of 5 repeats.  Also the support
 searches per call and their Newton steps, and the point-ellipsoid root searches
-per call (ellipsoid-capsule: one per segment point tried).  Timings are noisy on a shared machine: compare the ratios
-printed in one run.
+per call (ellipsoid-capsule: one per segment point tried).  Timings are noisy on
+a shared machine: compare the ratios printed in one run.
 """
 
 import statistics
@@ -37,7 +37,8 @@ def main(quick=False):
     kinds = {
         "sphere-capsule": (SpherePart(0.05, mass=1.0), CapsulePart((0, -.1, 0), (0, .1, 0), 0.03,
                                                                    mass=1.0)),
-        "sphere-ellipsoid": (EllipsoidPart((0.08, 0.05, 0.15), mass=1.0), SpherePart(0.05, mass=1.0)),
+        "sphere-ellipsoid": (EllipsoidPart((0.08, 0.05, 0.15), mass=1.0),
+                             SpherePart(0.05, mass=1.0)),
         "ellipsoid-ellipsoid": (EllipsoidPart((0.08, 0.05, 0.15), mass=1.0),
                                 EllipsoidPart((0.04, 0.12, 0.07), mass=1.0)),
         "ellipsoid-capsule": (EllipsoidPart((0.08, 0.05, 0.15), mass=1.0),

@@ -84,7 +84,8 @@ def test_axis_aligned_ellipsoid_and_capsule_across_an_axis(i):
             g2, n2, ra2, rb2 = bb_kin(sc2, p2, sc2.initial_state())
             # 1e-15: two converged searches of the same point (m)
             assert gap == pytest.approx(g2, abs=1e-15) and np.abs(n - n2).max() <= 1e-14
-            assert np.abs(ra - ra2).max() <= 1e-15 and np.abs(rb - (rb2 + Q - 0.5 * (P + Q))).max() <= 1e-15
+            assert np.abs(ra - ra2).max() <= 1e-15
+            assert np.abs(rb - (rb2 + Q - 0.5 * (P + Q))).max() <= 1e-15
 
 
 def test_equal_axes_give_the_sphere_closed_forms():

@@ -299,14 +299,16 @@ def bb_kin(scene, pair: BodyPair, y):
     segments).  Sphere-ellipsoid: the centre's closest point on the ellipsoid (the
     compiled root search of closest.py).
 
-    Ellipsoid-ellipsoid: the support-function separation of two convex sets (Boyd & Vandenberghe, *Convex Optimization*, 2004, sec. 8.2.1, the dual
-    of the distance problem; for overlapping sets the same maximum is minus the
-    penetration depth, Cameron & Culley, ICRA 1986)::
+    Ellipsoid-ellipsoid: the support-function separation of two convex sets (Boyd &
+    Vandenberghe, *Convex Optimization*, 2004, sec. 8.2, the dual of the distance
+    problem; for overlapping sets the same maximum is minus the penetration depth,
+    Cameron & Culley, ICRA 1986)::
 
         d = max over |n| = 1 of  n.(c_A - c_B) - h_A(-n) - h_B(n),
 
     ``h`` the support function about the part's centre: ``h(n) = sqrt(n' M n)``,
-    ``M = R diag(a^2) R'`` for an ellipsoid (world axes R, semi-axes a).  The maximiser is the normal ``n`` (B -> A) and the support points
+    ``M = R diag(a^2) R'`` for an ellipsoid (world axes R, semi-axes a).  The maximiser
+    is the normal ``n`` (B -> A) and the support points
     ``c_A - M_A n / h_A(n)``, ``c_B + M_B n / h_B(n)`` are the closest points; the
     objective is smooth and, for separated or nearly touching parts, has a negative
     definite Hessian on the sphere and a unique maximum, so Newton on the sphere of directions
