@@ -15,6 +15,12 @@ touching, then stick, slip or separate), e_t and friction.  Checked for the whol
 * linear momentum of the pair conserved to 1e-12 (an impulse +P on A and -P on B;
   persistent contact forces likewise); angular momentum about the origin to 1e-9 of
   its scale (the contact engine integrates the rotations at rtol 1e-10).
+
+Not here: the same throw onto B resting on the ground.  Tried outside the suite, it found
+a heavy ball (4.2 kg) resting (e_n = 0) on a light ellipsoid (0.1 kg) on the ground
+chattering into "too many events" (1,433 impacts), and a closed pair's gap drifting to
+2.2e-9 m (twice Tolerances.gap) for a thin ellipsoid sliding frictionless on a capsule on
+its two end contacts: README "Not done".
 """
 
 import math
@@ -36,10 +42,14 @@ GAP = 0.004        # m, the target gap between A and B at the start
 fl = lambda lo, hi: st.floats(lo, hi, allow_nan=False, allow_infinity=False)  # noqa: E731
 
 
+#: (kind of A, kind of B): every ordered pair with an ellipsoid
+KINDS = [("ellipsoid", "ellipsoid"), ("ellipsoid", "capsule"), ("capsule", "ellipsoid"),
+         ("ellipsoid", "sphere"), ("sphere", "ellipsoid")]
+
+
 @st.composite
-def part(draw, name):
+def part(draw, name, kind):
     """(kind, part, bounding radius m, mass kg, principal inertias kg m^2)."""
-    kind = draw(st.sampled_from(["ellipsoid", "capsule", "sphere"]))
     m = draw(fl(0.1, 5.0))
     if kind == "ellipsoid":
         ax = np.array([draw(fl(0.02, 0.1)) for _ in range(3)])
@@ -59,9 +69,8 @@ def part(draw, name):
 
 @st.composite
 def pair_case(draw):
-    A, B = draw(part("pa")), draw(part("pb"))
-    if "ellipsoid" not in (A[0], B[0]):
-        A = draw(part("pa").filter(lambda p: p[0] == "ellipsoid"))
+    ka, kb = draw(st.sampled_from(KINDS))
+    A, B = draw(part("pa", ka)), draw(part("pb", kb))
     qa, qb = draw(unit_quaternions()), draw(unit_quaternions())
     d = np.array([draw(fl(-1, 1)) for _ in range(3)])
     d /= max(float(np.linalg.norm(d)), 1e-9)
@@ -146,3 +155,4 @@ def test_random_ellipsoid_pair_impacts_keep_the_cone_and_the_books(c):
     assert np.max(np.abs(P1 - P0)) <= 1e-12 * max(float(np.abs(P0).max()), scale_P)
     L_scale = max(float(np.abs(L0).max()), scale_P * (c["A"][2] + c["B"][2]))
     assert np.max(np.abs(L1 - L0)) <= 1e-9 * L_scale
+
