@@ -120,4 +120,5 @@ def test_a_second_copy_of_the_sources_compiles_nothing(tmp_path):
     # nothing was written beside either copy's sources
     for name in ("a", "b"):
         pyc = tmp_path / name / "multifric" / "__pycache__"
-        assert not any(n.endswith((".nbi", ".nbc")) for n in os.listdir(pyc))
+        names = os.listdir(pyc) if pyc.exists() else []     # (no folder at all: nothing)
+        assert not any(n.endswith((".nbi", ".nbc")) for n in names)

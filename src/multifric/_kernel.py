@@ -60,10 +60,10 @@ from ._cachestamp import refresh as _refresh_numba_cache
 
 # before any compiled function here or in the loops that inline it is loaded
 # from numba's cache: cache them in the folder shared by every copy of these
-# sources, and (for numba's in-tree cache, if that is used instead) drop the
-# cache if any of their sources changed
-_install_shared_cache()
-_refresh_numba_cache()
+# sources (keyed by their digest, so never stale); only where numba's own
+# locations are used instead, drop that cache if any of their sources changed
+if _install_shared_cache() is None:
+    _refresh_numba_cache()
 
 BP_ADDR = 18
 BP_G = 19

@@ -649,26 +649,16 @@ def _active_set(model, ik, cand, phases, prefer_open, vel, ftol, atol):
                         worst, wk = an, k
             if wk is not None:
                 viol = (wk, impulse_phase(ik.rows[wk]) if vel else initial_phase(ik.rows[wk], tol))
-        if viol is None and vel:
-            # post-impact slip directions: each slipping contact's friction opposes its
-            # post-impact slip (roots on the angle, contacts in turn: _vel_slip_dirs)
-            slipping = [k for k, ph, e in closed if ph == SLIP and e is not None]
-            if slipping:
-                kind, out = _vel_slip_dirs(ik, phases, slipping, atol)
-                if kind == "stick":
-                    viol = (out, (STICK, None))
-                elif kind == "changed":
-                    phases = out
-                    continue
-        if viol is None and not vel:
-            # slip onset (a contact slipping from rest): its direction must be that of the
-            # relative tangential acceleration - roots on each contact's angle, as at the
-            # velocity level (_vel_slip_dirs; the fixed-point iteration e <- a_t/|a_t| can
-            # wander off a repelling fixed point and cycle slip/stick)
-            onset = [k for k, ph, e in closed if ph == SLIP and e is not None
-                     and float(np.linalg.norm(ik.rows[k].vt)) <= tol.v]
-            if onset:
-                kind, out = _vel_slip_dirs(ik, phases, onset, atol)
+        if viol is None:
+            # slip directions, by roots on each contact's angle, contacts in turn
+            # (_vel_slip_dirs).  Velocity level: each slipping contact's friction opposes its
+            # post-impact slip.  Acceleration level: a contact slipping from rest slips along
+            # the relative tangential acceleration (the fixed-point iteration e <- a_t/|a_t|
+            # can wander off a repelling fixed point and cycle slip/stick).
+            dirs = [k for k, ph, e in closed if ph == SLIP and e is not None
+                    and (vel or float(np.linalg.norm(ik.rows[k].vt)) <= tol.v)]
+            if dirs:
+                kind, out = _vel_slip_dirs(ik, phases, dirs, atol)
                 if kind == "stick":
                     viol = (out, (STICK, None))
                 elif kind == "changed":
