@@ -88,24 +88,56 @@ def _world(scene, b, sh, y):
     return x, x + C @ sh.p, x + C @ sh.q, C
 
 
-def _closest_on_segment(P, A, B):
+# A segment parameter's *branch* (``lock``): ``("end", 0.0)`` / ``("end", 1.0)`` - the
+# closest point is that end of the segment (a sphere there); ``("free", s)`` - it is
+# inside, at ``s`` (the line's own closest point, continued past the ends).  The gap of
+# a capsule is C^1 but not C^2 across an end (cylinder -> end cap): a difference quotient
+# of the contact velocity straddling it (island.bb_row's bias) is wrong by O(1), so the
+# bias is differenced with the branch of its base state held.
+def _branch(s):
+    return ("end", s) if s == 0.0 or s == 1.0 else ("free", s)
+
+
+def _on_segment(P, A, B, lock=None):
+    """Parameter ``s`` of P's closest point on segment AB (its branch held if ``lock``)."""
     d = B - A
     dd = float(d @ d)
-    s = 0.0 if dd == 0.0 else min(1.0, max(0.0, float((P - A) @ d) / dd))
-    return A + s * d
+    if dd == 0.0:
+        return 0.0
+    if lock is not None and lock[0] == "end":
+        return lock[1]
+    s = float((P - A) @ d) / dd
+    return s if lock is not None else min(1.0, max(0.0, s))
 
 
-def _closest_segments(P1, Q1, P2, Q2):
-    """Closest points of segments P1Q1 and P2Q2 (Ericson, Real-Time Collision Detection 5.1.9)."""
+def _segment_params(P1, Q1, P2, Q2, lock=None):
+    """Parameters ``(s, t)`` of the closest points of segments P1Q1 and P2Q2 (Ericson,
+    Real-Time Collision Detection 5.1.9), or, with ``lock = (branch_s, branch_t)``, of the
+    same branch continued (an end held, a free parameter the lines' own minimiser)."""
     d1, d2, r = Q1 - P1, Q2 - P2, P1 - P2
     a, e, f = float(d1 @ d1), float(d2 @ d2), float(d2 @ r)
-    if a == 0.0 and e == 0.0:
-        return P1, P2
-    if a == 0.0:
-        return P1, P2 + min(1.0, max(0.0, f / e)) * d2
     c = float(d1 @ r)
+    if lock is not None:
+        (ks, s), (kt, t) = lock
+        fs, ft = ks == "free" and a > 0.0, kt == "free" and e > 0.0
+        b = float(d1 @ d2)
+        if fs and ft:
+            den = a * e - b * b
+            if den > 1e-14 * a * e:
+                s = (b * f - c * e) / den
+                return s, (b * s + f) / e
+            ft = False
+        if fs:
+            return (b * t - c) / a, t
+        if ft:
+            return s, (b * s + f) / e
+        return s, t
+    if a == 0.0 and e == 0.0:
+        return 0.0, 0.0
+    if a == 0.0:
+        return 0.0, min(1.0, max(0.0, f / e))
     if e == 0.0:
-        return P1 + min(1.0, max(0.0, -c / a)) * d1, P2
+        return min(1.0, max(0.0, -c / a)), 0.0
     b = float(d1 @ d2)
     den = a * e - b * b
     s = min(1.0, max(0.0, (b * f - c * e) / den)) if den > 1e-14 * a * e else 0.0
@@ -114,7 +146,7 @@ def _closest_segments(P1, Q1, P2, Q2):
         t, s = 0.0, min(1.0, max(0.0, -c / a))
     elif t > 1.0:
         t, s = 1.0, min(1.0, max(0.0, (b - c) / a))
-    return P1 + s * d1, P2 + t * d2
+    return s, t
 
 
 # ------------------------------------------------------------------ pair geometry
@@ -122,34 +154,38 @@ def _closest_segments(P1, Q1, P2, Q2):
 # segment + r, an ellipsoid itself + 0.  A core function takes the world parts of A and B,
 # (shape, P, Q, C) with P, Q the core's world points and C the body's world rotation, and
 # returns (signed core distance m, unit normal n (3,) B -> A, core point of A, core point
-# of B) (world, m); bb_kin subtracts the radii.  _CORES maps an ordered pair of kinds to its
+# of B (world, m), branch); bb_kin subtracts the radii.  ``branch`` is None for a smooth
+# pair, else a tuple of the branches of its segment parameters (_branch); a core called
+# with ``lock=branch`` continues that branch (island.bb_row's bias).  _CORES maps an ordered pair of kinds to its
 # function; the swapped order is handled once, in bb_kin, by flipping n and the points.
 
-def _core_point_point(A, B):
+def _core_point_point(A, B, lock=None):
     """Sphere-sphere: the centres."""
     ca, cb = A[1], B[1]
     d = ca - cb
     dist = float(np.linalg.norm(d))
-    return dist, d / dist, ca, cb
+    return dist, d / dist, ca, cb, None
 
 
-def _core_point_segment(A, B):
+def _core_point_segment(A, B, lock=None):
     """Sphere-capsule: the centre's closest point on the capsule's segment."""
-    ca, cb = A[1], _closest_on_segment(A[1], B[1], B[2])
+    s = _on_segment(A[1], B[1], B[2], None if lock is None else lock[0])
+    ca, cb = A[1], B[1] + s * (B[2] - B[1])
     d = ca - cb
     dist = float(np.linalg.norm(d))
-    return dist, d / dist, ca, cb
+    return dist, d / dist, ca, cb, (_branch(s),)
 
 
-def _core_segment_segment(A, B):
+def _core_segment_segment(A, B, lock=None):
     """Capsule-capsule: the closest points of the two segments."""
-    ca, cb = _closest_segments(A[1], A[2], B[1], B[2])
+    s, t = _segment_params(A[1], A[2], B[1], B[2], lock)
+    ca, cb = A[1] + s * (A[2] - A[1]), B[1] + t * (B[2] - B[1])
     d = ca - cb
     dist = float(np.linalg.norm(d))
-    return dist, d / dist, ca, cb
+    return dist, d / dist, ca, cb, (_branch(s), _branch(t))
 
 
-def _core_ellipsoid_point(A, B):
+def _core_ellipsoid_point(A, B, lock=None):
     """Ellipsoid-sphere: the sphere centre's closest point on the ellipsoid, by the compiled
     root search of closest.py; the distance is signed (< 0 with the centre inside)."""
     from .closest import ellipsoid_closest
@@ -160,7 +196,7 @@ def _core_ellipsoid_point(A, B):
     ne = Ce @ (x / se.axes**2)
     ne /= np.linalg.norm(ne)                 # outward normal at the closest point
     dist = float(ne @ (cs - xw))
-    return dist, -ne, xw, cs
+    return dist, -ne, xw, cs, None
 
 
 def _ellipsoid_M(W):
@@ -204,16 +240,17 @@ def _unit_or_x(v):
     return v / nv if nv > 0.0 else np.array([1.0, 0.0, 0.0])
 
 
-def _core_ellipsoid_ellipsoid(A, B):
+def _core_ellipsoid_ellipsoid(A, B, lock=None):
     """Ellipsoid-ellipsoid: the support-function separation (see bb_kin), from the centre line."""
     MA, MB = _ellipsoid_M(A), _ellipsoid_M(B)
     d = A[1] - B[1]
     f, n, _, _ = _support_max(d, MA, MB, _unit_or_x(d))
     mA, mB = MA @ n, MB @ n
-    return f, n, A[1] - mA / math.sqrt(float(n @ mA)), B[1] + mB / math.sqrt(float(n @ mB))
+    return (f, n, A[1] - mA / math.sqrt(float(n @ mA)), B[1] + mB / math.sqrt(float(n @ mB)),
+            None)
 
 
-def _core_ellipsoid_segment(A, B):
+def _core_ellipsoid_segment(A, B, lock=None):
     """Ellipsoid-capsule: ``min over s in [0, 1]`` of the signed distance ``D(s)`` from the
     segment point ``c(s) = P + s e`` to the ellipsoid (the root search of closest.py, exact
     inside and outside).
@@ -222,6 +259,8 @@ def _core_ellipsoid_segment(A, B):
     ``D'(s) = n_e.e`` (``n_e`` the outward normal at the closest point): a minimum at an
     end (``D'(0) >= 0`` or ``D'(1) <= 0``), else the root of ``D'`` by the Illinois
     regula falsi inside its sign bracket, to the resolution of ``s`` (~20 root searches).
+    ``lock=(("free", s0),)``: the root of ``D'`` on the whole line, bracketed from ``s0``
+    (the branch continued past an end); ``(("end", s),)``: that end.
     (The support-function search of :func:`_support_max` over ``s`` was faster but, with
     the segment deep inside the ellipsoid, where the maximum over directions is not
     concave, could end on a wrong local maximum.)
@@ -238,40 +277,69 @@ def _core_ellipsoid_segment(A, B):
         ne /= np.linalg.norm(ne)
         return float(ne @ (c - xw)), ne, xw, c, float(ne @ e)
 
-    r = at(0.0)
-    if float(e @ e) > 0.0 and r[4] < 0.0:
-        r1 = at(1.0)
-        if r1[4] <= 0.0:
-            r = r1
+    if float(e @ e) == 0.0:
+        r, s = at(0.0), 0.0
+    elif lock is not None:
+        kind, s = lock[0]
+        if kind == "end":
+            r = at(s)
         else:
-            a, ga, b, gb, side, s = 0.0, r[4], 1.0, r1[4], 0, -1.0
-            for _ in range(200):
-                s2 = (a * gb - b * ga) / (gb - ga)
-                if not a < s2 < b:
-                    s2 = 0.5 * (a + b)
-                if s2 == s:
+            a, b = s - 1e-3, s + 1e-3
+            ra, rb = at(a), at(b)
+            for _ in range(60):         # D' is non-decreasing: widen to a sign bracket
+                if ra[4] <= 0.0 <= rb[4]:
                     break
-                s = s2
-                r = at(s)
-                if r[4] == 0.0:
-                    break
-                if r[4] > 0.0:
-                    b, gb = s, r[4]
-                    if side == 1:
-                        ga *= 0.5
-                    side = 1
+                if ra[4] > 0.0:
+                    a, ra = a - 4.0 * (b - a), at(a - 4.0 * (b - a))
                 else:
-                    a, ga = s, r[4]
-                    if side == -1:
-                        gb *= 0.5
-                    side = -1
-                if b - a <= 2e-16:
-                    break
+                    b, rb = b + 4.0 * (b - a), at(b + 4.0 * (b - a))
             else:
-                raise SimulationError("body contact", "the ellipsoid-capsule search did not "
-                                      "converge in 200 steps")
+                raise SimulationError("body contact", "no root of the ellipsoid-capsule "
+                                      "distance's slope near its branch")
+            r, s = _illinois(at, a, ra, b, rb)
+    else:
+        r, s = at(0.0), 0.0
+        if r[4] < 0.0:
+            r1 = at(1.0)
+            if r1[4] <= 0.0:
+                r, s = r1, 1.0
+            else:
+                r, s = _illinois(at, 0.0, r, 1.0, r1)
     D, ne, xw, c, _ = r
-    return D, -ne, xw, c
+    return D, -ne, xw, c, (_branch(s),)
+
+
+def _illinois(at, a, ra, b, rb):
+    """``(at(s), s)`` at the root of the slope ``at(s)[4]`` inside ``[a, b]`` (Illinois
+    regula falsi; ``ra``, ``rb`` = ``at(a)``, ``at(b)``, slopes of opposite signs), to the
+    resolution of ``s``."""
+    ga, gb, side, s, r = ra[4], rb[4], 0, math.nan, ra
+    for _ in range(200):
+        s2 = (a * gb - b * ga) / (gb - ga)
+        if not a < s2 < b:
+            s2 = 0.5 * (a + b)
+        if s2 == s:
+            break
+        s = s2
+        r = at(s)
+        if r[4] == 0.0:
+            break
+        if r[4] > 0.0:
+            b, gb = s, r[4]
+            if side == 1:
+                ga *= 0.5
+            side = 1
+        else:
+            a, ga = s, r[4]
+            if side == -1:
+                gb *= 0.5
+            side = -1
+        if b - a <= 2e-16 * max(1.0, abs(a)):
+            break
+    else:
+        raise SimulationError("body contact", "the ellipsoid-capsule search did not "
+                              "converge in 200 steps")
+    return r, s
 
 
 _CORES = {
@@ -319,17 +387,27 @@ def bb_kin(scene, pair: BodyPair, y):
     to the ellipsoid (closest.py's root search; convex in the segment parameter,
     :func:`_core_ellipsoid_segment`).
     """
+    return bb_kin_branch(scene, pair, y)[:4]
+
+
+def bb_kin_branch(scene, pair: BodyPair, y, lock=None):
+    """:func:`bb_kin` and the branch of the pair's closest points: ``(gap, n, r_A, r_B,
+    branch)``.  ``branch`` is None for a smooth pair (no capsule), else the branches of the
+    capsule segments' parameters (an end or inside); with ``lock=branch`` (from another
+    state) the same branch is continued, a C^2 function of the state where the plain gap
+    is only C^1 (a capsule's cylinder meeting its end cap).  Used by island.bb_row."""
     sa, sb = pair.fa, pair.fb
     xa, Pa, Qa, Ca = _world(scene, pair.a, sa, y)
     xb, Pb, Qb, Cb = _world(scene, pair.b, sb, y)
     core = _CORES.get((sa.kind, sb.kind))
     if core is not None:
-        dist, n, ca, cb = core((sa, Pa, Qa, Ca), (sb, Pb, Qb, Cb))
+        dist, n, ca, cb, branch = core((sa, Pa, Qa, Ca), (sb, Pb, Qb, Cb), lock)
     else:
-        dist, n, cb, ca = _CORES[(sb.kind, sa.kind)]((sb, Pb, Qb, Cb), (sa, Pa, Qa, Ca))
+        dist, n, cb, ca, branch = _CORES[(sb.kind, sa.kind)]((sb, Pb, Qb, Cb),
+                                                             (sa, Pa, Qa, Ca), lock)
         n = -n
     gap = dist - sa.radius - sb.radius
-    return gap, n, ca - sa.radius * n - xa, cb + sb.radius * n - xb
+    return gap, n, ca - sa.radius * n - xa, cb + sb.radius * n - xb, branch
 
 
 def bb_event_gap(scene, pair: BodyPair, y, n0):

@@ -118,13 +118,14 @@ class Row:
         self.law, self.name, self.gap = law, name, gap
 
 
-def _bb_vrel(scene, p, y, wa, wb):
-    """(gap, n, r_A, r_B, relative contact velocity) at state y with world spins wa, wb."""
-    from .bodycontact import bb_kin
-    gap, n, ra, rb = bb_kin(scene, p, y)
+def _bb_vrel(scene, p, y, wa, wb, lock=None):
+    """(gap, n, r_A, r_B, relative contact velocity, branch) at state y with world spins
+    wa, wb (``lock``: the closest points' branch held, bodycontact.bb_kin_branch)."""
+    from .bodycontact import bb_kin_branch
+    gap, n, ra, rb, branch = bb_kin_branch(scene, p, y, lock)
     oa, ob = BODY_STATES * p.a, BODY_STATES * p.b
     v = (y[oa + 7:oa + 10] + cross(wa, ra)) - (y[ob + 7:ob + 10] + cross(wb, rb))
-    return gap, n, ra, rb, v
+    return gap, n, ra, rb, v, branch
 
 
 def _advance(scene, y, bodies, w, dt):
@@ -149,8 +150,10 @@ def bb_row(model, j, y, col):
     Rb = quat_to_C(y[BODY_STATES * p.b + 3:BODY_STATES * p.b + 7])
     wa = Ra @ y[BODY_STATES * p.a + 10:BODY_STATES * p.a + 13]
     wb = Rb @ y[BODY_STATES * p.b + 10:BODY_STATES * p.b + 13]
-    gap, n, ra, rb, v = _bb_vrel(scene, p, y, wa, wb)
-    # bias: d/dt v_c(q, u) at fixed u, Richardson on central differences along q_dot
+    gap, n, ra, rb, v, branch = _bb_vrel(scene, p, y, wa, wb)
+    # bias: d/dt v_c(q, u) at fixed u, Richardson on central differences along q_dot, on
+    # the closest points' branch at y (a capsule's cylinder or end cap: across the seam the
+    # contact velocity has a kink, and differences straddling it gave gap drifts of 1e-9 m)
     w = {p.a: wa, p.b: wb}
     L = p.fa.size + p.fb.size
     sp = max(float(np.linalg.norm(y[BODY_STATES * b + 7:BODY_STATES * b + 10]))
@@ -162,7 +165,8 @@ def bb_row(model, j, y, col):
         h = 1e-3 * L / sp
 
         def f(dt):
-            _, n2, _, _, v2 = _bb_vrel(scene, p, _advance(scene, y, (p.a, p.b), w, dt), wa, wb)
+            _, n2, _, _, v2, _ = _bb_vrel(scene, p, _advance(scene, y, (p.a, p.b), w, dt),
+                                          wa, wb, branch)
             return np.concatenate([v2, [n2 @ v2]])
         d1 = (f(h) - f(-h)) / (2 * h)
         d2 = (f(2 * h) - f(-2 * h)) / (4 * h)

@@ -1,0 +1,107 @@
+"""A ball sliding over a capsule's end cap: the cylinder-to-cap seam, against a closed form.
+
+A capsule B (heavy, sticking on the ground on its two end spheres) lies along x; a ball
+A (a sphere, an ellipsoid with equal semi-axes, or a crossed capsule: three of
+bodycontact's core functions) rests on top of B's cylinder and slides, frictionless,
+along the top line at v0 towards B's end.  The top line meets the end cap at the cap's
+top point, so past the seam A's centre moves as a particle on a fixed sphere of radius
+R = r_A + r_B, starting at the top with speed v0, and leaves it where
+
+    cos(theta*) = (2 + v0^2 / (g R)) / 3
+
+(energy and the normal force's vanishing; e.g. Meriam & Kraige, *Engineering Mechanics:
+Dynamics*, the particle on a smooth sphere).  B's motion is O(m_A / m_B) = 1e-4 but it
+sticks on the ground and the force on it stays in the vertical plane of its axis, so it
+does not move at all here.
+
+Across the seam the pair's gap is C^1, not C^2 (cylinder, then cap).  The closed pair's
+bias (island.bb_row: a difference quotient of the contact velocity along the motion)
+straddled it for ~1e-4 s and was wrong by O(1) there: the gap drifted to 2.6e-9 m (over
+``Tolerances.gap``) and E_diss fell by 2.2e-9 J, the normal force doing work on the
+drift.  It is now differenced on the closest points' branch of its base state
+(``bodycontact.bb_kin_branch``): gap <= 3.2e-12 m, E_diss never falls by more than round-off.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import multifric as mf
+from multifric.contact import CompositeBody, ContactScene, Coulomb, SpherePart
+from multifric.contact.bodycontact import add_body_contact, bb_kin
+from multifric.contact.geometry import CapsulePart, EllipsoidPart
+from multifric.contact.world import BODY_STATES
+
+G, R_B, R_A, HALF, V0 = 9.81, 0.05, 0.03, 0.1, 0.5     # m/s^2, m, m, m, m/s
+
+
+def _scene(kind):
+    sc = ContactScene(gravity=(0.0, 0.0, -G))
+    sc.add_plane("ground", point=(0, 0, 0), normal=(0, 0, 1))
+    cap = CapsulePart((-HALF, 0, 0), (HALF, 0, 0), R_B, mass=1e3, name="cap")
+    sc.add(CompositeBody([cap], name="B"), position=(0, 0, R_B), law=Coulomb(1.0))
+    if kind == "sphere":
+        ball = SpherePart(R_A, mass=0.1, name="ball")
+    elif kind == "ellipsoid":
+        ball = EllipsoidPart([R_A] * 3, mass=0.1, name="ball")
+    else:                                   # a capsule across B, touching with its middle
+        ball = CapsulePart((0, -0.04, 0), (0, 0.04, 0), R_A, mass=0.1, name="ball")
+    sc.add(CompositeBody([ball], name="A"), position=(HALF - 0.05, 0, 2 * R_B + R_A),
+           velocity=(V0, 0, 0), law=Coulomb(1.0))
+    add_body_contact(sc, "A", "B", law=Coulomb(0.0), impact="newton:0.0")
+    return sc
+
+
+@pytest.mark.parametrize("kind", ["sphere", "ellipsoid", "capsule"])
+def test_a_ball_leaves_the_end_cap_where_a_particle_leaves_a_sphere(kind):
+    sc = _scene(kind)
+    res = mf.contact.simulate(sc, 0.25)
+    assert res.status == "completed", res.message
+    pair = sc.body_pairs[0]
+    lift = [e for e in res.events if e.kind == "lift-off" and e.contact == pair.name]
+    assert len(lift) == 1, [(e.t, e.kind, e.contact) for e in res.events]
+    t_lift = lift[0].t
+
+    y = res.sol(t_lift)
+    oa, ob = BODY_STATES * 1, BODY_STATES * 0
+    d = y[oa:oa + 3] - (y[ob:ob + 3] + np.array([HALF, 0.0, 0.0]))   # cap centre -> A
+    cos_theta = d[2] / float(np.linalg.norm(d))
+    exact = (2.0 + V0**2 / (G * (R_A + R_B))) / 3.0
+    # 1e-9: the located lift-off (event tolerance ~1e-12 s) and B's motion (none: it sticks);
+    # measured 3e-12 to 3e-11, and 3e-11 to 9e-11 before the seam fix (the drift is in the gap)
+    assert cos_theta == pytest.approx(exact, abs=1e-9)
+
+    closed = res.t < t_lift
+    gaps = np.array([bb_kin(sc, pair, yy)[0] for yy in res.y[closed]])
+    # 1e-10 m: a tenth of Tolerances.gap; measured <= 3.2e-12 (2.6e-9 before the seam fix)
+    assert np.max(np.abs(gaps)) <= 1e-10
+    # the pair is frictionless and B sticks: nothing dissipates until A lands, and E_diss
+    # (the contact forces' work) never falls.  1e-11 J, 1e-9 of the energies (~0.01 J):
+    # the normal force's work on the gap's round-off drift, measured <= 1.9e-12 J (the
+    # seam's drift made it -2.2e-9 to -2.5e-9 J before)
+    assert np.max(np.abs(res.E_diss[closed])) <= 1e-11
+    assert np.all(np.diff(res.E_diss) >= -1e-11)
+    assert res.energy_drift <= 1e-12
+
+
+@pytest.mark.parametrize("kind", ["sphere", "ellipsoid"])
+def test_a_held_branch_continues_the_cylinder_past_the_end(kind):
+    """``bb_kin_branch`` with the cylinder's branch held, at a point past B's end: the
+    distance to B's axis line (the cylinder continued), where the plain gap is the
+    distance to the end point (the cap); both against the closed forms."""
+    from multifric.contact.bodycontact import bb_kin_branch
+    sc = _scene(kind)
+    pair = sc.body_pairs[0]
+    y = sc.initial_state().astype(float)
+    oa = BODY_STATES * 1
+    gap0, _, _, _, branch = bb_kin_branch(sc, pair, y)
+    assert branch[0][0] == "free" and abs(gap0) < 1e-12      # on the cylinder's top line
+    y[oa] += 0.05 + 0.02                        # A's centre 0.02 m past B's end, x
+    y[oa + 2] += 0.01                           # and 0.01 m higher
+    rise, past = R_B + R_A + 0.01, 0.02         # A's centre above B's axis, past its end
+    gap, *_, b2 = bb_kin_branch(sc, pair, y)
+    assert b2[0] == ("end", 1.0)
+    assert gap == pytest.approx(math.hypot(rise, past) - R_A - R_B, abs=1e-12)
+    held = bb_kin_branch(sc, pair, y, lock=branch)[0]
+    assert held == pytest.approx(rise - R_A - R_B, abs=1e-12)
