@@ -19,7 +19,9 @@ bias (island.bb_row: a difference quotient of the contact velocity along the mot
 straddled it for ~1e-4 s and was wrong by O(1) there: the gap drifted to 2.6e-9 m (over
 ``Tolerances.gap``) and E_diss fell by 2.2e-9 J, the normal force doing work on the
 drift.  It is now differenced on the closest points' branch of its base state
-(``bodycontact.bb_kin_branch``): gap <= 3.2e-12 m, E_diss never falls by more than round-off.
+(``bodycontact.bb_kin_branch``), and the crossing of the seam, where that branch and so
+the RHS jump, is an event (``island.seam_events``): gap <= 2.4e-12 m, E_diss never falls
+by more than round-off; nfev 1,425 -> 956 (sphere).
 """
 
 import math
@@ -69,12 +71,12 @@ def test_a_ball_leaves_the_end_cap_where_a_particle_leaves_a_sphere(kind):
     cos_theta = d[2] / float(np.linalg.norm(d))
     exact = (2.0 + V0**2 / (G * (R_A + R_B))) / 3.0
     # 1e-9: the located lift-off (event tolerance ~1e-12 s) and B's motion (none: it sticks);
-    # measured 3e-12 to 3e-11, and 3e-11 to 9e-11 before the seam fix (the drift is in the gap)
+    # measured 5e-12 to 2.4e-11, and 3e-11 to 9e-11 before the seam fix (the drift is in the gap)
     assert cos_theta == pytest.approx(exact, abs=1e-9)
 
     closed = res.t < t_lift
     gaps = np.array([bb_kin(sc, pair, yy)[0] for yy in res.y[closed]])
-    # 1e-10 m: a tenth of Tolerances.gap; measured <= 3.2e-12 (2.6e-9 before the seam fix)
+    # 1e-10 m: a tenth of Tolerances.gap; measured <= 2.4e-12 (2.6e-9 before the seam fix)
     assert np.max(np.abs(gaps)) <= 1e-10
     # the pair is frictionless and B sticks: nothing dissipates until A lands, and E_diss
     # (the contact forces' work) never falls.  1e-11 J, 1e-9 of the energies (~0.01 J):

@@ -16,11 +16,16 @@ touching, then stick, slip or separate), e_t and friction.  Checked for the whol
   persistent contact forces likewise); angular momentum about the origin to 1e-9 of
   its scale (the contact engine integrates the rotations at rtol 1e-10).
 
+The parts have their own uniform-solid inertias (``central_inertia``).  With those, two
+defects showed, both fixed: a closed ellipsoid-capsule pair's gap drifting across the
+capsule's cylinder-to-cap seam (test_bodycontact_capsule_seam.py), and a pair that
+sticks after slipping keeping the residual slip velocity the slip left across its held
+direction, the sticking force doing work on it (island._zero_slip): E_diss fell by up to
+2.2e-10 of T.
+
 Not here: the same throw onto B resting on the ground.  Tried outside the suite, it found
 a heavy ball (4.2 kg) resting (e_n = 0) on a light ellipsoid (0.1 kg) on the ground
-chattering into "too many events" (1,433 impacts), and a closed pair's gap drifting to
-2.2e-9 m (twice Tolerances.gap) for a thin ellipsoid sliding frictionless on a capsule on
-its two end contacts: README "Not done".
+chattering into "too many events" (1,433 impacts): README "Not done".
 """
 
 import math
@@ -53,18 +58,15 @@ def part(draw, name, kind):
     m = draw(fl(0.1, 5.0))
     if kind == "ellipsoid":
         ax = np.array([draw(fl(0.02, 0.1)) for _ in range(3)])
-        p = EllipsoidPart(ax, name=name)
-        a, b, c = ax
-        inertia = m / 5.0 * np.array([b * b + c * c, a * a + c * c, a * a + b * b])
-        return kind, p, float(ax.max()), m, inertia
-    r = draw(fl(0.02, 0.08))
-    if kind == "sphere":
-        return kind, SpherePart(r, name=name), r, m, np.full(3, 0.4 * m * r * r)
-    half = draw(fl(0.01, 0.1))
-    p = CapsulePart((-half, 0, 0), (half, 0, 0), r, name=name)
-    L = 2 * half + 2 * r
-    i_t = m * (L * L / 12.0 + r * r / 4.0)
-    return kind, p, half + r, m, np.array([0.4 * m * r * r, i_t, i_t])
+        p, size = EllipsoidPart(ax, name=name, mass=m), float(ax.max())
+    elif kind == "sphere":
+        size = draw(fl(0.02, 0.08))
+        p = SpherePart(size, name=name, mass=m)
+    else:
+        r, half = draw(fl(0.02, 0.08)), draw(fl(0.01, 0.1))
+        p, size = CapsulePart((-half, 0, 0), (half, 0, 0), r, name=name, mass=m), half + r
+    # the parts' own uniform-solid inertias (principal: each part's axes are the body's)
+    return kind, p, size, m, np.diag(p.central_inertia()).copy()
 
 
 @st.composite

@@ -336,6 +336,8 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 y = bb_impact(model, law, y, t, res, k_or_b, _event_at,
                               getattr(scene, "bb_mode", "simultaneous"))
                 continue
+            if kind == "bbseam":        # a closed capsule pair's closest point passed a
+                continue                # segment end: the same mode on the next branch
             if kind.startswith("bb"):   # a closed body pair's lift-off, cone or slip stop
                 p = scene.body_pairs[k_or_b - len(scene.pairs)]
                 y = _isl.island_event(model, law, y, t, res, (kind, k_or_b), (p.a, p.b),
@@ -472,6 +474,7 @@ def _make_events(model: _Model, y):
                 add(lambda t, yy, b=b, pair=pair, floor=floor:
                     ContactKin(pair, BodyKin(scene, b, yy)).gap - floor, "touch", k)
     _isl.island_events(model, y, add)               # issue 10: closed body pairs
+    _isl.seam_events(model, y, add)                 # a closed capsule pair's branch changes
     # issue 11: scene.stop_when = [(status, fn(t, y) -> float, message)]: the run stops
     # with that status where fn falls through zero
     for j, (_, fn, _) in enumerate(getattr(scene, "stop_when", ())):

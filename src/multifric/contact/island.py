@@ -817,6 +817,45 @@ def island_events(model, y, add):
                     "bbslipstop", k)
 
 
+#: how far past a capsule's seam (in the segment parameter, -) the ``bbseam`` event ends a
+#: segment: the state there is on the new branch beyond round-off (D'(0) ~ 1e-13 against
+#: 1e-17), while the old branch's bias, used for ~1e-12 of the segment, costs ~3e-13 m/s
+SEAM_LAG = 1e-12
+
+
+def seam_events(model, y, add):
+    """Register, for each closed capsule pair, the crossings of its closest points' seams.
+
+    A capsule pair's bias is the second derivative of its gap on one branch (cylinder or
+    end cap, :func:`bb_row`); where the closest point passes a segment end the RHS jumps,
+    and DOP853 stepping over the jump left a normal-speed error of 2e-9 m/s on a
+    Hypothesis draw (the gap then grew as ~2e-9 t, the normal force doing work on it).
+    The event (``bbseam``) ends the segment ``SEAM_LAG`` past the seam; the next segment
+    starts on the new branch.  Inside: a free parameter ``s`` crossing ``-SEAM_LAG`` or
+    ``1 + SEAM_LAG``; at an end: the parameter of the continued line minimum (the branch
+    with that end freed) crossing ``SEAM_LAG`` inside the segment.
+    """
+    from .bodycontact import bb_kin_branch
+    scene = model.scene
+    nc = _nc(model)
+    for p in _bbs(scene):
+        if model.phase[nc + p.index] == OPEN:
+            continue
+        branch = bb_kin_branch(scene, p, y)[4]
+        for i, (kind, s0) in enumerate(branch or ()):
+            lock = branch if kind == "free" else branch[:i] + (("free", s0),) + branch[i + 1:]
+
+            def s_of(yy, p=p, lock=lock, i=i):
+                return bb_kin_branch(scene, p, yy, lock)[4][i][1]
+            if kind == "free":
+                add(lambda t, yy, f=s_of: f(yy) + SEAM_LAG, "bbseam", nc + p.index)
+                add(lambda t, yy, f=s_of: 1.0 + SEAM_LAG - f(yy), "bbseam", nc + p.index)
+            elif s0 == 0.0:
+                add(lambda t, yy, f=s_of: SEAM_LAG - f(yy), "bbseam", nc + p.index)
+            else:
+                add(lambda t, yy, f=s_of: f(yy) - (1.0 - SEAM_LAG), "bbseam", nc + p.index)
+
+
 def _bb_touching(model, y, bodies=None):
     from .bodycontact import bb_kin
     out = []
@@ -845,6 +884,46 @@ def _cause_of(scene, cause, b):
     if i < len(scene.pairs) and scene.pairs[i].body == b:
         return cause
     return None
+
+
+def _zero_slip(model, ik, zero, closed, y):
+    """``y`` with the residual slip velocities of the contacts ``zero`` removed, in one
+    least-energy impulse on the island that leaves their normal speeds and the other closed
+    contacts' velocities (``closed``: ``{key: phase}``; normal rows, and tangential rows of
+    sticking ones) as they are; the kinetic energy it takes (>= 0 to second order: the
+    held speeds are ~0) is added to E_diss.
+
+    A contact that starts sticking, or slipping again from rest along ``e``, is at rest to
+    the event tolerances only: its residual ``v_t`` (1e-12 to 1e-9 m/s, what the slip left
+    across its held direction) would stay while it sticks, the sticking force doing work on
+    it (E_diss fell by 2e-10 of T in 5 ms on a Hypothesis draw), and it tilts a slip held
+    along ``e`` by ``|v_t| / v_dir`` rad, which can turn the slip back across ``e`` at once
+    (an unending slip-stop loop at one instant on a capsule pair on the ground)."""
+    from .engine import kinetic_energy
+    rows, target = [], []
+    for k in zero:                      # the slip to zero, the normal speed unchanged
+        r = ik.rows[k]
+        rows += [r.t1 @ r.J, r.t2 @ r.J, r.n @ r.J]
+        target += [-(r.t1 @ r.vc), -(r.t2 @ r.vc), 0.0]
+    for k, ph in closed.items():
+        if k in zero:
+            continue
+        r = ik.rows[k]
+        rows.append(r.n @ r.J)
+        target.append(0.0)
+        if ph == STICK:
+            rows += [r.t1 @ r.J, r.t2 @ r.J]
+            target += [0.0, 0.0]
+    J = np.array(rows)
+    lam = np.linalg.lstsq(J @ ik.Winv @ J.T, np.array(target), rcond=1e-12)[0]
+    up = ik.u + ik.Winv @ (J.T @ lam)
+    y1 = y.copy()
+    for i, b in enumerate(ik.bodies):
+        o = BODY_STATES * b
+        y1[o + 7:o + 10] = up[6 * i:6 * i + 3]
+        y1[o + 10:o + 13] = ik.bk[b].R.T @ up[6 * i + 3:6 * i + 6]
+    y1[-1] += kinetic_energy(model.scene, y) - kinetic_energy(model.scene, y1)
+    return y1
 
 
 def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, event_at=None):
@@ -921,6 +1000,7 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
                 nf = float(np.linalg.norm(Ft))
                 if nf > 0 and t_[0] > tol.force * s0.scale:
                     phases[k] = (SLIP, -Ft / nf)
+    rest = None
     if cause and cause[0] in ("slipstop", "bbslipstop"):
         k = cause[1]
         sp = float(np.linalg.norm(ik.rows[k].vt))
@@ -937,7 +1017,16 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
             # Coulomb's answer at ~0 speed is the mode from rest: stick if the cone holds
             # the contact, else the search's slip opposite to the sticking force
             phases[k] = (STICK, None)
+            rest = k
     new, sol = find_island_mode(model, ik, cand, phases, prefer_open)
+    # contacts that start sticking (or slip again from rest): start them at rest
+    zero = [k for k in ik.rows if k in new and new[k][0] == STICK and old[k] != STICK
+            and ik.rows[k].law.mu_s > 0.0
+            and 0.0 < float(np.linalg.norm(ik.rows[k].vt)) <= model.v_dir]
+    if rest is not None and new.get(rest, (OPEN, None))[0] == SLIP:
+        zero.append(rest)
+    if zero:
+        y = _zero_slip(model, ik, zero, {k: ph for k, (ph, _) in new.items() if ph != OPEN}, y)
     for k in ik.rows:
         ph, e = new.get(k, (OPEN, None))
         model.phase[k] = ph
