@@ -330,20 +330,27 @@ def test_reversal_map_example(client, tmp_path):
 
 # ---- Ctrl-C at the command line ---------------------------------------------------------
 def test_ctrl_c_keeps_finished_rows(client, tmp_path):
-    out = tmp_path / "c.parquet"
     # 80 rattleback runs of 3 s: long enough that the sweep is still running when the first
-    # part file appears (30 runs of 1 s could finish before the signal on a fast machine)
+    # part file appears (30 runs of 1 s could finish before the signal on a fast machine).
+    # On a loaded machine the driver can be starved while the worker computes, then write
+    # every part at once and exit before the signal: such an attempt proves nothing and is
+    # repeated (at most 3; the Ctrl-C path must be met by one of them)
     grid = ["--grid", "u1=2:6:40", "--grid", "I23=1e-5,2e-5"]
-    cmd = [sys.executable, "-m", "multifric.cli", "sweep", "rattleback", *grid, "--t-end", "3",
-           "--out", str(out), "--scheduler", client.scheduler.address, "--batch-size", "1",
-           "--quiet"]
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    t0 = time.time()
-    while not (out.is_dir() and part_files(out)) and time.time() - t0 < 120:
-        time.sleep(0.01)
-    p.send_signal(signal.SIGINT)                      # what Ctrl-C sends
-    _, err = p.communicate(timeout=60)
-    assert p.returncode == 130 and "multifric: interrupted" in err, err
+    for attempt in range(3):
+        out = tmp_path / f"c{attempt}.parquet"
+        cmd = [sys.executable, "-m", "multifric.cli", "sweep", "rattleback", *grid,
+               "--t-end", "3", "--out", str(out), "--scheduler", client.scheduler.address,
+               "--batch-size", "1", "--quiet"]
+        p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        t0 = time.time()
+        while not (out.is_dir() and part_files(out)) and time.time() - t0 < 120:
+            time.sleep(0.01)
+        p.send_signal(signal.SIGINT)                      # what Ctrl-C sends
+        _, err = p.communicate(timeout=60)
+        if p.returncode == 0 and len(sw.read(out)) == 80:
+            continue                                      # finished before the signal
+        break
+    assert p.returncode == 130 and "multifric: interrupted" in err, (attempt, err)
     kept = sw.read(out)
     assert 1 <= len(kept) < 80 and (kept["status"] == "completed").all()
     df = mf.sweep("rattleback", grid={"u1": "2:6:40", "I23": [1e-5, 2e-5]}, t_end=3.0,
