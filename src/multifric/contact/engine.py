@@ -290,8 +290,9 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                         # (its forces grew without bound on the way: dynamic jamming)
                         status = "painleve"
                         where = (f"Painleve case at contact {jam[0]}: A_nn = {jam[1]:.3g} "
-                                 f"<= 0 with the island's other closed contacts held (the "
-                                 f"row's own A_nn = {jam[2]:.3g} 1/kg): ")
+                                 f"<= 0 (to 1e-6 of the row's own) with the island's other "
+                                 f"closed contacts held (the row's own A_nn = {jam[2]:.3g} "
+                                 f"1/kg): ")
                     message = (f"{where}{e} - at t = {te:.12g} s, {te - sol.t[-1]:.3g} s past "
                                f"the last step (t = {sol.t[-1]:.12g} s); the integration "
                                f"cannot step on ({sol.message})")

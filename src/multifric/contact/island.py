@@ -294,6 +294,10 @@ def solve_island(ik: IslandKin, closed) -> IslandSolution:
     return sol
 
 
+#: a slip's effective normal compliance at most this fraction of its own A_nn is the jam
+JAM_RTOL = 1e-6
+
+
 def _inconsistent_message(ik, closed, offsets, A, s, res, rhsA) -> tuple:
     """The located, numbered message of an island whose closed-contact system has no solution.
 
@@ -316,10 +320,13 @@ def _inconsistent_message(ik, closed, offsets, A, s, res, rhsA) -> tuple:
             continue
         rest = [i for i in range(A.shape[0]) if i != o]
         a_eff = A[o, o] - A[o, rest] @ np.linalg.pinv(A[np.ix_(rest, rest)]) @ A[rest, o]
+        # <= 0 to round-off (1e-6 of the row's own): the integration ends at the jam with
+        # A_eff within ~1e-8 of A_nn on either side of 0 (-1.6e-8 or +2.4e-8 measured)
+        jammed = a_eff <= JAM_RTOL * A[o, o]
         parts.append(f"at {ik.rows[k].name} (slip) A_nn {A[o, o]:.3g}, with the others held "
-                     f"{a_eff:.3g} 1/kg" + (" <= 0: no consistent normal force" if a_eff <= 0
+                     f"{a_eff:.3g} 1/kg" + (" <= 0: no consistent normal force" if jammed
                                             else ""))
-        if a_eff <= 0 and ik.rows[k].law.mu_k > 0 and jam is None:
+        if jammed and ik.rows[k].law.mu_k > 0 and jam is None:
             jam = (ik.rows[k].name, float(a_eff), float(A[o, o]))
     return "; ".join(p for p in parts if p), jam
 
@@ -793,6 +800,21 @@ def stiff_slips(model, y) -> list:
     return out
 
 
+#: cosine of the slip's turn from its held direction at which the slip-stop event re-aims
+#: it, for slips well above V_TURN (m/s; 100 v_dir); slower ones keep the plain stop
+#: ``v_t . d = 0`` (a slip starting from rest starts across d at round-off speeds)
+TURN_REAIM = 0.5
+V_TURN = 1e-4
+
+
+def _slip_turn(vt, d) -> float:
+    """``v_t . d - TURN_REAIM |v_t|^2 / (|v_t| + V_TURN)`` (m/s): falls through 0 where a
+    slip along d stops, or, fast, has turned by ~60 deg from d (a straight stop: exactly
+    where ``v_t . d`` does)."""
+    sp = float(np.linalg.norm(vt))
+    return float(vt @ d) - TURN_REAIM * sp * sp / (sp + V_TURN)
+
+
 def island_events(model, y, add):
     """Register the closed body pairs' events (lift-off, cone, slip stop) with ``add``."""
     nc = _nc(model)
@@ -812,8 +834,13 @@ def island_events(model, y, add):
                     (mu * f(yy)[1].tau[k][0] - math.hypot(*f(yy)[1].tau[k][1:])) / f(yy)[1].scale,
                     "bbcone", k)
             if ph == SLIP and e is not None:
+                # the slip stops (v_t . d falls through 0) or turns by TURN_REAIM from d:
+                # past 90 deg the held direction's sign(v_t . d) flips the friction, and a
+                # slip turning onto that line at speed was held there in a sliding mode of
+                # the discontinuous field, DOP853 crawling at 3e-13 s steps (a pair-impact
+                # draw: > 60 s); the event re-aims d (island_event, a fast slip's stop)
                 d = model.dref[k].copy()
-                add(lambda t, yy, k=k, f=sol_at, d=d: float(f(yy)[0].rows[k].vt @ d),
+                add(lambda t, yy, k=k, f=sol_at, d=d: _slip_turn(f(yy)[0].rows[k].vt, d),
                     "bbslipstop", k)
 
 
