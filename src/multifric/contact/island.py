@@ -99,6 +99,11 @@ def islands(model) -> dict:
     return out
 
 
+def _distinct_islands(model):
+    """Each island's bodies (a sorted tuple) once (``islands`` maps every body to its own)."""
+    return list(dict.fromkeys(islands(model).values()))
+
+
 def island_of(model, b):
     return islands(model).get(b)
 
@@ -739,11 +744,7 @@ def island_power(model, y) -> float:
     """Power dissipated at the closed body pairs, W (>= 0 for Coulomb friction)."""
     nc = _nc(model)
     P = 0.0
-    done = set()
-    for b, bodies in islands(model).items():
-        if bodies in done:
-            continue
-        done.add(bodies)
+    for bodies in _distinct_islands(model):
         ik, sol = island_solve(model, bodies, y)
         for k, F in sol.F.items():
             if k >= nc:
@@ -777,11 +778,7 @@ def stiff_slips(model, y) -> list:
     until every one of them reaches ``2 v_sw`` (engine.STIFF_STEPS, engine.STIFF_METHOD).
     """
     out = []
-    done = set()
-    for b, bodies in islands(model).items():
-        if bodies in done:
-            continue
-        done.add(bodies)
+    for bodies in _distinct_islands(model):
         ik, sol = island_solve(model, bodies, y)
         for k, ph, e in sol.closed:
             r = ik.rows[k]
@@ -818,11 +815,7 @@ def _slip_turn(vt, d) -> float:
 def island_events(model, y, add):
     """Register the closed body pairs' events (lift-off, cone, slip stop) with ``add``."""
     nc = _nc(model)
-    done = set()
-    for b, bodies in islands(model).items():
-        if bodies in done:
-            continue
-        done.add(bodies)
+    for bodies in _distinct_islands(model):
         ik0, _ = island_solve(model, bodies, y)
         for k, ph, e in _closed_of(model, ik0, [k for k in ik0.rows if k >= nc]):
             def sol_at(yy, bodies=bodies):
@@ -926,6 +919,7 @@ def _zero_slip(model, ik, zero, closed, y):
     it (E_diss fell by 2e-10 of T in 5 ms on a Hypothesis draw), and it tilts a slip held
     along ``e`` by ``|v_t| / v_dir`` rad, which can turn the slip back across ``e`` at once
     (an unending slip-stop loop at one instant on a capsule pair on the ground)."""
+    from .bodycontact import _set_speeds
     from .engine import kinetic_energy
     rows, target = [], []
     for k in zero:                      # the slip to zero, the normal speed unchanged
@@ -943,12 +937,7 @@ def _zero_slip(model, ik, zero, closed, y):
             target += [0.0, 0.0]
     J = np.array(rows)
     lam = np.linalg.lstsq(J @ ik.Winv @ J.T, np.array(target), rcond=1e-12)[0]
-    up = ik.u + ik.Winv @ (J.T @ lam)
-    y1 = y.copy()
-    for i, b in enumerate(ik.bodies):
-        o = BODY_STATES * b
-        y1[o + 7:o + 10] = up[6 * i:6 * i + 3]
-        y1[o + 10:o + 13] = ik.bk[b].R.T @ up[6 * i + 3:6 * i + 6]
+    y1 = _set_speeds(y, ik, ik.u + ik.Winv @ (J.T @ lam))
     y1[-1] += kinetic_energy(model.scene, y) - kinetic_energy(model.scene, y1)
     return y1
 
