@@ -21,7 +21,7 @@ straddled it for ~1e-4 s and was wrong by O(1) there: the gap drifted to 2.6e-9 
 drift.  It is now differenced on the closest points' branch of its base state
 (``bodycontact.bb_kin_branch``), and the crossing of the seam, where that branch and so
 the RHS jump, is an event (``island.seam_events``): gap <= 2.4e-12 m, E_diss never falls
-by more than round-off; nfev 1,425 -> 956 (sphere).
+by more than round-off; nfev 1,348 -> 894 (sphere; benchmarks/closed_pair_books.py).
 """
 
 import math

@@ -8,7 +8,7 @@ inertias; the third is draw 44 of a ground search like benchmarks/ground_pair_se
    the pair slips after the impact and sticks at 0.0186 s with 8.7e-7 m/s of slip left
    across its held direction (below ``v_dir``).  Sticking kept it (a_t = 0 holds v_t), and
    the impulse that removed it also changed the pair's normal speed: either way the
-   contact force did work on a creep, E_diss fell by 7.9e-10 of T.  ``island._zero_slip``
+   contact force did work on a creep, E_diss fell by 7.8e-10 of T.  ``island._zero_slip``
    now removes it at the stick by the least-energy impulse with the normal speeds held.
 2. *A seam stepped over* (capsule on ellipsoid, free flight, frictionless, e_n = 0): the
    closest point on the capsule leaves its end cap for the cylinder at 0.00805 s; the
@@ -19,7 +19,7 @@ inertias; the third is draw 44 of a ground search like benchmarks/ground_pair_se
    started at the cone turned back across its direction at 3e-9 m/s; restarted from rest
    with that residual slip, the friction (held along the onset direction below v_dir) was
    tilted by |v_t| / v_dir and the slip stopped again at once: "too many events" at one
-   instant.  The restart now starts at rest (the same impulse).  Slow tier (~15 s).
+   instant.  The restart now starts at rest (the same impulse).  Slow tier (~8 s).
 """
 
 import numpy as np
@@ -76,35 +76,46 @@ def _books(res):
     return float(np.min(np.diff(res.E_diss))) / scale, res.energy_drift
 
 
-def test_a_pair_that_sticks_after_slipping_does_not_creep():
-    sc = _free_pair((EllipsoidPart([0.03125, 0.0625, 0.0625], name="pa", mass=1.0), 1.0),
+def creep_scene():
+    """Draw 1 (docstring): an ellipsoid pair that slips, then sticks."""
+    return _free_pair((EllipsoidPart([0.03125, 0.0625, 0.0625], name="pa", mass=1.0), 1.0),
                     (EllipsoidPart([0.0625, 0.03125, 0.09375], name="pb", mass=1.0), 1.0),
                     qa=np.array([0.0, 1.0, 0.0, 0.0]),
                     qb=np.array([0.0, 0.35355339, 0.0, 0.93541435]),
                     d=np.array([1.0, 0.0, 0.0]), U=1.0, wa=np.array([0.0, 1.15470054, 0.0]),
                     wb=np.array([1.53960072, 0.0, 0.0]), spec="superball:0.0,1.0", mu=1.0)
+
+
+def test_a_pair_that_sticks_after_slipping_does_not_creep():
+    sc = creep_scene()
     res = mf.contact.simulate(sc, 3 * GAP + 0.01)
     assert res.status == "completed", res.message
     kinds = [e.kind for e in res.events if e.contact == sc.body_pairs[0].name]
     assert kinds[-2:] == ["slip", "stick"], kinds
     row = _pair_row(sc, res.y[-1])
-    # true sticking: 1.2e-14 m/s of slip and 4.7e-14 m/s of normal speed at the end
-    # (8.6e-8 m/s normal speed, 4.9e-10 m/s slip before); 1e-12: round-off of speeds ~0.3 m/s
+    # true sticking: 2.2e-14 m/s of slip and 2.6e-14 m/s of normal speed at the end
+    # (8.7e-7 m/s slip on 7c69d31, benchmarks/closed_pair_books.py; 8.6e-8 m/s normal speed
+    # with an impulse holding only the slip); 1e-12: round-off of speeds ~0.3 m/s
     assert float(np.linalg.norm(row.vt)) <= 1e-12
     assert abs(float(row.n @ row.vc)) <= 1e-12
     dip, drift = _books(res)
-    # E_diss never falls: -4.4e-16 of T (-7.9e-10 before); the property's bound is 1e-10
+    # E_diss never falls: -2.8e-16 of T (-7.8e-10 before); the property's bound is 1e-10
     assert dip >= -1e-12 and drift <= 1e-11
 
 
-def test_a_capsule_pair_crossing_its_seam_keeps_its_normal_speed():
+def seam_scene():
+    """Draw 2 (docstring): a capsule sliding on an ellipsoid over its seam."""
     r = 0.0625
-    sc = _free_pair((CapsulePart((-r, 0, 0), (r, 0, 0), r, name="pa", mass=0.125), 0.125),
+    return _free_pair((CapsulePart((-r, 0, 0), (r, 0, 0), r, name="pa", mass=0.125), 0.125),
                     (EllipsoidPart([0.09375, 0.03125, 0.0625], name="pb", mass=0.25), 0.25),
                     qa=np.array([0.0, 0.99215674, 0.0, 0.125]),
                     qb=np.array([0.88192126, -0.47139674, 0.0, 0.0]),
                     d=np.array([0.0, 0.0, 1.0]), U=1.0, wa=np.zeros(3),
                     wb=np.array([1.53960072, 0.0, 0.0]), spec="newton:0.0", mu=0.0)
+
+
+def test_a_capsule_pair_crossing_its_seam_keeps_its_normal_speed():
+    sc = seam_scene()
     res = mf.contact.simulate(sc, 3 * GAP + 0.01)
     assert res.status == "completed", res.message
     row = _pair_row(sc, res.y[-1])
@@ -117,8 +128,8 @@ def test_a_capsule_pair_crossing_its_seam_keeps_its_normal_speed():
     assert dip >= -1e-11 and drift <= 1e-11      # -5.7e-13 (-1.16e-10 before)
 
 
-@pytest.mark.slow
-def test_a_slip_restarted_from_rest_on_the_ground_does_not_loop():
+def ground_loop_scene():
+    """Draw 3 (docstring): a capsule dropped on a capsule resting on the ground."""
     pb = CapsulePart((-0.02467407439639589, 0, 0), (0.02467407439639589, 0, 0),
                      0.07143762041340629, name="pb", mass=0.8953539114492775)
     pa = CapsulePart((-0.09722655533299798, 0, 0), (0.09722655533299798, 0, 0),
@@ -148,10 +159,16 @@ def test_a_slip_restarted_from_rest_on_the_ground_does_not_loop():
         if abs(gap - GAP) < 1e-9:
             break
         za -= gap - GAP
+    return sc
+
+
+@pytest.mark.slow
+def test_a_slip_restarted_from_rest_on_the_ground_does_not_loop():
+    sc = ground_loop_scene()
     res = mf.contact.simulate(sc, 0.05)
     # "too many events" at t = 0.0172434 s before (a slip-stop loop at one instant)
     assert res.status == "completed", res.message
     assert any(e.kind == "slip" and e.contact == sc.body_pairs[0].name for e in res.events)
     dip, drift = _books(res)
-    assert dip >= -1e-12 and drift <= 1e-10      # measured -7.6e-14 and 1.0e-11
-    assert res.nfev < 20_000                      # 8,245 measured
+    assert dip >= -1e-12 and drift <= 1e-10      # measured -5.6e-14 and 1.6e-11
+    assert res.nfev < 20_000                      # 7,345 measured
