@@ -626,6 +626,12 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
             sp = float(np.linalg.norm(vt))
             if sp > 0:
                 model.dref[k] = vt / sp
+    # ---- contacts that start sticking: start them at rest (no creep)
+    zero = [k for k in model.body_pairs[b] if model.phase[k] == STICK and old[k] != STICK
+            and scene.pairs[k].law.mu_s > 0.0
+            and 0.0 < float(np.linalg.norm(cks[k].w)) <= model.v_dir]
+    if zero:
+        y = _zero_slip_body(model, b, bk, cks, zero, y)
     # ---- named events
     for k in model.body_pairs[b]:
         a, n = old[k], int(model.phase[k])
@@ -647,6 +653,73 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
                     res.events.append(ContactEvent(t, f"{nm}-{PHASE_NAMES[n]}", pair.name, body.name,
                                                    pair.plane.name, {}))
     return y
+
+
+def _zero_slip_body(model, b, bk, cks, zero, y):
+    """``y`` with the residual slip of body ``b``'s contacts ``zero`` removed, in one
+    least-energy impulse on the body that leaves their normal speeds and the other closed
+    contacts' held velocities as they are; the kinetic energy it takes is added to E_diss.
+
+    A contact enters stick at the located ``stick`` event with its slip zero only to the
+    event tolerances: what the slip left across its held direction, up to ``Tolerances.v``
+    (1e-8 m/s; 2e-9 to 9e-9 m/s on a ball thrown across an incline with spin).  Sticking
+    holds ``a_t = 0``, so that residual would stay as a creep for as long as the contact
+    sticks, the sticking force working on it.  The single-body counterpart of
+    :func:`island._zero_slip`.
+
+    Rows held (each with its velocity change 0): the normal speed of every closed contact;
+    the slip of every other sticking contact; the angular rates of sticking rolling and
+    spin elements (issue 11).  Rows zeroed: the slip ``v_t`` (m/s) of each contact in
+    ``zero`` (and, for a Contensou law, its spin ``omega . n``, rad/s, part of its
+    generalised slip ``w``).  ``J`` rows act on ``u = (v, omega)`` (world, m/s, rad/s);
+    the impulse solves ``J W^-1 J^T lam = target`` (least squares: redundant rows)."""
+    scene = model.scene
+    zeros3 = np.zeros(3)
+    rows, target = [], []
+
+    def lin(d, r):                      # d . (v + omega x r) as a row on (v, omega)
+        return np.concatenate([d, cross(r, d)])
+
+    def ang(d):                         # d . omega
+        return np.concatenate([zeros3, d])
+
+    for k in model.body_pairs[b]:
+        ph = int(model.phase[k])
+        if ph == OPEN:
+            continue
+        ck = cks[k]
+        t1, t2 = scene.pairs[k].plane.t1, scene.pairs[k].plane.t2
+        rows.append(lin(ck.n, ck.r))
+        target.append(0.0)
+        if k in zero:
+            rows += [lin(t1, ck.r), lin(t2, ck.r)]
+            target += [-float(t1 @ ck.vt), -float(t2 @ ck.vt)]
+            if getattr(scene.pairs[k].law, "r_c", 0.0):
+                rows.append(ang(ck.n))
+                target.append(-ck.wn)
+        elif ph == STICK:
+            rows += [lin(t1, ck.r), lin(t2, ck.r)]
+            target += [0.0, 0.0]
+        if model.has_tq:
+            if model.tphase[k, 0] == STICK:
+                rows += [ang(t1), ang(t2)]
+                target += [0.0, 0.0]
+            if model.tphase[k, 1] == STICK and not (k in zero and getattr(
+                    scene.pairs[k].law, "r_c", 0.0)):
+                rows.append(ang(ck.n))
+                target.append(0.0)
+    J = np.array(rows)
+    Wi = np.zeros((6, 6))
+    Wi[:3, :3] = np.eye(3) / bk.M
+    Wi[3:, 3:] = bk.Iwinv
+    lam = np.linalg.lstsq(J @ Wi @ J.T, np.array(target), rcond=1e-12)[0]
+    du = Wi @ (J.T @ lam)
+    o = BODY_STATES * b
+    y1 = y.copy()
+    y1[o + 7:o + 10] = bk.v + du[:3]
+    y1[o + 10:o + 13] = bk.R.T @ (bk.w + du[3:])
+    y1[-1] += kinetic_energy(scene, y) - kinetic_energy(scene, y1)
+    return y1
 
 
 #: rad/s: a slipping rolling element below this angular speed holds its direction
