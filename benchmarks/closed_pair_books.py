@@ -16,7 +16,9 @@ with another checkout's ``src`` to compare):
    inertias): how many break an invariant (E_diss falling by more than 1e-10 of T, the
    drift, the status), and the wall time.
 4. A short capsule sliding along a parallel longer one lying on the ground (a line
-   contact, README "Not done"): nfev and wall time for 2 ms, or "not done in 30 s".
+   contact: two contacts of a split capsule pair, README "Capsule pairs as features"):
+   nfev and wall time for 2 ms, or "not done in 30 s" (14,768 RHS and 15.5 s as one
+   contact, 9367452).
 
 Run:  python benchmarks/closed_pair_books.py [N=400] [--seed 0]
 """
@@ -31,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "tests"), str(ROOT / "tests" / "properties")]
 
 import multifric as mf  # noqa: E402
-from multifric.contact.bodycontact import bb_kin  # noqa: E402
+from multifric.contact.bodycontact import group_of, pair_gap  # noqa: E402
 from multifric.contact.world import BODY_STATES  # noqa: E402
 
 import test_bodycontact_capsule_seam as seam  # noqa: E402
@@ -53,12 +55,13 @@ def end_cap():
         res = mf.contact.simulate(sc, 0.25)
         wall = time.perf_counter() - t0
         pair = sc.body_pairs[0]
-        lift = [e.t for e in res.events if e.kind == "lift-off" and e.contact == pair.name]
+        names = {p.name for p in group_of(sc, pair)}    # a split capsule pair: any sub-pair
+        lift = [e.t for e in res.events if e.kind == "lift-off" and e.contact in names]
         t_l = lift[0] if lift else res.t[-1]
         y = res.sol(t_l)
         d = y[BODY_STATES:BODY_STATES + 3] - (y[:3] + np.array([seam.HALF, 0.0, 0.0]))
         closed = res.t < t_l
-        gaps = [abs(bb_kin(sc, pair, yy)[0]) for yy in res.y[closed]]
+        gaps = [abs(pair_gap(sc, pair, yy)) for yy in res.y[closed]]
         print(f"   {kind:9s} {res.status}, nfev {res.nfev:,}, max |gap| closed {max(gaps):.2e} m, "
               f"E_diss closed {res.E_diss[closed].min():.2e} .. {res.E_diss[closed].max():.2e} J, "
               f"largest fall {_fall(res):.2e} J, cos(theta) - closed form "

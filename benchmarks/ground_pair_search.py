@@ -23,7 +23,7 @@ import numpy as np
 
 import multifric as mf
 from multifric.contact import CompositeBody, ContactScene, Coulomb, SpherePart
-from multifric.contact.bodycontact import add_body_contact, bb_kin
+from multifric.contact.bodycontact import add_body_contact, pair_kin
 from multifric.contact.geometry import CapsulePart, EllipsoidPart
 
 GAP = 0.004         # m, A's start above B
@@ -81,7 +81,7 @@ def start(c):
     za = 2.0 * (c["A"][2] + c["B"][2]) + 0.05
     for _ in range(30):
         sc = scene(c, za)
-        gap = bb_kin(sc, sc.body_pairs[0], sc.initial_state())[0]
+        gap = pair_kin(sc, sc.body_pairs[0], sc.initial_state())[0]
         if abs(gap - GAP) < 1e-9:
             break
         za -= gap - GAP

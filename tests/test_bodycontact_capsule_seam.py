@@ -31,7 +31,7 @@ import pytest
 
 import multifric as mf
 from multifric.contact import CompositeBody, ContactScene, Coulomb, SpherePart
-from multifric.contact.bodycontact import add_body_contact, bb_kin
+from multifric.contact.bodycontact import add_body_contact, group_of, pair_gap
 from multifric.contact.geometry import CapsulePart, EllipsoidPart
 from multifric.contact.world import BODY_STATES
 
@@ -51,17 +51,24 @@ def _scene(kind):
         ball = CapsulePart((0, -0.04, 0), (0, 0.04, 0), R_A, mass=0.1, name="ball")
     sc.add(CompositeBody([ball], name="A"), position=(HALF - 0.05, 0, 2 * R_B + R_A),
            velocity=(V0, 0, 0), law=Coulomb(1.0))
-    add_body_contact(sc, "A", "B", law=Coulomb(0.0), impact="newton:0.0")
+    # "capsule": split into features (the default), the seam is a hand-over from the
+    # inside points' sub-pair to B's end's; "capsule-one": one contact, the seam a branch
+    # change of the segment-segment core (bbseam)
+    add_body_contact(sc, "A", "B", law=Coulomb(0.0), impact="newton:0.0",
+                     split=kind != "capsule-one")
     return sc
 
 
-@pytest.mark.parametrize("kind", ["sphere", "ellipsoid", "capsule"])
+@pytest.mark.parametrize("kind", ["sphere", "ellipsoid", "capsule", "capsule-one"])
 def test_a_ball_leaves_the_end_cap_where_a_particle_leaves_a_sphere(kind):
     sc = _scene(kind)
     res = mf.contact.simulate(sc, 0.25)
     assert res.status == "completed", res.message
     pair = sc.body_pairs[0]
-    lift = [e for e in res.events if e.kind == "lift-off" and e.contact == pair.name]
+    # the crossed capsule is a split pair (its inside points, then B's end on A's
+    # capsule past the seam: a "hand-over"); it leaves once, from whichever holds
+    names = {p.name for p in group_of(sc, pair)}
+    lift = [e for e in res.events if e.kind == "lift-off" and e.contact in names]
     assert len(lift) == 1, [(e.t, e.kind, e.contact) for e in res.events]
     t_lift = lift[0].t
 
@@ -75,7 +82,7 @@ def test_a_ball_leaves_the_end_cap_where_a_particle_leaves_a_sphere(kind):
     assert cos_theta == pytest.approx(exact, abs=1e-9)
 
     closed = res.t < t_lift
-    gaps = np.array([bb_kin(sc, pair, yy)[0] for yy in res.y[closed]])
+    gaps = np.array([pair_gap(sc, pair, yy) for yy in res.y[closed]])
     # 1e-10 m: a tenth of Tolerances.gap; measured <= 2.4e-12 (2.6e-9 before the seam fix)
     assert np.max(np.abs(gaps)) <= 1e-10
     # the pair is frictionless and B sticks: nothing dissipates until A lands, and E_diss

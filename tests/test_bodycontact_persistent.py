@@ -275,22 +275,26 @@ def test_capsule_sliding_crosswise_along_a_capsule_ridge_then_rolling():
     t_roll, v_roll = V / (mu * G * (1 + kappa)), V * kappa / (1 + kappa)
     res = mf.contact.simulate(sc, 0.2)
     assert res.status == "completed"
-    st = res.events_of("stick", "cap/c~top/c")
+    # crossed capsules touch at their segments' inside points: the split pair's ":ab"
+    # sub-pair carries it all (its ends' sub-pairs stay open)
+    j = res.bb_pairs.index("cap/c~top/c:ab")
+    assert np.all(np.delete(res.bb_phase, j, axis=1) == "open")
+    st = res.events_of("stick", "cap/c~top/c:ab")
     # event location at rtol 1e-10: 1e-9 s (measured 2e-14 s)
     assert len(st) == 1 and st[0].t == pytest.approx(t_roll, abs=1e-9)
-    sl = res.bb_phase[:, 0] == "slip"
+    sl = res.bb_phase[:, j] == "slip"
     o = 13
     assert sl.sum() > 5
     assert np.allclose(res.y[sl, o + 8], V - mu * G * res.t[sl], rtol=0, atol=1e-9)
     assert np.allclose(res.y[sl, o + 12] * r, kappa * mu * G * res.t[sl], rtol=0, atol=1e-9)
-    assert np.allclose(res.bb_tau[sl, 0, 0], m * G, rtol=1e-9)           # carries its weight
-    assert np.allclose(np.hypot(res.bb_tau[sl, 0, 1], res.bb_tau[sl, 0, 2]), mu * m * G,
+    assert np.allclose(res.bb_tau[sl, j, 0], m * G, rtol=1e-9)           # carries its weight
+    assert np.allclose(np.hypot(res.bb_tau[sl, j, 1], res.bb_tau[sl, j, 2]), mu * m * G,
                        rtol=1e-9)
     # rolling afterwards: v* and r w = v*, the friction zero (1e-9 relative: integration)
     assert res.y[-1, o + 8] == pytest.approx(v_roll, rel=1e-9)
     assert res.y[-1, o + 12] * r == pytest.approx(v_roll, rel=1e-9)
     assert np.abs(res.y[:, 7:13]).max() <= 1e-12               # the lower capsule stays put
-    assert _closed_gap(res, sc) <= 1e-9
+    assert _closed_gap(res, sc, j) <= 1e-9
     lost = 0.5 * m * V * V - 0.5 * m * v_roll**2 - 0.5 * Ia * (v_roll / r) ** 2
     assert res.E_diss[-1] == pytest.approx(lost, rel=1e-8)
     assert _drift(res, 0.5 * m * V * V) <= 1e-8

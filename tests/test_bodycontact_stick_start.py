@@ -27,7 +27,7 @@ import pytest
 
 import multifric as mf
 from multifric.contact import CompositeBody, ContactScene, Coulomb
-from multifric.contact.bodycontact import add_body_contact, bb_kin
+from multifric.contact.bodycontact import add_body_contact, group_of, pair_kin
 from multifric.contact.engine import _Model
 from multifric.contact.geometry import CapsulePart, EllipsoidPart
 from multifric.contact.island import IslandKin
@@ -58,7 +58,7 @@ def _free_pair(A, B, qa, qb, d, U, wa, wb, spec, mu):
     dist = size + sizeb + GAP
     for _ in range(30):
         sc = scene(dist, np.zeros(3))
-        gap, n = bb_kin(sc, sc.body_pairs[0], sc.initial_state())[:2]
+        gap, n = pair_kin(sc, sc.body_pairs[0], sc.initial_state())[:2]
         if abs(gap - GAP) < 1e-9:
             break
         dist -= (gap - GAP) / max(float(n @ d), 0.2)
@@ -149,13 +149,16 @@ def ground_loop_scene():
                orientation=(0.2219424172256361, 0.3020398865480216, 0.6973850887273664,
                             0.6108743802049837), velocity=(0, 0, -2.878327642984948),
                omega=(-0.519995615008002, 2.5802915267314432, 2.5046208207554312))
-        add_body_contact(sc, "A", "B", law=Coulomb(0.4149376703314663), impact="newton:0.0")
+        # one contact, as when the draw was found: split into features (the default now)
+        # the pair takes another path, which does not loop even without the fix
+        add_body_contact(sc, "A", "B", law=Coulomb(0.4149376703314663), impact="newton:0.0",
+                         split=False)
         return sc
 
     za = 2.0 * (0.14157279900226585 + 0.09611169480980218) + 0.05
     for _ in range(30):                 # A 4 mm above B (secant steps on its height)
         sc = scene(za)
-        gap = bb_kin(sc, sc.body_pairs[0], sc.initial_state())[0]
+        gap = pair_kin(sc, sc.body_pairs[0], sc.initial_state())[0]
         if abs(gap - GAP) < 1e-9:
             break
         za -= gap - GAP
@@ -168,7 +171,8 @@ def test_a_slip_restarted_from_rest_on_the_ground_does_not_loop():
     res = mf.contact.simulate(sc, 0.05)
     # "too many events" at t = 0.0172434 s before (a slip-stop loop at one instant)
     assert res.status == "completed", res.message
-    assert any(e.kind == "slip" and e.contact == sc.body_pairs[0].name for e in res.events)
+    names = {p.name for p in group_of(sc, sc.body_pairs[0])}   # a split capsule pair
+    assert any(e.kind == "slip" and e.contact in names for e in res.events)
     dip, drift = _books(res)
     assert dip >= -1e-12 and drift <= 1e-10      # measured -5.6e-14 and 1.6e-11
     assert res.nfev < 20_000                      # 7,345 measured

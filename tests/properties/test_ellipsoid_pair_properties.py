@@ -36,7 +36,7 @@ from hypothesis import strategies as st
 
 import multifric as mf
 from multifric.contact import CompositeBody, ContactScene, Coulomb, SpherePart
-from multifric.contact.bodycontact import add_body_contact, bb_kin
+from multifric.contact.bodycontact import add_body_contact, pair_kin
 from multifric.contact.geometry import CapsulePart, EllipsoidPart
 from multifric.contact.world import BODY_STATES
 from multifric.rotation import quat_to_C
@@ -111,7 +111,7 @@ def _start(c):
     dist = c["A"][2] + c["B"][2] + GAP
     for _ in range(30):
         sc = _scene(c, dist, np.zeros(3))
-        gap, n = bb_kin(sc, sc.body_pairs[0], sc.initial_state())[:2]
+        gap, n = pair_kin(sc, sc.body_pairs[0], sc.initial_state())[:2]
         if abs(gap - GAP) < 1e-9:
             break
         dist -= (gap - GAP) / max(float(n @ c["d"]), 0.2)

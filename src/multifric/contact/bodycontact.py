@@ -19,6 +19,12 @@ pair (the most-approaching pair first, until none approaches; frictionless).
 After the jump each body's plane contacts get their new mode from the
 engine's mode search (e.g. a billiard ball starts sliding).
 
+A capsule-capsule pair is five feature sub-pairs by default (:func:`split_capsule_pair`:
+each end of one on the other's capsule, and the segments' inside points), so that two
+parallel capsules touching along a line are two contacts; each configuration is owned
+by one sub-pair (:func:`_gate_out`), and the force passes between them at the domain
+boundaries (event ``bbgate``, logged ``hand-over``).
+
 A pair that touches without separating *closes* and carries force under
 its own friction law (``law=``): persistent contact, island.py.  Sphere-ellipsoid and
 ellipsoid-capsule: the compiled root search of closest.py (over the segment for a
@@ -42,7 +48,7 @@ from .result import ContactEvent
 from .system import OPEN, BodyKin, ContactKin, cross
 from .world import BODY_STATES
 
-__all__ = ["BodyPair", "add_body_contact", "bb_kin"]
+__all__ = ["BodyPair", "add_body_contact", "bb_kin", "group_of", "pair_gap", "pair_kin"]
 
 
 @dataclass
@@ -58,6 +64,11 @@ class BodyPair:
     #                         at its impacts (impacts.pairs); add_body_contact sets it
     #                         (frictionless() when none is given)
     impact: object = None   # impact law of the pair (impacts.pairs); default newton:e_n
+    gate: str = None        # a capsule pair's feature sub-pair (split_capsule_pair): None -
+    #                         owns every configuration it meets; "point" - B's segment end
+    #                         on A's segment, owns only A's inside; "interior" - the
+    #                         segments' inside points, owns only both insides (_gate_out)
+    group: str = None       # the capsule pair's name, shared by its sub-pairs
 
 
 @dataclass(frozen=True)
@@ -407,7 +418,95 @@ def bb_kin_branch(scene, pair: BodyPair, y, lock=None):
                                                              (sa, Pa, Qa, Ca), lock)
         n = -n
     gap = dist - sa.radius - sb.radius
+    if pair.gate is not None:           # a feature sub-pair: its gap grows outside its domain
+        gap += _gate_out(pair, Pa, Qa, Pb, Qb)
     return gap, n, ca - sa.radius * n - xa, cb + sb.radius * n - xb, branch
+
+
+#: m: what a gated sub-pair outside its domain adds to its gap in :func:`touch_gap` - more
+#: than ``Tolerances.gap`` (1e-9 m), so it is never a candidate of a mode search there
+GATE_OFF = 1e-8
+
+#: the squared sine of the angle below which two segments count as parallel (1e-5 rad):
+#: their lines' closest points run off to infinity, and no interior crossing exists
+PARALLEL_SIN2 = 1e-10
+
+
+def _out(s):
+    """How far the parameter ``s`` lies outside [0, 1] (0 inside)."""
+    return max(0.0, -s, s - 1.0)
+
+
+def gate_params(pair, Pa, Qa, Pb, Qb):
+    """The parameters that decide a gated sub-pair's domain (each inside [0, 1] there), with
+    the segment lengths (m) they scale by, or None when the segments are parallel (the
+    interior sub-pair then has no domain).
+
+    ``"point"``: the projection ``s`` of B's end (``Pb``) on A's line; ``"interior"``: the
+    parameters ``(s, t)`` of the closest points of the two lines (Ericson 5.1.8)."""
+    d1 = Qa - Pa
+    a = float(d1 @ d1)
+    if pair.gate == "point":
+        return ((float((Pb - Pa) @ d1) / a, math.sqrt(a)),)
+    d2, r = Qb - Pb, Pa - Pb
+    e, b = float(d2 @ d2), float(d1 @ d2)
+    c, f = float(d1 @ r), float(d2 @ r)
+    den = a * e - b * b
+    if den <= PARALLEL_SIN2 * a * e:
+        return None
+    sl = (b * f - c * e) / den
+    return (sl, math.sqrt(a)), ((b * sl + f) / e, math.sqrt(e))
+
+
+def _gate_out(pair, Pa, Qa, Pb, Qb):
+    """How far (m) a gated sub-pair's feature lies outside its domain: 0 inside.
+
+    A capsule pair split into features (:func:`split_capsule_pair`) has one sub-pair per
+    kind of closest-point pair; each configuration is *owned* by one of them, the others
+    being outside their domains: ``"point"`` (B's end on A's segment) owns only A's inside
+    (an end of A against an end of B belongs to A's end sub-pair), ``"interior"`` only
+    both insides.  Outside, the sub-pair's gap grows by this distance (continuous, for
+    the touch event) and :func:`touch_gap` adds ``GATE_OFF``."""
+    par = gate_params(pair, Pa, Qa, Pb, Qb)
+    if par is None:
+        return math.sqrt(float((Qa - Pa) @ (Qa - Pa))) + math.sqrt(float((Qb - Pb) @ (Qb - Pb)))
+    return sum(L * _out(s) for s, L in par)
+
+
+def touch_gap(scene, pair: BodyPair, y) -> float:
+    """The gap that decides whether a pair touches (candidates of impacts and mode
+    searches, islands), m: :func:`bb_kin`'s, plus ``GATE_OFF`` for a gated sub-pair
+    outside its domain."""
+    if pair.gate is None:
+        return bb_kin(scene, pair, y)[0]
+    _, Pa, Qa, _ = _world(scene, pair.a, pair.fa, y)
+    _, Pb, Qb, _ = _world(scene, pair.b, pair.fb, y)
+    out = _gate_out(pair, Pa, Qa, Pb, Qb)
+    g = bb_kin(scene, pair, y)[0]
+    return g + GATE_OFF if out > 0.0 else g
+
+
+def group_of(scene, pair) -> list:
+    """The body pairs of one contact between two parts: a split capsule pair's five
+    sub-pairs (by the pair, a sub-pair or the capsule pair's name), else ``[pair]``."""
+    name = pair if isinstance(pair, str) else (pair.group or pair.name)
+    out = [p for p in scene.body_pairs if (p.group or p.name) == name]
+    if not out:
+        raise ParameterError("body pair", name, "is not a body pair of the scene "
+                             f"({', '.join(sorted({p.group or p.name for p in scene.body_pairs}))})")
+    return out
+
+
+def pair_kin(scene, pair, y):
+    """:func:`bb_kin` of the parts of a body pair: ``(gap m, n, r_A, r_B)`` of the pair, or
+    of a split capsule pair's sub-pair with the least gap (the one that owns the
+    configuration; the others' gaps are larger outside their domains)."""
+    return min((bb_kin(scene, p, y) for p in group_of(scene, pair)), key=lambda k: k[0])
+
+
+def pair_gap(scene, pair, y) -> float:
+    """The gap of the parts of a body pair (m): ``pair_kin(...)[0]``."""
+    return pair_kin(scene, pair, y)[0]
 
 
 def bb_event_gap(scene, pair: BodyPair, y, n0):
@@ -447,8 +546,43 @@ def _feature(scene, body, part):
     return bi, Shape("capsule", pt.a - bd.com, pt.b - bd.com, pt.radius, pt.name)
 
 
+#: capsule-capsule pairs are split into feature sub-pairs by default (split_capsule_pair)
+SPLIT_CAPSULES = True
+
+#: the sub-pairs of a split capsule pair: (suffix, A's shape, B's shape, gate); "a0" is A's
+#: segment end ``a`` (a sphere of A's radius there) on B's capsule, "b0" B's end ``a`` on
+#: A's capsule, "ab" the two segments' inside points
+_SPLIT = (("a0", "pa", "B", None), ("a1", "qa", "B", None),
+          ("b0", "A", "pb", "point"), ("b1", "A", "qb", "point"), ("ab", "A", "B", "interior"))
+
+
+def split_capsule_pair(a, fa, b, fb, name):
+    """The five feature sub-pairs of a capsule pair, as ``(suffix, shape A, shape B, gate)``.
+
+    Two segments' closest points are an end of one against the other segment, or an inside
+    point of each (crossing segments).  A capsule pair is one contact at those points: for
+    two parallel capsules touching along a line (a short capsule lying along a longer one)
+    that is one point at a segment end, and the body supported there tips, rocks to the
+    other end and back (a run of 2 ms took 14,768 RHS).  Split, each kind of closest-point
+    pair is its own contact: A's two ends on B's capsule (spheres of A's radius on B), B's
+    two ends on A's capsule, and the inside points; a line contact is then two contacts, at
+    the ends of the overlap, each with its own force and friction.  Every configuration
+    belongs to one sub-pair (:func:`_gate_out`); at the boundary of a domain two
+    sub-pairs have the same closest points, and the force passes from one to the other
+    (``bbgate``, island._gate_events)."""
+    ends = {"pa": fa.p, "qa": fa.q, "pb": fb.p, "qb": fb.q}
+    out = []
+    for suf, sa, sb, gate in _SPLIT:
+        A = fa if sa == "A" else Shape("sphere", ends[sa], ends[sa], fa.radius,
+                                       f"{fa.name}.{suf}")
+        B = fb if sb == "B" else Shape("sphere", ends[sb], ends[sb], fb.radius,
+                                       f"{fb.name}.{suf}")
+        out.append((suf, A, B, gate))
+    return out
+
+
 def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b: str = None,
-                     e_n: float = 1.0, law=None, impact=None) -> BodyPair:
+                     e_n: float = 1.0, law=None, impact=None, split: bool = None) -> BodyPair:
     """Let a sphere, capsule or ellipsoid part of ``body_a`` touch one of ``body_b``.
 
     Every pair of those kinds can touch (:func:`bb_kin`: closed forms for sphere and
@@ -467,6 +601,12 @@ def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b
     impact : ImpactLaw or spec, optional
         The pair's impact law (``"newton:0.5"``, ``"superball:1,0.5"``,
         ``"inelastic"``); overrides ``e_n``.
+    split : bool, optional
+        Capsule-capsule only: the pair as five feature sub-pairs
+        (:func:`split_capsule_pair`: a line contact between parallel capsules is then
+        two contacts), named ``<pair>:a0``, ``:a1``, ``:b0``, ``:b1``, ``:ab`` in
+        ``scene.body_pairs`` and the results; default ``SPLIT_CAPSULES`` (True).
+        The first sub-pair is returned.
 
     Raises ParameterError (one line) for unknown bodies or parts, ``e_n`` outside
     [0, 1], the same body twice, a law that is not a friction law, or bodies
@@ -492,13 +632,22 @@ def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b
     il = NewtonCoulomb(e, V_REST) if impact is None else make(impact)
     e = float(getattr(il, "e_n", 0.0))
     pairs = scene.__dict__.setdefault("body_pairs", [])
-    p = BodyPair(len(pairs), a, b, fa, fb, e, f"{body_a}/{fa.name}~{body_b}/{fb.name}", law, il)
-    gap = bb_kin(scene, p, scene.initial_state())[0]
+    name = f"{body_a}/{fa.name}~{body_b}/{fb.name}"
+    if split is None:
+        split = SPLIT_CAPSULES
+    if (split and fa.kind == fb.kind == "capsule" and float(np.ptp(fa.q - fa.p)) > 0.0
+            and float(np.ptp(fb.q - fb.p)) > 0.0):
+        new = [BodyPair(len(pairs) + i, a, b, A, B, e, f"{name}:{suf}", law, il, gate, name)
+               for i, (suf, A, B, gate) in enumerate(split_capsule_pair(a, fa, b, fb, name))]
+    else:
+        new = [BodyPair(len(pairs), a, b, fa, fb, e, name, law, il)]
+    y0 = scene.initial_state()
+    gap = min(bb_kin(scene, p, y0)[0] for p in new)
     if gap < -1e-12:
-        raise ParameterError("body pair", p.name, f"bodies {body_a!r} and {body_b!r} start "
+        raise ParameterError("body pair", name, f"bodies {body_a!r} and {body_b!r} start "
                              f"overlapping by depth {-gap:.6g} m")
-    pairs.append(p)
-    return p
+    pairs.extend(new)
+    return new[0]
 
 
 def _rows(scene, y, model, island, bbs, tol, law=None):
@@ -534,9 +683,9 @@ def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
     """Resolve a body-pair touch-down at (t, y); returns the new state."""
     scene, tol = model.scene, model.tol
     pairs = scene.body_pairs
-    if bb_kin(scene, pairs[k0], y)[0] > tol.gap:
+    if touch_gap(scene, pairs[k0], y) > tol.gap:
         return y                             # a glancing miss (bb_event_gap): re-armed
-    touching = [p for p in pairs if bb_kin(scene, p, y)[0] <= tol.gap]
+    touching = [p for p in pairs if touch_gap(scene, p, y) <= tol.gap]
     island, bbs, grow = {pairs[k0].a, pairs[k0].b}, [pairs[k0]], True
     while grow:
         grow = False

@@ -49,7 +49,7 @@ from scipy.integrate import solve_ivp
 from ..errors import ParameterError, SimulationError
 from .impact import InelasticCoulomb  # noqa: F401
 from .impacts import law_of_scene, make as make_impact
-from .bodycontact import bb_event_gap, bb_impact, bb_kin
+from .bodycontact import bb_event_gap, bb_impact, bb_kin, group_of, touch_gap
 from . import island as _isl    # issue 10: persistent body-body contact (islands)
 from .result import ContactEvent, ContactResult
 from .system import (cross, OPEN, PHASE_NAMES, SLIP, STICK, BodyKin, ContactKin, Tolerances,
@@ -339,6 +339,8 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 continue
             if kind == "bbseam":        # a closed capsule pair's closest point passed a
                 continue                # segment end: the same mode on the next branch
+            if kind == "bbgate" and model.phase[k_or_b] == OPEN:
+                continue                # (opened by another event at this instant)
             if kind.startswith("bb"):   # a closed body pair's lift-off, cone or slip stop
                 p = scene.body_pairs[k_or_b - len(scene.pairs)]
                 y = _isl.island_event(model, law, y, t, res, (kind, k_or_b), (p.a, p.b),
@@ -485,6 +487,14 @@ def _make_events(model: _Model, y):
             continue
         g0, n0 = bb_kin(scene, p, y)[:2]
         floor = 0.0 if g0 > 0.0 else g0 - 1e-12
+        if p.group is not None and (touch_gap(scene, p, y) > g0 or any(
+                model.phase[len(scene.pairs) + q.index] != OPEN for q in group_of(scene, p))):
+            # a split capsule pair's sub-pair outside its domain, or with another sub-pair
+            # of its pair closed: its gap reaches the closed one's (~0) at a domain
+            # boundary, tangentially or with a kink, where a root of the plain gap is
+            # round-off; 1e-12 m below it the root lies inside its domain (a real second
+            # contact, e.g. a line contact's other end coming down, is late by 1e-12 m)
+            floor = min(g0, 0.0) - 1e-12
         if p.index in model.bb_refire and g0 <= tol.gap:
             # the touch fired again at the instant of the last one with the pair separating
             # (a slow rebound, gap 0 to round-off): with a floor of 0 the root search lands

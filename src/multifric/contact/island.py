@@ -181,6 +181,9 @@ def bb_row(model, j, y, col):
     J[:, 6 * col[p.a]:6 * col[p.a] + 6] = jac(ra)
     J[:, 6 * col[p.b]:6 * col[p.b] + 6] = -jac(rb)
     t1, t2 = tangent_basis(n)
+    if p.gate is not None:              # a feature sub-pair outside its domain: not touching
+        from .bodycontact import touch_gap
+        gap = touch_gap(scene, p, y)
     return Row(_nc(model) + j, J, n, t1, t2, bias, bias_n, v, p.law, p.name, gap), (ra, rb)
 
 
@@ -861,6 +864,9 @@ def seam_events(model, y, add):
     for p in _bbs(scene):
         if model.phase[nc + p.index] == OPEN:
             continue
+        if p.gate is not None:
+            _gate_events(model, p, add)
+            continue
         branch = bb_kin_branch(scene, p, y)[4]
         for i, (kind, s0) in enumerate(branch or ()):
             lock = branch if kind == "free" else branch[:i] + (("free", s0),) + branch[i + 1:]
@@ -876,13 +882,41 @@ def seam_events(model, y, add):
                 add(lambda t, yy, f=s_of: f(yy) - (1.0 - SEAM_LAG), "bbseam", nc + p.index)
 
 
+def _gate_events(model, p, add):
+    """A closed feature sub-pair of a split capsule pair (bodycontact.split_capsule_pair)
+    leaving its domain: a domain parameter crossing ``-SEAM_LAG`` or ``1 + SEAM_LAG``, or
+    (the interior sub-pair) the segments turning parallel.  The event (``bbgate``) opens it
+    and the island's mode search closes the sub-pair that owns the configuration there (its
+    closest points are the same pair of points at the boundary: the force passes on)."""
+    from .bodycontact import PARALLEL_SIN2, _world, gate_params
+    scene = model.scene
+    k = _nc(model) + p.index
+
+    def par(yy, i):
+        _, Pa, Qa, _ = _world(scene, p.a, p.fa, yy)
+        _, Pb, Qb, _ = _world(scene, p.b, p.fb, yy)
+        g = gate_params(p, Pa, Qa, Pb, Qb)
+        return (-1.0, 0.0) if g is None else g[i]
+    for i in range(1 if p.gate == "point" else 2):
+        add(lambda t, yy, i=i: par(yy, i)[0] + SEAM_LAG, "bbgate", k)
+        add(lambda t, yy, i=i: 1.0 + SEAM_LAG - par(yy, i)[0], "bbgate", k)
+    if p.gate == "interior":
+        def sin2(yy):
+            _, Pa, Qa, _ = _world(scene, p.a, p.fa, yy)
+            _, Pb, Qb, _ = _world(scene, p.b, p.fb, yy)
+            d1, d2 = Qa - Pa, Qb - Pb
+            a, e, b = float(d1 @ d1), float(d2 @ d2), float(d1 @ d2)
+            return (a * e - b * b) / (a * e) - PARALLEL_SIN2
+        add(lambda t, yy: sin2(yy), "bbgate", k)
+
+
 def _bb_touching(model, y, bodies=None):
-    from .bodycontact import bb_kin
+    from .bodycontact import touch_gap
     out = []
     for p in _bbs(model.scene):
         if bodies is not None and p.a not in bodies and p.b not in bodies:
             continue
-        if bb_kin(model.scene, p, y)[0] <= model.tol.gap:
+        if touch_gap(model.scene, p, y) <= model.tol.gap:
             out.append(p)
     return out
 
@@ -974,6 +1008,9 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
         ik = IslandKin(model, isl, y)
     cand = [k for k, r in ik.rows.items()
             if (model.phase[k] != OPEN or r.gap <= tol.gap) and float(r.n @ r.vc) <= tol.v]
+    if cause and cause[0] == "bbgate":
+        # a feature sub-pair left its domain: it opens, the owner there takes its force
+        cand = [k for k in cand if k != cause[1]]
     if not any(k >= nc for k in cand):
         # no body pair holds: each body on its own (issue 9's mode search, same numbers)
         for b in isl:
@@ -1065,6 +1102,14 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
         if n != OPEN:
             info["island"] = [scene.bodies[b].name for b in isl]
         kinds = switch_kinds(a, n, initial, ik.rows[k].law.mu_k)
+        gid = bbs[k - nc].group if k >= nc else None
+        if gid is not None and a != OPEN and n == OPEN:
+            # a split capsule pair's sub-pair opening as another of the pair closes: the
+            # same contact moving to the feature that owns it now (its force passes on)
+            to = [bbs[j - nc].name for j in ik.rows if j >= nc and bbs[j - nc].group == gid
+                  and old[j] == OPEN and model.phase[j] != OPEN]
+            if to:
+                info, kinds = {"to": to}, ["hand-over"]
         for kind in kinds:
             res.events.append(ContactEvent(t, kind, name, body, surf, info))
     return y
