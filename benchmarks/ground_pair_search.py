@@ -12,7 +12,13 @@ flagged ``STATUS``.  Draws are reproducible by seed (numpy ``default_rng(seed)``
 This is the search behind README's "Not done" on ground islands (the property in
 tests/properties/test_ellipsoid_pair_properties.py covers free flight only).
 
-Run:  python benchmarks/ground_pair_search.py [FIRST_SEED=0] [N=50] [--kinds all|ellipsoid]
+``--kinds heavy-ball``: A a heavy ball (2-6 kg) dropped with e_n = 0 on a light ellipsoid
+(0.05-0.3 kg), seeds offset by 1000 (the search that found the chatter and the slip-stop
+loop frozen in tests/test_bodycontact_rest_collapse.py: draws 36 and 64).  ``--limit S``
+stops a draw after S s of wall time (flagged ``TIMEOUT``).
+
+Run:  python benchmarks/ground_pair_search.py [FIRST_SEED=0] [N=50]
+          [--kinds all|ellipsoid|heavy-ball] [--limit 60]
       ~0.5 s per draw typical, a few draws 3-15 s (an island's stiff slip in LSODA).
 """
 import argparse
@@ -63,6 +69,28 @@ def case(rng, ellipsoid_only=False):
                 mu_g=rng.uniform(0, 1.0), off=rng.uniform(-0.5, 0.5, 2))
 
 
+def heavy_ball_case(s):
+    """Draw ``s`` of the heavy-ball search: a heavy ball on a light ellipsoid, e_n = 0 (the
+    other draws of ``case`` as they were: the ellipsoid part drawn once unused, so that the
+    numbering of the search that found draws 36 and 64 holds)."""
+    rng = np.random.default_rng(1000 + s)
+    c = case(rng)
+    ax = rng.uniform(0.02, 0.1, 3)
+    rng.uniform(0.05, 0.3)
+    mb = float(rng.uniform(0.05, 0.3))
+    pb = EllipsoidPart(ax, name="pb", mass=mb)
+    ra, ma = rng.uniform(0.02, 0.08), rng.uniform(2, 6)
+    pa = SpherePart(ra, name="pa", mass=ma)
+    c.update(A=("sphere", pa, ra, ma, np.diag(pa.central_inertia()).copy()),
+             B=("ellipsoid", pb, float(ax.max()), mb, np.diag(pb.central_inertia()).copy()),
+             e_n=0.0)
+    return c
+
+
+class _Limit(Exception):
+    pass
+
+
 def scene(c, za):
     sc = ContactScene(gravity=(0.0, 0.0, -9.81))
     sc.add_plane("ground", point=(0, 0, 0), normal=(0, 0, 1))
@@ -92,14 +120,30 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("first", nargs="?", type=int, default=0)
     ap.add_argument("n", nargs="?", type=int, default=50)
-    ap.add_argument("--kinds", choices=["all", "ellipsoid"], default="all")
+    ap.add_argument("--kinds", choices=["all", "ellipsoid", "heavy-ball"], default="all")
+    ap.add_argument("--limit", type=float, default=60.0)
     a = ap.parse_args()
+    import signal
+
+    def stop(*_):
+        raise _Limit()
+    signal.signal(signal.SIGALRM, stop)
     flagged, nfev, t_all = 0, [], time.perf_counter()
     for s in range(a.first, a.first + a.n):
-        c = case(np.random.default_rng(s), a.kinds == "ellipsoid")
+        c = (heavy_ball_case(s) if a.kinds == "heavy-ball"
+             else case(np.random.default_rng(s), a.kinds == "ellipsoid"))
         sc = start(c)
         t0 = time.perf_counter()
-        res = mf.contact.simulate(sc, 0.05)
+        signal.setitimer(signal.ITIMER_REAL, a.limit)
+        try:
+            res = mf.contact.simulate(sc, 0.05)
+        except _Limit:
+            flagged += 1
+            print(f"{s} {c['A'][0]}({c['A'][3]:.2f} kg) on {c['B'][0]}({c['B'][3]:.2f} kg): "
+                  f"TIMEOUT after {a.limit:g} s", flush=True)
+            continue
+        finally:
+            signal.setitimer(signal.ITIMER_REAL, 0)
         wall = time.perf_counter() - t0
         scale = float(np.max(np.abs(res.E) + res.E_diss)) or 1.0
         dip = float(np.min(np.diff(res.E_diss))) / scale if len(res.E_diss) > 1 else 0.0

@@ -712,13 +712,19 @@ def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
         return island_event(model, law, y, t, res, bodies=island, event_at=event_at)
     nc = len(scene.pairs)
     keys = [nc + p.index if kind == "bb" else p for kind, p in names]
+    from .island import rest_collapse
+    slow = -float(vn.min()) < V_REST            # a rest-speed impact (Zeno guard)
     if mode == "sequential" and _frictional(model, keys):
         # issue 10: pair by pair, each with its friction and impact law
         y = sequential_frictional_impact(model, law, y, t, res, island, keys)
+        if slow:
+            y = rest_collapse(model, y, t, res, island)
         return island_event(model, law, y, t, res, bodies=island, event_at=event_at)
     if mode == "simultaneous" and _frictional(model, keys):
         # issue 10: each contact with its friction and impact law (impacts/pairs.py)
         y = frictional_island_impact(model, law, y, t, res, island, keys)
+        if slow:
+            y = rest_collapse(model, y, t, res, island)
         return island_event(model, law, y, t, res, bodies=island, event_at=event_at)
     # Zeno guard: an impact arriving slower than V_REST is perfectly inelastic (then closes)
     if -vn[:nbb].min() < V_REST:
@@ -750,6 +756,8 @@ def bb_impact(model, law, y, t, res, k0, event_at, mode="simultaneous"):
         y[o + 10:o + 13] = bk.R.T @ up[6 * i + 3:6 * i + 6]
     dE = _impact_loss(scene, y0, y, "body-body impact")
     y[-1] += dE
+    if slow:
+        y = rest_collapse(model, y, t, res, island)
     plane_imp = {scene.pairs[nm[1]].name: float(P[i]) for i, nm in enumerate(names)
                  if nm[0] == "plane" and P[i] > 0}
     for i, (kind, p) in enumerate(names[:nbb]):

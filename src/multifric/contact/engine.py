@@ -35,7 +35,8 @@ The direction's rate ``mu_k tau1 ||G_tt|| / max(|v_t|, v_dir)`` stays: a slow sl
 onset in an island (a body pair reaching its cone at a small rate) kept DOP853 at its
 stability limit for thousands of steps.  Such a segment (:func:`island.stiff_slips`)
 gets ``STIFF_STEPS`` DOP853 steps (a run within them is unchanged), then
-``STIFF_METHOD`` (LSODA) until the slip is fast; single bodies never switch.
+``STIFF_METHOD`` (LSODA) until the slip is fast; a single body of a scene with body pairs
+switches too (island.SINGLE); scenes without body pairs never do.
 """
 
 from __future__ import annotations
@@ -402,8 +403,10 @@ def _make_events(model: _Model, y):
 
     red, cheap = [], []
     lever = {}      # issue 11: |r| of each closed contact, m (scale of its couples)
+    kin0 = {}
     for b in range(scene.nb):
         _, cks0, s0 = model.solve(b, y)
+        kin0[b] = cks0
         lever.update({k: float(np.linalg.norm(c.r)) for k, c in cks0.items()})
         red.append(s0.redundant)
         # a redundant body whose minimum-norm forces are admissible watches their margin
@@ -420,6 +423,7 @@ def _make_events(model: _Model, y):
 
     for b in range(scene.nb):
         closed = model.closed_list(b)
+        cks0 = kin0[b]
         if red[b] and cheap[b]:
             add(lambda t, yy, b=b: _min_margin(scene, model.solve(b, yy)[2]), "mnmargin", b)
         elif red[b]:
@@ -433,9 +437,19 @@ def _make_events(model: _Model, y):
                     add(lambda t, yy, b=b, k=k, mu=lw.mu_s: _cone(solved(b, t, yy)[2], k, mu),
                         "cone", k)
             if ph == SLIP and e is not None:
+                # the slip stops (w . d through 0) or, fast, turns ~60 deg from d
+                # (island._slip_turn): past 90 deg sign(w . d) flips the held friction, and a
+                # turning slip held on that line re-aimed every ~1e-7 s (a light spinning
+                # ellipsoid on the ground: 446 re-aims in 0.5 ms, 71,000 RHS for 2 ms)
+                # A slip already through its stop at the segment start (its zero at the same
+                # instant as another event, handled first: round-off can leave it at -2e-16
+                # m/s) would never cross 0, and the friction held past the stop drives it
+                # on: 1e-14 m/s below its start value it fires at once
                 d = e.copy()
-                add(lambda t, yy, b=b, k=k, d=d: float(solved(b, t, yy)[1][k].w @ d),
-                    "slipstop", k)
+                f0 = _isl._slip_turn(cks0[k].w, d) if k in cks0 else 1.0
+                floor = 0.0 if f0 > 0.0 else f0 - 1e-14
+                add(lambda t, yy, b=b, k=k, d=d, fl=floor:
+                    _isl._slip_turn(solved(b, t, yy)[1][k].w, d) - fl, "slipstop", k)
             mu_r, mu_d, _ = torque_elements(lw)
             rph, sph = model.tphase[k]
             ell = max(mu_r, mu_d, lever.get(k, 0.0))
@@ -611,6 +625,7 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
             e_ = stick_dir(scene, s0, k)
             if e_ is not None and t_[0] > tol.force * s0.scale:
                 phases[k] = (SLIP, e_)
+    rest = None
     if cause and cause[0] == "slipstop":
         k = cause[1]
         vt = cks[k].w
@@ -618,6 +633,15 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
         if sp > 100 * tol.v:   # the direction turned: re-reference, no phase change
             model.dref[k] = vt / sp
             return y
+        lw = scene.pairs[k].law
+        if (_isl.SLOW_STOP_FROM_REST and k in phases and sp <= model.v_dir
+                and not (lw.frictionless or lw.mu_s == 0.0)):
+            # as island_event's: below v_dir the friction is held along d, and a slip
+            # there turned by 90 deg at each stop, re-aimed every ~3e-8 s for ever (a light
+            # spinning ellipsoid on the ground at 1e-7 m/s: 46,000 RHS in 0.1 ms); Coulomb's
+            # answer at ~0 speed is the mode from rest: stick if the cone holds, else slip
+            phases[k] = (STICK, None)
+            rest = k
     told = model.tphase.copy()
     if model.has_tq:
         r = _torque_cause(model, b, y, cks, cand, cause)
@@ -640,6 +664,8 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
     zero = [k for k in model.body_pairs[b] if model.phase[k] == STICK and old[k] != STICK
             and scene.pairs[k].law.mu_s > 0.0
             and 0.0 < float(np.linalg.norm(cks[k].w)) <= model.v_dir]
+    if rest is not None and model.phase[rest] == SLIP:    # slips again, from rest along e
+        zero.append(rest)
     if zero:
         y = _zero_slip_body(model, b, bk, cks, zero, y)
     # ---- named events

@@ -63,6 +63,8 @@ __all__ = ["islands", "island_of", "island_view", "island_power", "island_events
            "island_event", "bb_history", "V_REST", "stiff_slips"]
 
 V_REST = 1e-3      # m/s: a body-pair approach below this closes the pair (Zeno guard)
+#: rest_collapse on (False: the impacts' own velocities stand; benchmarks and a test compare)
+REST_COLLAPSE = True
 
 
 def _nc(model):
@@ -756,6 +758,8 @@ def island_power(model, y) -> float:
 
 
 STIFF_RATE = 1e4   # 1/s: a slip direction relaxing faster than this is a stiff segment
+#: single bodies' slips are flagged too (in scenes with body pairs, where the engine switches)
+SINGLE = True
 # a slip-stop event below v_dir restarts the contact's mode search from stick (island_event);
 # False gives the rule before (keep slipping along v_t/|v_t|), for benchmarks/pair_impact_runs.py
 SLOW_STOP_FROM_REST = True
@@ -781,7 +785,14 @@ def stiff_slips(model, y) -> list:
     until every one of them reaches ``2 v_sw`` (engine.STIFF_STEPS, engine.STIFF_METHOD).
     """
     out = []
-    for bodies in _distinct_islands(model):
+    groups = _distinct_islands(model)
+    joined = {b for bodies in groups for b in bodies}
+    # single bodies too (a body of a scene with body pairs, on its own): a light spinning
+    # ellipsoid's slow slip on the ground kept DOP853 at ~3e-7 s steps for its whole
+    # decay (71,000 RHS for 2 ms)
+    groups += [(b,) for b in range(model.scene.nb) if SINGLE and b not in joined
+               and any(model.phase[k] == SLIP for k in model.body_pairs[b])]
+    for bodies in groups:
         ik, sol = island_solve(model, bodies, y)
         for k, ph, e in sol.closed:
             r = ik.rows[k]
@@ -976,6 +987,53 @@ def _zero_slip(model, ik, zero, closed, y):
     return y1
 
 
+def rest_collapse(model, y, t, res, bodies):
+    """After an impact of the island around ``bodies`` arriving slower than ``V_REST``: the
+    touching contacts it left separating slower than ``V_REST`` are closed at rest (their
+    normal speeds set to 0 by one least-energy impulse, the other touching contacts'
+    normal speeds held; the kinetic energy it takes goes to E_diss).  Returns the new state
+    and logs a ``rest`` event per contact with its impulse (N s; it may pull, by at most
+    the contact's effective mass times its speed).
+
+    The body-pair Zeno guard at the velocity level.  A light ellipsoid squeezed between a
+    heavy ball and the ground while it turns: each rest-speed impact's inelastic impulse
+    (the LCP's one solution) lifted the other contact at 5e-7 to 5e-5 m/s, the island's
+    accelerations brought it back within ~1e-6 s, and the two contacts traded impacts at a
+    steady 2.7e-6 / 5.6e-7 m/s: 10,000 events in 1.3 ms (``too many events``).  Both stay
+    closed now, and the mode search decides from the accelerations whether one opens."""
+    from .bodycontact import _set_speeds
+    from .engine import kinetic_energy
+    if not REST_COLLAPSE:
+        return y
+    tol = model.tol
+    ik = IslandKin(model, bodies, y)
+    touch = [k for k, r in ik.rows.items() if model.phase[k] != OPEN or r.gap <= tol.gap]
+    vn = {k: float(ik.rows[k].n @ ik.rows[k].vc) for k in touch}
+    sep = [k for k in touch if tol.v < vn[k] < V_REST]
+    if not sep:
+        return y
+    J = np.array([ik.rows[k].n @ ik.rows[k].J for k in touch])
+    target = np.array([-vn[k] if k in sep else 0.0 for k in touch])
+    lam = np.linalg.lstsq(J @ ik.Winv @ J.T, target, rcond=1e-12)[0]
+    y1 = _set_speeds(y, ik, ik.u + ik.Winv @ (J.T @ lam))
+    y1[-1] += kinetic_energy(model.scene, y) - kinetic_energy(model.scene, y1)
+    scene, nc = model.scene, _nc(model)
+    for i, k in enumerate(touch):
+        if k not in sep:
+            continue
+        if k < nc:
+            pr = scene.pairs[k]
+            name, body, surf = pr.name, scene.bodies[pr.body].name, pr.plane.name
+        else:
+            pb = _bbs(scene)[k - nc]
+            name, body, surf = pb.name, scene.bodies[pb.a].name, scene.bodies[pb.b].name
+        res.events.append(ContactEvent(t, "rest", name, body, surf, {
+            "v_sep": vn[k], "impulse": float(lam[i]),
+            "why": "left separating slower than V_REST by a rest-speed impact: closed at rest "
+                   "(body-pair Zeno guard)"}))
+    return y1
+
+
 def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, event_at=None):
     """Resolve an event of the island around ``bodies``: impact, then the new mode; log events."""
     from .bodycontact import bb_impact_island
@@ -1005,6 +1063,8 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
             if (model.phase[k] != OPEN or r.gap <= tol.gap)}
     if appr and min(appr.values()) < -tol.v:
         y = bb_impact_island(model, y, t, res, isl, [k for k in appr], law)
+        if -min(appr.values()) < V_REST:
+            y = rest_collapse(model, y, t, res, isl)
         ik = IslandKin(model, isl, y)
     cand = [k for k, r in ik.rows.items()
             if (model.phase[k] != OPEN or r.gap <= tol.gap) and float(r.n @ r.vc) <= tol.v]
