@@ -9,6 +9,13 @@
    re-aimed 446 times in 0.5 ms (not done in 40 s).  A single body's slip stop below
    ``v_dir`` now restarts from rest, as an island's does (README "Bounded cost", (5)).
 
+3. *A slipping contact set to stick* (draw 116, the last test): when the ball lifts off
+   at 0.0324 s, the ellipsoid's ground contact slips at 1.64 m/s; the island's mode
+   search fell back to enumerating the modes and offered it "stick", which holds
+   ``a_t = 0`` - it kept slipping at 1.64 m/s as a "sticking" contact, the sticking
+   force working on the slip (E_diss fell by 0.0127 J, 6e-4 of the energy scale).  The
+   enumeration at the acceleration level now offers stick only to a contact at rest.
+
 The first:
 
 A ball (4.87 kg) dropped (e_n = 0, frictionless pair) on a light flat ellipsoid (0.24 kg,
@@ -138,3 +145,24 @@ def test_a_light_spinning_ellipsoid_stops_slipping_from_rest():
     scale = float(np.max(np.abs(res.E) + res.E_diss))
     assert np.min(np.diff(res.E_diss)) >= -1e-10 * scale  # measured -5.3e-13 J
     assert res.nfev < 20_000                              # measured 4,230
+
+
+def test_a_contact_slipping_with_speed_never_sticks():
+    sc = _ground_scene(
+        (0.05333547473050708, 4.009959190801286),
+        ([0.09880366846067713, 0.04131470844154934, 0.0718952078354961], 0.2954998347150932),
+        (0.0030329316802023706, -0.9846569401885957, -0.05068410632321813, 0.1669509893054612),
+        (-0.07975214319179494, -0.8704042026997201, -0.4496870692923402, -0.18389578377506666),
+        0.18319588862875835, (0.19834774304631497, -0.3209432034791655), 2.6449475942229292,
+        (-3.3536164313960763, -4.215913056608584, -4.410388351237161),
+        0.0, 0.33367825669690754)
+    res = mf.contact.simulate(sc, 0.05)
+    assert res.status == "completed", res.message
+    k = res.k("B/pb@ground")
+    stick = res.phase[:, k] == "stick"
+    # every sticking sample at rest (before the fix: 1.64 m/s over 5 ms); 1e-8 m/s is
+    # Tolerances.v, the speed below which a slip counts as zero
+    assert np.all(np.asarray(res.slip_speed)[stick, k] <= 1e-8)
+    scale = float(np.max(np.abs(res.E) + res.E_diss))
+    assert np.min(np.diff(res.E_diss)) >= -1e-10 * scale  # measured -9.4e-12 J (-0.0127 J)
+    assert res.energy_drift < 1e-10

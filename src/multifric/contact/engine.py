@@ -272,11 +272,22 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             if meth != method:      # every RHS call counted (Jacobians' too; sol.nfev omits
                 calls = [0]         # Radau's and BDF's finite-difference ones)
 
-                def fun(t, yy, calls=calls):
+                def fun(t, yy, calls=calls, meth=meth):
                     calls[0] += 1
+                    if meth == STIFF_METHOD and calls[0] > STIFF_FALLBACK_CALLS:
+                        raise _Fallback()
                     return model.rhs(t, yy)
-            sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
-                            events=events or None, dense_output=True, max_step=max_step)
+            try:
+                sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
+                                events=events or None, dense_output=True, max_step=max_step)
+            except _Fallback:
+                # LSODA crawling (a heavy-ball draw: 3.5e-10 s per RHS call where BDF takes
+                # the same slip onset in 6,800 calls): the segment again with the fallback
+                nfev += calls[0]
+                meth, calls[0] = STIFF_FALLBACK, 0
+                model.rhs_error = None
+                sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
+                                events=events or None, dense_output=True, max_step=max_step)
             nfev += sol.nfev if calls is None else calls[0]
             steps += max(len(sol.t) - 1, 0)
             res._add_segment(sol.t, sol.y, model, sol.sol)
@@ -362,6 +373,14 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
 # (BDF 2.1e-9, Radau 1.9e-10).  (Measured with a 101-step budget, Jacobians counted.)
 STIFF_METHOD = "LSODA"
 STIFF_STEPS = 100
+#: a STIFF_METHOD segment past this many RHS calls is redone with STIFF_FALLBACK (LSODA's
+#: segments took <= ~3,000 on every measured case; one crawled at ~3.5e-10 s per call)
+STIFF_FALLBACK_CALLS = 6_000
+STIFF_FALLBACK = "BDF"
+
+
+class _Fallback(Exception):
+    """A stiff segment over its budget of RHS calls (engine.STIFF_FALLBACK_CALLS)."""
 
 
 class _StepBudget:

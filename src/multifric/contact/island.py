@@ -454,7 +454,11 @@ def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
     for k in cand:
         r = vk.rows[k]
         o = [(OPEN, None), (SLIP, None)]
-        if not (r.law.frictionless or r.law.mu_s == 0.0):
+        # a contact slipping with speed cannot stick at the acceleration level (a_t = 0
+        # would hold its slip: a heavy-ball draw's ground contact 'stuck' at 1.64 m/s, the
+        # sticking force then doing 0.013 J of work on the slip); at an impact it can
+        if not (r.law.frictionless or r.law.mu_s == 0.0) and (
+                vel or float(np.linalg.norm(r.vt)) <= tol.v):
             o.insert(1, (STICK, None))
         opts.append(o)
     combos = sorted(itertools.product(*opts),
