@@ -15,6 +15,9 @@
    ``a_t = 0`` - it kept slipping at 1.64 m/s as a "sticking" contact, the sticking
    force working on the slip (E_diss fell by 0.0127 J, 6e-4 of the energy scale).  The
    enumeration at the acceleration level now offers stick only to a contact at rest.
+4. *LSODA crawling* (draw 58, slow tier, ~12 s): an island's slip onset where LSODA took
+   ~3.5e-10 s per RHS call (not done in 40 s); past 6,000 calls the segment is redone
+   with BDF (``engine.STIFF_FALLBACK``).
 
 The first:
 
@@ -39,6 +42,7 @@ acceleration-level mode holds both with positive normal forces for the rest of t
 """
 
 import numpy as np
+import pytest
 
 import multifric as mf
 from multifric.contact import CompositeBody, ContactScene, Coulomb, EllipsoidPart, SpherePart
@@ -166,3 +170,21 @@ def test_a_contact_slipping_with_speed_never_sticks():
     scale = float(np.max(np.abs(res.E) + res.E_diss))
     assert np.min(np.diff(res.E_diss)) >= -1e-10 * scale  # measured -9.4e-12 J (-0.0127 J)
     assert res.energy_drift < 1e-10
+
+
+@pytest.mark.slow
+def test_an_island_slip_onset_where_lsoda_crawls_ends():
+    sc = _ground_scene(
+        (0.02422720401062075, 3.7625693928588),
+        ([0.03170674214405946, 0.026781454738638927, 0.05779403303600429], 0.27159217133340186),
+        (-0.10877527408304542, -0.24412845228769897, 0.31546537952360226, -0.9105222857535124),
+        (0.6158502719457658, -0.7676305033479052, -0.05994270972008553, -0.1669692319727841),
+        0.08541421188079906, (-0.14819166667761785, -0.430648465712675), 1.3558181951922725,
+        (-0.6337671277665936, 0.23688273783138408, -1.0589901257053231),
+        0.4444685557732648, 0.6812133916810802)
+    res = mf.contact.simulate(sc, 0.05)
+    assert res.status == "completed", res.message
+    assert res.nfev < 40_000                              # measured 12,764 (6,000 in LSODA)
+    scale = float(np.max(np.abs(res.E) + res.E_diss))
+    assert np.min(np.diff(res.E_diss)) >= -1e-10 * scale
+    assert res.energy_drift < 1e-9
