@@ -96,3 +96,37 @@ def test_sleeping_top_variants():
     # all four v0 choices agree within 0.3 deg at eps_v = 1e-5 (README claim)
     d = [float(r[3] if r[1] == "fig4" else r[2]) for r in rows if r[0] == "1e-05"]
     assert len(d) == 4 and max(d) - min(d) < 0.3
+
+
+def test_capsule_line_contact():
+    out = run("capsule_line_contact.py")
+    V, mu, g, r, h, m = 0.5, 0.2, 9.81, 0.05, 0.1, 1.0
+
+    def val(label):         # the numbers printed on the line that starts with label
+        line = next(x for x in out.splitlines() if x.startswith(label))
+        return [float(w) for w in line.replace(",", " ").split() if _num(w)]
+
+    stop, stop_cf = val("stop time")
+    dist, dist_cf = val("distance")
+    # the printed closed forms are the formulas, and the run matches them (event location
+    # at rtol 1e-10: 1e-9 s; a quadratic's integration: 1e-9 m at the printed digits)
+    assert stop_cf == pytest.approx(V / (mu * g), abs=1e-9) and abs(stop - stop_cf) <= 1e-9
+    assert dist_cf == pytest.approx(V * V / (2 * mu * g), abs=1e-9) and abs(dist - dist_cf) <= 1e-9
+    fr = mu * m * g * r / (2 * h)
+    rear, rear_cf = val("rear force")
+    front, front_cf = val("front force")
+    assert rear_cf == pytest.approx(m * g / 2 - fr, abs=1e-6) and abs(rear - rear_cf) <= 1e-6
+    assert front_cf == pytest.approx(m * g / 2 + fr, abs=1e-6) and abs(front - front_cf) <= 1e-6
+    a0, a1, cf = val("end forces at rest")
+    assert abs(a0 - m * g / 2) <= 1e-6 and abs(a1 - m * g / 2) <= 1e-6
+    p = subprocess.run([sys.executable, str(EX / "capsule_line_contact.py"), "-1"],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "V=-1.0" in p.stderr
+
+
+def _num(w):
+    try:
+        float(w)
+        return True
+    except ValueError:
+        return False
