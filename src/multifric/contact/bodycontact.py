@@ -458,6 +458,14 @@ def gate_params(pair, Pa, Qa, Pb, Qb):
     return (sl, math.sqrt(a)), ((b * sl + f) / e, math.sqrt(e))
 
 
+def segments_sin2(Pa, Qa, Pb, Qb) -> float:
+    """The squared sine of the angle between two segments (the interior sub-pair has a
+    domain only above ``PARALLEL_SIN2``)."""
+    d1, d2 = Qa - Pa, Qb - Pb
+    a, e, b = float(d1 @ d1), float(d2 @ d2), float(d1 @ d2)
+    return (a * e - b * b) / (a * e)
+
+
 def _gate_out(pair, Pa, Qa, Pb, Qb):
     """How far (m) a gated sub-pair's feature lies outside its domain: 0 inside.
 
@@ -473,17 +481,21 @@ def _gate_out(pair, Pa, Qa, Pb, Qb):
     return sum(L * _out(s) for s, L in par)
 
 
-def touch_gap(scene, pair: BodyPair, y) -> float:
-    """The gap that decides whether a pair touches (candidates of impacts and mode
-    searches, islands), m: :func:`bb_kin`'s, plus ``GATE_OFF`` for a gated sub-pair
-    outside its domain."""
+def gate_out(scene, pair: BodyPair, y) -> float:
+    """:func:`_gate_out` of a pair at state ``y`` (m; 0 for a pair that is not gated)."""
     if pair.gate is None:
-        return bb_kin(scene, pair, y)[0]
+        return 0.0
     _, Pa, Qa, _ = _world(scene, pair.a, pair.fa, y)
     _, Pb, Qb, _ = _world(scene, pair.b, pair.fb, y)
-    out = _gate_out(pair, Pa, Qa, Pb, Qb)
-    g = bb_kin(scene, pair, y)[0]
-    return g + GATE_OFF if out > 0.0 else g
+    return _gate_out(pair, Pa, Qa, Pb, Qb)
+
+
+def touch_gap(scene, pair: BodyPair, y, gap=None) -> float:
+    """The gap that decides whether a pair touches (candidates of impacts and mode
+    searches, islands), m: :func:`bb_kin`'s (``gap`` when the caller has it), plus
+    ``GATE_OFF`` for a gated sub-pair outside its domain."""
+    g = bb_kin(scene, pair, y)[0] if gap is None else gap
+    return g + GATE_OFF if gate_out(scene, pair, y) > 0.0 else g
 
 
 def group_of(scene, pair) -> list:

@@ -36,7 +36,7 @@ onset in an island (a body pair reaching its cone at a small rate) kept DOP853 a
 stability limit for thousands of steps.  Such a segment (:func:`island.stiff_slips`)
 gets ``STIFF_STEPS`` DOP853 steps (a run within them is unchanged), then
 ``STIFF_METHOD`` (LSODA) until the slip is fast; a single body of a scene with body pairs
-switches too (island.SINGLE); scenes without body pairs never do.
+switches too; scenes without body pairs never do.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ from scipy.integrate import solve_ivp
 from ..errors import ParameterError, SimulationError
 from .impact import InelasticCoulomb  # noqa: F401
 from .impacts import law_of_scene, make as make_impact
-from .bodycontact import bb_event_gap, bb_impact, bb_kin, group_of, touch_gap
+from .bodycontact import bb_event_gap, bb_impact, bb_kin, gate_out
 from . import island as _isl    # issue 10: persistent body-body contact (islands)
 from .result import ContactEvent, ContactResult
 from .system import (cross, OPEN, PHASE_NAMES, SLIP, STICK, BodyKin, ContactKin, Tolerances,
@@ -515,13 +515,15 @@ def _make_events(model: _Model, y):
     # with that status where fn falls through zero
     for j, (_, fn, _) in enumerate(getattr(scene, "stop_when", ())):
         add(lambda t, yy, fn=fn: fn(t, yy), "stop", j)
+    nc = len(scene.pairs)
+    held = {p.group for p in getattr(scene, "body_pairs", ())     # split pairs in contact
+            if p.group is not None and model.phase[nc + p.index] != OPEN}
     for p in getattr(scene, "body_pairs", ()):      # issue 10: body-body gaps
-        if model.phase[len(scene.pairs) + p.index] != OPEN:
+        if model.phase[nc + p.index] != OPEN:
             continue
         g0, n0 = bb_kin(scene, p, y)[:2]
         floor = 0.0 if g0 > 0.0 else g0 - 1e-12
-        if p.group is not None and (touch_gap(scene, p, y) > g0 or any(
-                model.phase[len(scene.pairs) + q.index] != OPEN for q in group_of(scene, p))):
+        if p.group is not None and (p.group in held or gate_out(scene, p, y) > 0.0):
             # a split capsule pair's sub-pair outside its domain, or with another sub-pair
             # of its pair closed: its gap reaches the closed one's (~0) at a domain
             # boundary, tangentially or with a kink, where a root of the plain gap is
@@ -686,7 +688,7 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
     if rest is not None and model.phase[rest] == SLIP:    # slips again, from rest along e
         zero.append(rest)
     if zero:
-        y = _zero_slip_body(model, b, bk, cks, zero, y)
+        y = _zero_slip_body(model, b, zero, y)
     # ---- named events
     for k in model.body_pairs[b]:
         a, n = old[k], int(model.phase[k])
@@ -710,30 +712,28 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
     return y
 
 
-def _zero_slip_body(model, b, bk, cks, zero, y):
+def _zero_slip_body(model, b, zero, y):
     """``y`` with the residual slip of body ``b``'s contacts ``zero`` removed, in one
-    least-energy impulse on the body that leaves their normal speeds and the other closed
-    contacts' held velocities as they are; the kinetic energy it takes is added to E_diss.
+    least-energy impulse on the body (:func:`island.least_energy_impulse`) that leaves
+    their normal speeds and the other closed contacts' held velocities as they are; the
+    kinetic energy it takes is added to E_diss.
 
     A contact enters stick at the located ``stick`` event with its slip zero only to the
     event tolerances: what the slip left across its held direction, up to ``Tolerances.v``
     (1e-8 m/s; 2e-9 to 9e-9 m/s on a ball thrown across an incline with spin).  Sticking
     holds ``a_t = 0``, so that residual would stay as a creep for as long as the contact
     sticks, the sticking force working on it.  The single-body counterpart of
-    :func:`island._zero_slip`.
+    :func:`island._zero_slip` (the body as a one-body island), with the torque elements.
 
     Rows held (each with its velocity change 0): the normal speed of every closed contact;
     the slip of every other sticking contact; the angular rates of sticking rolling and
     spin elements (issue 11).  Rows zeroed: the slip ``v_t`` (m/s) of each contact in
     ``zero`` (and, for a Contensou law, its spin ``omega . n``, rad/s, part of its
-    generalised slip ``w``).  ``J`` rows act on ``u = (v, omega)`` (world, m/s, rad/s);
-    the impulse solves ``J W^-1 J^T lam = target`` (least squares: redundant rows)."""
+    generalised slip ``w``).  Rows act on ``u = (v, omega)`` (world, m/s, rad/s)."""
     scene = model.scene
+    ik = _isl.IslandKin(model, (b,), y, keys=set(model.body_pairs[b]))
     zeros3 = np.zeros(3)
     rows, target = [], []
-
-    def lin(d, r):                      # d . (v + omega x r) as a row on (v, omega)
-        return np.concatenate([d, cross(r, d)])
 
     def ang(d):                         # d . omega
         return np.concatenate([zeros3, d])
@@ -742,39 +742,27 @@ def _zero_slip_body(model, b, bk, cks, zero, y):
         ph = int(model.phase[k])
         if ph == OPEN:
             continue
-        ck = cks[k]
-        t1, t2 = scene.pairs[k].plane.t1, scene.pairs[k].plane.t2
-        rows.append(lin(ck.n, ck.r))
+        r = ik.rows[k]
+        rows.append(r.n @ r.J)
         target.append(0.0)
+        rc = getattr(r.law, "r_c", 0.0)
         if k in zero:
-            rows += [lin(t1, ck.r), lin(t2, ck.r)]
-            target += [-float(t1 @ ck.vt), -float(t2 @ ck.vt)]
-            if getattr(scene.pairs[k].law, "r_c", 0.0):
-                rows.append(ang(ck.n))
-                target.append(-ck.wn)
+            rows += [r.t1 @ r.J, r.t2 @ r.J]
+            target += [-float(r.t1 @ r.vc), -float(r.t2 @ r.vc)]
+            if rc:
+                rows.append(ang(r.n))
+                target.append(-ik.cks[k].wn)
         elif ph == STICK:
-            rows += [lin(t1, ck.r), lin(t2, ck.r)]
+            rows += [r.t1 @ r.J, r.t2 @ r.J]
             target += [0.0, 0.0]
         if model.has_tq:
             if model.tphase[k, 0] == STICK:
-                rows += [ang(t1), ang(t2)]
+                rows += [ang(r.t1), ang(r.t2)]
                 target += [0.0, 0.0]
-            if model.tphase[k, 1] == STICK and not (k in zero and getattr(
-                    scene.pairs[k].law, "r_c", 0.0)):
-                rows.append(ang(ck.n))
+            if model.tphase[k, 1] == STICK and not (k in zero and rc):
+                rows.append(ang(r.n))
                 target.append(0.0)
-    J = np.array(rows)
-    Wi = np.zeros((6, 6))
-    Wi[:3, :3] = np.eye(3) / bk.M
-    Wi[3:, 3:] = bk.Iwinv
-    lam = np.linalg.lstsq(J @ Wi @ J.T, np.array(target), rcond=1e-12)[0]
-    du = Wi @ (J.T @ lam)
-    o = BODY_STATES * b
-    y1 = y.copy()
-    y1[o + 7:o + 10] = bk.v + du[:3]
-    y1[o + 10:o + 13] = bk.R.T @ (bk.w + du[3:])
-    y1[-1] += kinetic_energy(scene, y) - kinetic_energy(scene, y1)
-    return y1
+    return _isl.least_energy_impulse(model, ik, np.array(rows), target, y)[0]
 
 
 #: rad/s: a slipping rolling element below this angular speed holds its direction

@@ -185,7 +185,7 @@ def bb_row(model, j, y, col):
     t1, t2 = tangent_basis(n)
     if p.gate is not None:              # a feature sub-pair outside its domain: not touching
         from .bodycontact import touch_gap
-        gap = touch_gap(scene, p, y)
+        gap = touch_gap(scene, p, y, gap)
     return Row(_nc(model) + j, J, n, t1, t2, bias, bias_n, v, p.law, p.name, gap), (ra, rb)
 
 
@@ -762,8 +762,6 @@ def island_power(model, y) -> float:
 
 
 STIFF_RATE = 1e4   # 1/s: a slip direction relaxing faster than this is a stiff segment
-#: single bodies' slips are flagged too (in scenes with body pairs, where the engine switches)
-SINGLE = True
 # a slip-stop event below v_dir restarts the contact's mode search from stick (island_event);
 # False gives the rule before (keep slipping along v_t/|v_t|), for benchmarks/pair_impact_runs.py
 SLOW_STOP_FROM_REST = True
@@ -794,7 +792,7 @@ def stiff_slips(model, y) -> list:
     # single bodies too (a body of a scene with body pairs, on its own): a light spinning
     # ellipsoid's slow slip on the ground kept DOP853 at ~3e-7 s steps for its whole
     # decay (71,000 RHS for 2 ms)
-    groups += [(b,) for b in range(model.scene.nb) if SINGLE and b not in joined
+    groups += [(b,) for b in range(model.scene.nb) if b not in joined
                and any(model.phase[k] == SLIP for k in model.body_pairs[b])]
     for bodies in groups:
         ik, sol = island_solve(model, bodies, y)
@@ -903,26 +901,21 @@ def _gate_events(model, p, add):
     (the interior sub-pair) the segments turning parallel.  The event (``bbgate``) opens it
     and the island's mode search closes the sub-pair that owns the configuration there (its
     closest points are the same pair of points at the boundary: the force passes on)."""
-    from .bodycontact import PARALLEL_SIN2, _world, gate_params
+    from .bodycontact import PARALLEL_SIN2, _world, gate_params, segments_sin2
     scene = model.scene
     k = _nc(model) + p.index
 
+    def ends(yy):
+        return _world(scene, p.a, p.fa, yy)[1:3] + _world(scene, p.b, p.fb, yy)[1:3]
+
     def par(yy, i):
-        _, Pa, Qa, _ = _world(scene, p.a, p.fa, yy)
-        _, Pb, Qb, _ = _world(scene, p.b, p.fb, yy)
-        g = gate_params(p, Pa, Qa, Pb, Qb)
+        g = gate_params(p, *ends(yy))
         return (-1.0, 0.0) if g is None else g[i]
     for i in range(1 if p.gate == "point" else 2):
         add(lambda t, yy, i=i: par(yy, i)[0] + SEAM_LAG, "bbgate", k)
         add(lambda t, yy, i=i: 1.0 + SEAM_LAG - par(yy, i)[0], "bbgate", k)
-    if p.gate == "interior":
-        def sin2(yy):
-            _, Pa, Qa, _ = _world(scene, p.a, p.fa, yy)
-            _, Pb, Qb, _ = _world(scene, p.b, p.fb, yy)
-            d1, d2 = Qa - Pa, Qb - Pb
-            a, e, b = float(d1 @ d1), float(d2 @ d2), float(d1 @ d2)
-            return (a * e - b * b) / (a * e) - PARALLEL_SIN2
-        add(lambda t, yy: sin2(yy), "bbgate", k)
+    if p.gate == "interior":            # (continuous, where par jumps to -1)
+        add(lambda t, yy: segments_sin2(*ends(yy)) - PARALLEL_SIN2, "bbgate", k)
 
 
 def _bb_touching(model, y, bodies=None):
@@ -955,6 +948,19 @@ def _cause_of(scene, cause, b):
     return None
 
 
+def least_energy_impulse(model, ik, J, target, y):
+    """``(y1, lam)``: the state after the least-energy impulse ``J^T lam`` on the island's
+    bodies that changes the contact velocity rows ``J`` (m, 6 nb) by ``target`` (m/s or
+    rad/s; least squares for redundant rows), and its multipliers (N s).  The kinetic
+    energy it takes is added to E_diss (``y1[-1]``)."""
+    from .bodycontact import _set_speeds
+    from .engine import kinetic_energy
+    lam = np.linalg.lstsq(J @ ik.Winv @ J.T, np.asarray(target, float), rcond=1e-12)[0]
+    y1 = _set_speeds(y, ik, ik.u + ik.Winv @ (J.T @ lam))
+    y1[-1] += kinetic_energy(model.scene, y) - kinetic_energy(model.scene, y1)
+    return y1, lam
+
+
 def _zero_slip(model, ik, zero, closed, y):
     """``y`` with the residual slip velocities of the contacts ``zero`` removed, in one
     least-energy impulse on the island that leaves their normal speeds and the other closed
@@ -968,8 +974,6 @@ def _zero_slip(model, ik, zero, closed, y):
     it (E_diss fell by 2e-10 of T in 5 ms on a Hypothesis draw), and it tilts a slip held
     along ``e`` by ``|v_t| / v_dir`` rad, which can turn the slip back across ``e`` at once
     (an unending slip-stop loop at one instant on a capsule pair on the ground)."""
-    from .bodycontact import _set_speeds
-    from .engine import kinetic_energy
     rows, target = [], []
     for k in zero:                      # the slip to zero, the normal speed unchanged
         r = ik.rows[k]
@@ -984,11 +988,7 @@ def _zero_slip(model, ik, zero, closed, y):
         if ph == STICK:
             rows += [r.t1 @ r.J, r.t2 @ r.J]
             target += [0.0, 0.0]
-    J = np.array(rows)
-    lam = np.linalg.lstsq(J @ ik.Winv @ J.T, np.array(target), rcond=1e-12)[0]
-    y1 = _set_speeds(y, ik, ik.u + ik.Winv @ (J.T @ lam))
-    y1[-1] += kinetic_energy(model.scene, y) - kinetic_energy(model.scene, y1)
-    return y1
+    return least_energy_impulse(model, ik, np.array(rows), target, y)[0]
 
 
 def rest_collapse(model, y, t, res, bodies):
@@ -1005,8 +1005,6 @@ def rest_collapse(model, y, t, res, bodies):
     accelerations brought it back within ~1e-6 s, and the two contacts traded impacts at a
     steady 2.7e-6 / 5.6e-7 m/s: 10,000 events in 1.3 ms (``too many events``).  Both stay
     closed now, and the mode search decides from the accelerations whether one opens."""
-    from .bodycontact import _set_speeds
-    from .engine import kinetic_energy
     if not REST_COLLAPSE:
         return y
     tol = model.tol
@@ -1017,10 +1015,8 @@ def rest_collapse(model, y, t, res, bodies):
     if not sep:
         return y
     J = np.array([ik.rows[k].n @ ik.rows[k].J for k in touch])
-    target = np.array([-vn[k] if k in sep else 0.0 for k in touch])
-    lam = np.linalg.lstsq(J @ ik.Winv @ J.T, target, rcond=1e-12)[0]
-    y1 = _set_speeds(y, ik, ik.u + ik.Winv @ (J.T @ lam))
-    y1[-1] += kinetic_energy(model.scene, y) - kinetic_energy(model.scene, y1)
+    y1, lam = least_energy_impulse(model, ik, J, [-vn[k] if k in sep else 0.0 for k in touch],
+                                   y)
     scene, nc = model.scene, _nc(model)
     for i, k in enumerate(touch):
         if k not in sep:
