@@ -15,12 +15,18 @@ with another checkout's ``src`` to compare):
    generate phase only; tests/properties/test_ellipsoid_pair_properties.py, uniform-solid
    inertias): how many break an invariant (E_diss falling by more than 1e-10 of T, the
    drift, the status), and the wall time.
+5. The three incline draws of tests/test_contacts_stick_at_rest.py: the slip at the stick
+   and its largest value while rolling (m/s), E_diss's range while rolling (J), the centre
+   against the rolling parabola (m).
+6. Draw 36 of tests/test_bodycontact_rest_collapse.py (a heavy ball on a light ellipsoid):
+   status, nfev, the ``rest`` events (v_sep, impulse), the least normal forces after them;
+   then with ``island.REST_COLLAPSE`` off (300 events at most): the last approach speeds.
 4. A short capsule sliding along a parallel longer one lying on the ground (a line
    contact: two contacts of a split capsule pair, README "Capsule pairs as features"):
    nfev and wall time for 2 ms, or "not done in 30 s" (14,768 RHS and 15.5 s as one
    contact, 9367452).
 
-Run:  python benchmarks/closed_pair_books.py [N=400] [--seed 0]
+Run:  python benchmarks/closed_pair_books.py [N=400] [--seed 0] [--only 1,2,3,4,5,6]
 """
 import argparse
 import sys
@@ -39,6 +45,8 @@ from multifric.contact.world import BODY_STATES  # noqa: E402
 import test_bodycontact_capsule_seam as seam  # noqa: E402
 import test_bodycontact_stick_start as frozen  # noqa: E402
 import test_ellipsoid_pair_properties as prop  # noqa: E402
+import test_bodycontact_rest_collapse as heavy  # noqa: E402
+import test_contacts_stick_at_rest as incline  # noqa: E402
 
 
 def _fall(res, relative=False):
@@ -142,16 +150,57 @@ def parallel_capsules(limit=30):
         signal.signal(signal.SIGALRM, old)
 
 
+def incline_sticks():
+    print("5. balls thrown across an incline that start rolling (test_contacts_stick_at_rest.py)")
+    a = 5.0 / 7.0 * incline.G * np.sin(incline.ALPHA)
+    for v0, w0 in incline.DRAWS:
+        res = mf.contact.simulate(incline._scene(v0, w0), 1.0)
+        t_s = res.events_of("stick")[0].t
+        st = res.t > t_s
+        slip = np.asarray(res.slip_speed)[:, 0]
+        y_s = res.sol(t_s)
+        tau = res.t[st] - t_s
+        x_cf = y_s[:3] + np.outer(tau, y_s[7:10]) + 0.5 * a * np.outer(tau * tau, incline.DOWN)
+        err = np.abs(res.body_state(0)[0][st] - x_cf).max()
+        print(f"   v0 {v0}: stick at {t_s:.4f} s, slip there {slip[np.argmax(st)]:.2e}, max "
+              f"while rolling {slip[st].max():.2e} m/s, E_diss range {np.ptp(res.E_diss[st]):.2e}"
+              f" J, centre - parabola {err:.1e} m, nfev {res.nfev:,}")
+
+
+def heavy_balls():
+    from multifric.contact import island
+    print("6. heavy balls on light ellipsoids (test_bodycontact_rest_collapse.py)")
+    res = mf.contact.simulate(heavy._scene(), 0.05)
+    rest = res.events_of("rest")
+    after = res.t > (rest[0].t if rest else 0.0)
+    k = res.k("B/pb@ground")
+    ev = "; ".join("%s v_sep %.2e m/s impulse %.2e N s" % (e.contact, e.info["v_sep"],
+                                                            e.info["impulse"]) for e in rest)
+    print(f"   draw 36: {res.status}, nfev {res.nfev:,}, rest events: {ev}; least normal "
+          f"forces after: ground {res.tau[after, k, 0].min():.3f} N, pair "
+          f"{res.bb_tau[after, 0, 0].min():.3f} N")
+    island.REST_COLLAPSE = False
+    try:
+        res = mf.contact.simulate(heavy._scene(), 0.05, max_events=300)
+    finally:
+        island.REST_COLLAPSE = True
+    sp = [e.info["approach_speed"] for e in res.events if "approach_speed" in e.info]
+    print(f"   draw 36 without the guard: {res.status} at t = {res.t_final:.6f} s, last approach "
+          f"speeds {', '.join(f'{v:.2e}' for v in sp[-4:])} m/s")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("n", nargs="?", type=int, default=400)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--only", default="1,2,3,4,5,6")
     a = ap.parse_args()
+    parts = {int(x) for x in a.only.split(",")}
     print("multifric from", Path(mf.__file__).parent)
-    end_cap()
-    frozen_draws()
-    property_draws(a.n, a.seed)
-    parallel_capsules()
+    for i, run in ((1, end_cap), (2, frozen_draws), (3, lambda: property_draws(a.n, a.seed)),
+                   (4, parallel_capsules), (5, incline_sticks), (6, heavy_balls)):
+        if i in parts:
+            run()
 
 
 if __name__ == "__main__":

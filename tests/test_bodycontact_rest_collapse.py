@@ -29,7 +29,7 @@ kept).  After a few impacts the ball rests on the ellipsoid's rim while the elli
 turns under it.  Each rest-speed impact's inelastic impulse - the LCP's one solution -
 then lifted the *other* contact at 5e-7 to 5e-5 m/s (pressing the rim lifts the far
 side), the island's accelerations brought it back within ~1e-6 s, and the two contacts
-traded impacts at a steady 2.7e-6 / 5.6e-7 m/s: 10,000 events in 1.3 ms of the 50 ms run
+traded impacts at a steady 2.5-2.7e-6 / 5.3-5.6e-7 m/s: 10,000 events in 1.3 ms of the 50 ms run
 ("too many events" after 49 s).
 
 ``island.rest_collapse`` (the body-pair Zeno guard at the velocity level): after an
@@ -105,7 +105,7 @@ def test_without_the_guard_the_contacts_trade_impacts(monkeypatch):
     late = [x for x in res.events if x.kind in ("impact", "touch-down") and x.t > 0.0333]
     speeds = [x.info["approach_speed"] for x in late if "approach_speed" in x.info]
     # a steady micro-rocking, not a Zeno series that dies out: the last approach speeds
-    # stay above 1e-7 m/s (measured 2.7e-6 and 5.6e-7 m/s, cycle after cycle)
+    # stay above 1e-7 m/s (measured 2.55e-6 and 5.29e-7 m/s, cycle after cycle)
     assert len(speeds) > 20 and min(speeds[-20:]) > 1e-7
     assert res.t_final < 0.04
 

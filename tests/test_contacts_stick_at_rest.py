@@ -8,7 +8,7 @@ Measured on the code before the fix (the three draws below): 7.9e-10, 1.2e-9 and
 4.2e-9 m/s of slip at the first sample after the stick, unchanged for the rest of the 1 s
 run, and the sticking force's work on it moved E_diss by 7.8e-11, 6.3e-10 and 1.3e-9 J
 while the ball rolled.  Now one least-energy impulse at the stick removes it (its kinetic
-energy, 1e-19 to 1e-17 J, goes to E_diss): 7e-17 to 2e-16 m/s at the stick; what is left is the
+energy, 1e-19 to 1e-17 J, goes to E_diss): 4e-17 to 2e-16 m/s at the stick; what is left is the
 integration's drift of an acceleration-level constraint (8e-11 to 2.3e-10 m/s after ~1 s
 at rtol 1e-10; E_diss moves by 8e-12 to 1.2e-11 J).
 

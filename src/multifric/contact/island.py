@@ -1003,7 +1003,7 @@ def rest_collapse(model, y, t, res, bodies):
     heavy ball and the ground while it turns: each rest-speed impact's inelastic impulse
     (the LCP's one solution) lifted the other contact at 5e-7 to 5e-5 m/s, the island's
     accelerations brought it back within ~1e-6 s, and the two contacts traded impacts at a
-    steady 2.7e-6 / 5.6e-7 m/s: 10,000 events in 1.3 ms (``too many events``).  Both stay
+    steady 2.5-2.7e-6 / 5.3-5.6e-7 m/s: 10,000 events in 1.3 ms (``too many events``).  Both stay
     closed now, and the mode search decides from the accelerations whether one opens."""
     if not REST_COLLAPSE:
         return y
