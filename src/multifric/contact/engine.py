@@ -463,10 +463,10 @@ def _make_events(model: _Model, y):
                 # A slip already through its stop at the segment start (its zero at the same
                 # instant as another event, handled first: round-off can leave it at -2e-16
                 # m/s) would never cross 0, and the friction held past the stop drives it
-                # on: 1e-14 m/s below its start value it fires at once
+                # on: island.SLIPSTOP_FLOOR (1e-14 m/s) below its start value it fires at once
                 d = e.copy()
                 f0 = _isl._slip_turn(cks0[k].w, d) if k in cks0 else 1.0
-                floor = 0.0 if f0 > 0.0 else f0 - 1e-14
+                floor = 0.0 if f0 > 0.0 else f0 - _isl.SLIPSTOP_FLOOR
                 add(lambda t, yy, b=b, k=k, d=d, fl=floor:
                     _isl._slip_turn(solved(b, t, yy)[1][k].w, d) - fl, "slipstop", k)
             mu_r, mu_d, _ = torque_elements(lw)

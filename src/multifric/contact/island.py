@@ -818,6 +818,11 @@ def stiff_slips(model, y) -> list:
 #: ``v_t . d = 0`` (a slip starting from rest starts across d at round-off speeds)
 TURN_REAIM = 0.5
 V_TURN = 1e-4
+#: m/s: a slip already through its stop at a segment's start (its zero at the same instant
+#: as another event, handled first: round-off can leave ``_slip_turn`` at -2e-16 m/s) would
+#: never cross 0 while the friction held past the stop drives it on; its slip-stop event
+#: then fires this far below its start value (engine's ``slipstop``, the islands' ``bbslipstop``)
+SLIPSTOP_FLOOR = 1e-14
 
 
 def _slip_turn(vt, d) -> float:
@@ -848,8 +853,11 @@ def island_events(model, y, add):
                 # slip turning onto that line at speed was held there in a sliding mode of
                 # the discontinuous field, DOP853 crawling at 3e-13 s steps (a pair-impact
                 # draw: > 60 s); the event re-aims d (island_event, a fast slip's stop)
+                # (a slip already past its stop at the segment start: SLIPSTOP_FLOOR)
                 d = model.dref[k].copy()
-                add(lambda t, yy, k=k, f=sol_at, d=d: _slip_turn(f(yy)[0].rows[k].vt, d),
+                f0 = _slip_turn(ik0.rows[k].vt, d)
+                floor = 0.0 if f0 > 0.0 else f0 - SLIPSTOP_FLOOR
+                add(lambda t, yy, k=k, f=sol_at, d=d, fl=floor: _slip_turn(f(yy)[0].rows[k].vt, d) - fl,
                     "bbslipstop", k)
 
 
