@@ -38,7 +38,7 @@ from multifric.contact.world import BODY_STATES
 G, R_B, R_A, HALF, V0 = 9.81, 0.05, 0.03, 0.1, 0.5     # m/s^2, m, m, m, m/s
 
 
-def _scene(kind):
+def _scene(kind, v0=V0, mu=0.0):
     sc = ContactScene(gravity=(0.0, 0.0, -G))
     sc.add_plane("ground", point=(0, 0, 0), normal=(0, 0, 1))
     cap = CapsulePart((-HALF, 0, 0), (HALF, 0, 0), R_B, mass=1e3, name="cap")
@@ -50,11 +50,11 @@ def _scene(kind):
     else:                                   # a capsule across B, touching with its middle
         ball = CapsulePart((0, -0.04, 0), (0, 0.04, 0), R_A, mass=0.1, name="ball")
     sc.add(CompositeBody([ball], name="A"), position=(HALF - 0.05, 0, 2 * R_B + R_A),
-           velocity=(V0, 0, 0), law=Coulomb(1.0))
+           velocity=(v0, 0, 0), law=Coulomb(1.0))
     # "capsule": split into features (the default), the seam is a hand-over from the
     # inside points' sub-pair to B's end's; "capsule-one": one contact, the seam a branch
     # change of the segment-segment core (bbseam)
-    add_body_contact(sc, "A", "B", law=Coulomb(0.0), impact="newton:0.0",
+    add_body_contact(sc, "A", "B", law=Coulomb(mu), impact="newton:0.0",
                      split=kind != "capsule-one")
     return sc
 
@@ -114,3 +114,43 @@ def test_a_held_branch_continues_the_cylinder_past_the_end(kind):
     assert gap == pytest.approx(math.hypot(rise, past) - R_A - R_B, abs=1e-12)
     held = bb_kin_branch(sc, pair, y, lock=branch)[0]
     assert held == pytest.approx(rise - R_A - R_B, abs=1e-12)
+
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.1])
+@pytest.mark.parametrize("kind", ["sphere", "ellipsoid", "capsule", "capsule-one"])
+def test_a_fast_ball_leaves_at_the_seam(kind, mu):
+    """Faster than sqrt(g R), the ball cannot follow the cap at all: it leaves at the seam.
+
+    A slides along B's top line (N = m g there, the friction mu m g slowing it), reaching
+    the seam 0.05 m on at ``t* = (v0 - sqrt(v0^2 - 2 mu g d)) / (mu g)`` (``d / v0``
+    frictionless) with ``v* = v0 - mu g t*``; at v0 = 2 m/s ``v*^2 / (g R) = 4.97-5.1 > 1``,
+    so on the cap's top the normal force would have to be ``m (g - v*^2 / R) < 0``: the
+    pair opens exactly where the cylinder ends, and A's parabola (curvature g / v*^2 <
+    1 / R) stays clear of the cap after.  Across the seam the pair's force jumps from m g
+    to a pull.  Before, that jump was met first by the other events of the island - B's
+    ground contacts' lift and cone functions jump with it, and the pair's own lift - handled
+    on the cylinder's side of the seam, changing nothing, and met again at once: "too many
+    events" at the seam (7,158-7,566 RHS; a random ground draw, a sphere sliding off a
+    capsule, found it).  The RHS now holds the cylinder's branch until ``bbseam`` (the split
+    crossed capsule: its inside points' sub-pair's until ``bbgate``; ``island.seam_locks``),
+    where the mode is checked on the cap's branch (``island.seam_mode_holds``): 49-139 RHS."""
+    v0, d = 2.0, 0.05
+    sc = _scene(kind, v0, mu)
+    res = mf.contact.simulate(sc, 0.04)
+    assert res.status == "completed", res.message
+    pair = sc.body_pairs[0]
+    # the split crossed capsule leaves from its inside points' sub-pair, at the edge of
+    # its domain (bbgate), before B's end could take the force over
+    names = {p.name for p in group_of(sc, pair)}
+    lift = [e for e in res.events if e.kind == "lift-off" and e.contact in names]
+    assert len(lift) == 1, [(e.t, e.kind, e.contact) for e in res.events]
+    t_seam = d / v0 if mu == 0.0 else (v0 - math.sqrt(v0**2 - 2 * mu * G * d)) / (mu * G)
+    # 1e-9 s: the seam event lies SEAM_LAG (1e-12) of the segment parameter past the seam
+    # (2.5e-14 s here); the rest is the located event's tolerance.  B sticks: it does not move
+    assert lift[0].t == pytest.approx(t_seam, abs=1e-9)
+    after = res.t > lift[0].t + 1e-6
+    gaps = np.array([min(pair_gap(sc, p, yy) for p in group_of(sc, pair)) for yy in res.y[after]])
+    assert gaps.size and np.all(gaps > 0.0)
+    # E_diss never falls (friction's work only; 1e-11 J as above), E + E_diss holds
+    assert np.all(np.diff(res.E_diss) >= -1e-11) and res.energy_drift <= 1e-12

@@ -121,11 +121,13 @@ def test_a_capsule_pair_crossing_its_seam_keeps_its_normal_speed():
     row = _pair_row(sc, res.y[-1])
     # still closed and sliding at the end.  Normal speed: 2.1e-9 m/s from the seam on
     # before; now round-off of the bias's differences on the cylinder's branch, within
-    # +-8.3e-11 m/s over the run (1.1e-11 at the end), the gap within +-3e-12 m
+    # +-8.3e-11 m/s over the run (1.1e-11 at the end), the gap within +-3e-12 m; with the
+    # branch held over the segment up to the seam event (island.seam_locks: no jump for
+    # DOP853 to step over) 4.5e-12 m/s at the stored samples, 663 -> 108 RHS
     assert float(np.linalg.norm(row.vt)) > 0.1
     assert abs(float(row.n @ row.vc)) <= 2e-10 and abs(row.gap) <= 1e-11
     dip, drift = _books(res)
-    assert dip >= -1e-11 and drift <= 1e-11      # -5.7e-13 (-1.16e-10 before)
+    assert dip >= -1e-11 and drift <= 1e-11      # -2.6e-13 (-5.7e-13 unheld, -1.16e-10 before)
 
 
 def ground_loop_scene():
@@ -175,4 +177,4 @@ def test_a_slip_restarted_from_rest_on_the_ground_does_not_loop():
     assert any(e.kind == "slip" and e.contact in names for e in res.events)
     dip, drift = _books(res)
     assert dip >= -1e-12 and drift <= 1e-10      # measured -5.6e-14 and 1.6e-11
-    assert res.nfev < 20_000                      # 7,345 measured
+    assert res.nfev < 20_000                      # 5,379 measured (7,345 before seam_locks)

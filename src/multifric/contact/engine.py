@@ -95,6 +95,8 @@ class _Model:
         self.has_bb = bool(getattr(scene, "body_pairs", ()))
         self.go_implicit = False    # the next segment by STIFF_METHOD (a stiff slip: simulate)
         self.rhs_error = None       # (t, SimulationError) of the last inconsistent island RHS
+        # closed capsule pairs' closest-point branches held over a segment (island.seam_locks)
+        self.bb_lock = {}
 
     def tq(self, b, cks):
         """k -> (roll_phase, roll_dir, spin_phase, spin_sign) for solve_body (issue 11)."""
@@ -248,6 +250,8 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
         for b in range(scene.nb):
             y = _event_at(model, law, b, y, t, res, cause=None, initial=True)
         while t < t_end:
+            if model.has_bb:
+                model.bb_lock = _isl.seam_locks(model, y)
             events, meta = _make_events(model, y)
             meth = method
             if method == "DOP853" and model.has_bb:
@@ -272,9 +276,11 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             if meth != method:      # every RHS call counted (Jacobians' too; sol.nfev omits
                 calls = [0]         # Radau's and BDF's finite-difference ones)
 
-                def fun(t, yy, calls=calls, meth=meth):
+                budget = [STIFF_FALLBACK_CALLS if meth == STIFF_METHOD else math.inf]
+
+                def fun(t, yy, calls=calls, budget=budget):
                     calls[0] += 1
-                    if meth == STIFF_METHOD and calls[0] > STIFF_FALLBACK_CALLS:
+                    if calls[0] > budget[0]:
                         raise _Fallback()
                     return model.rhs(t, yy)
             try:
@@ -285,6 +291,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 # the same slip onset in 6,800 calls): the segment again with the fallback
                 nfev += calls[0]
                 meth, calls[0] = STIFF_FALLBACK, 0
+                budget[0] = math.inf    # (the fallback's own calls are unbounded)
                 model.rhs_error = None
                 sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
                                 events=events or None, dense_output=True, max_step=max_step)
@@ -350,9 +357,18 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                               getattr(scene, "bb_mode", "simultaneous"))
                 continue
             if kind == "bbseam":        # a closed capsule pair's closest point passed a
-                continue                # segment end: the same mode on the next branch
+                # segment end: the forces jump with the bias; the same mode on the new
+                # branch unless a contact would pull or leave its cone there
+                model.bb_lock = _isl.seam_locks(model, y)
+                p = scene.body_pairs[k_or_b - len(scene.pairs)]
+                if not _isl.seam_mode_holds(model, (p.a, p.b), y):
+                    y = _isl.island_event(model, law, y, t, res, (kind, k_or_b), (p.a, p.b),
+                                          event_at=_event_at)
+                continue
             if kind == "bbgate" and model.phase[k_or_b] == OPEN:
                 continue                # (opened by another event at this instant)
+            if kind == "bbgate":        # the mode search on the new domain's branches
+                model.bb_lock = _isl.seam_locks(model, y)
             if kind.startswith("bb"):   # a closed body pair's lift-off, cone or slip stop
                 p = scene.body_pairs[k_or_b - len(scene.pairs)]
                 y = _isl.island_event(model, law, y, t, res, (kind, k_or_b), (p.a, p.b),

@@ -157,9 +157,18 @@ def bb_row(model, j, y, col):
     Rb = quat_to_C(y[BODY_STATES * p.b + 3:BODY_STATES * p.b + 7])
     wa = Ra @ y[BODY_STATES * p.a + 10:BODY_STATES * p.a + 13]
     wb = Rb @ y[BODY_STATES * p.b + 10:BODY_STATES * p.b + 13]
-    gap, n, ra, rb, v, branch = _bb_vrel(scene, p, y, wa, wb)
+    # a closed capsule pair: its closest points continue the branch of the segment's start
+    # (model.bb_lock, seam_locks; a C^2 continuation, where the true closest points are
+    # only C^1 across a seam): at a seam the bias jumps (the cylinder's and the cap's
+    # curvatures differ) and the forces with it.  Held, the segment's RHS and its events
+    # are smooth up to ``bbseam``, SEAM_LAG past the seam, where the mode is checked on the
+    # new branch (seam_mode_holds); a sphere sliding off a capsule's cylinder onto its cap
+    # had its cone event fire at the jump, change nothing, and fire again (a ground draw:
+    # "too many events").  Only the bias held (not the points and J) was not enough: the
+    # steps' stages past the seam mixed two branches, 5.5e-11 m/s of normal speed.
+    gap, n, ra, rb, v, branch = _bb_vrel(scene, p, y, wa, wb, model.bb_lock.get(j))
     # bias: d/dt v_c(q, u) at fixed u, Richardson on central differences along q_dot, on
-    # the closest points' branch at y (a capsule's cylinder or end cap: across the seam the
+    # the closest points' branch (a capsule's cylinder or end cap: across the seam the
     # contact velocity has a kink, and differences straddling it gave gap drifts of 1e-9 m)
     w = {p.a: wa, p.b: wb}
     L = p.fa.size + p.fb.size
@@ -719,7 +728,7 @@ def _closed_of(model, ik, keys):
 
 def island_solve(model, bodies, y):
     """(IslandKin, IslandSolution) of an island in the current mode (cached per state)."""
-    key = (bodies, y.tobytes(), model.phase.tobytes())
+    key = (bodies, y.tobytes(), model.phase.tobytes(), tuple(sorted(model.bb_lock.items())))
     c = getattr(model, "_isl_cache", None)
     if c is not None and c[0] == key:
         return c[1]
@@ -821,7 +830,8 @@ V_TURN = 1e-4
 #: m/s: a slip already through its stop at a segment's start (its zero at the same instant
 #: as another event, handled first: round-off can leave ``_slip_turn`` at -2e-16 m/s) would
 #: never cross 0 while the friction held past the stop drives it on; its slip-stop event
-#: then fires this far below its start value (engine's ``slipstop``, the islands' ``bbslipstop``)
+#: then fires this far below its start value (engine's ``slipstop``; not the islands'
+#: ``bbslipstop``, island_events)
 SLIPSTOP_FLOOR = 1e-14
 
 
@@ -853,11 +863,12 @@ def island_events(model, y, add):
                 # slip turning onto that line at speed was held there in a sliding mode of
                 # the discontinuous field, DOP853 crawling at 3e-13 s steps (a pair-impact
                 # draw: > 60 s); the event re-aims d (island_event, a fast slip's stop)
-                # (a slip already past its stop at the segment start: SLIPSTOP_FLOOR)
+                # (no floor as the single body's slipstop has, SLIPSTOP_FLOOR: an island's
+                # slip restarted from rest can start at or below 0 and rise through it - the
+                # ground draw of test_bodycontact_stick_start's slip-stop loop - and a floor
+                # below the start value then never fires: LSODA and BDF crawled past 6,000 RHS)
                 d = model.dref[k].copy()
-                f0 = _slip_turn(ik0.rows[k].vt, d)
-                floor = 0.0 if f0 > 0.0 else f0 - SLIPSTOP_FLOOR
-                add(lambda t, yy, k=k, f=sol_at, d=d, fl=floor: _slip_turn(f(yy)[0].rows[k].vt, d) - fl,
+                add(lambda t, yy, k=k, f=sol_at, d=d: _slip_turn(f(yy)[0].rows[k].vt, d),
                     "bbslipstop", k)
 
 
@@ -865,6 +876,47 @@ def island_events(model, y, add):
 #: segment: the state there is on the new branch beyond round-off (D'(0) ~ 1e-13 against
 #: 1e-17), while the old branch's bias, used for ~1e-12 of the segment, costs ~3e-13 m/s
 SEAM_LAG = 1e-12
+
+
+def seam_locks(model, y):
+    """``j -> branch`` at ``y`` of each closed capsule pair that has one: :func:`bb_row`
+    continues that branch until the segment ends (set by the engine at every segment's
+    start and at each ``bbseam`` and ``bbgate``).  A split pair's gated sub-pair leaves its
+    domain where its branch changes (the inside points' sub-pair where a segment's closest
+    point reaches its end): held, its force is smooth up to ``bbgate``, SEAM_LAG past,
+    where the owner of the new domain takes the force over."""
+    from .bodycontact import bb_kin_branch
+    scene = model.scene
+    nc = _nc(model)
+    out = {}
+    for p in _bbs(scene):
+        if model.phase[nc + p.index] != OPEN:
+            br = bb_kin_branch(scene, p, y)[4]
+            if br is not None:
+                out[p.index] = br
+    return out
+
+
+def seam_mode_holds(model, bodies, y) -> bool:
+    """Does the island's current mode hold at ``y`` on the branches there (``bbseam``)?
+
+    Every closed contact pushes (``tau1 >= -force tol``) and every sticking one is inside its
+    cone (to the same tolerance, scaled as the mode search's).  Across a seam the bias, and
+    with it the forces, jump: a sphere sliding off a capsule's cylinder onto its cap needed
+    a pull (tau1 from +101 N to -44 N, a random ground draw), and the mode must change there.
+    """
+    isl = island_of(model, bodies[0])
+    if isl is None:
+        return True
+    try:
+        ik, sol = island_solve(model, isl, y)
+    except SimulationError:
+        return False
+    ftol = model.tol.force * sol.scale
+    for k, ph, _ in sol.closed:
+        if sol.tau[k][0] < -ftol or (ph == STICK and _margin(ik, sol, k) < -ftol):
+            return False
+    return True
 
 
 def seam_events(model, y, add):
