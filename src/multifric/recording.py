@@ -717,6 +717,9 @@ def _plot_views(roots, nb, nc):
 def make_blueprint(roots=("",), nc: int = 1, names=None, frames=None):
     """The default layout: 3-D view(s) beside the time-series plots.
 
+    One 3-D view per root, all shown at once (one above the other up to three, in
+    a grid of two columns beyond), so every one is painted and can be pictured.
+
     Parameters
     ----------
     roots : sequence of str
@@ -749,8 +752,13 @@ def make_blueprint(roots=("",), nc: int = 1, names=None, frames=None):
         views3d.append(rrb.Spatial3DView(origin=f"{r}/world", name=f"3-D {nm}".strip(),
                                          overrides=ov, eye_controls=eye,
                                          line_grid=rrb.LineGrid3D(visible=False)))
+    # Every 3-D view on screen at once: one, a column of up to three, a two-column grid
+    # beyond.  Not rrb.Tabs: the viewer paints only the active tab, so a view in any
+    # other tab has no picture (a screenshot of it fails, "View ... not found"; the
+    # sphere's four runs of `reproduce --out` were written so) and the whole-viewer
+    # picture showed one run of several.
     left = views3d[0] if len(views3d) == 1 else (
-        rrb.Vertical(*views3d) if len(views3d) <= 3 else rrb.Tabs(*views3d))
+        rrb.Vertical(*views3d) if len(views3d) <= 3 else rrb.Grid(*views3d, grid_columns=2))
     plots = rrb.Grid(*_plot_views(roots, 1, nc), grid_columns=2)
     logs = rrb.TextLogView(origin="/", name="events",
                            contents=[f"{r}/events" for r in roots])

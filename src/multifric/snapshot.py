@@ -57,6 +57,8 @@ __all__ = [
     "HeadlessViewer",
     "recording_time_range",
     "parse_times",
+    "check_out_dir",
+    "check_viewer_url",
     "snapshot",
     "free_port",
     "vulkan_driver_present",
@@ -180,6 +182,79 @@ def parse_times(text: str, t_range=None):
     return ts
 
 
+def check_out_dir(out, name: str = "--out") -> str:
+    """Check that pictures can be written under ``out``; return its absolute path.
+
+    ``out`` is an existing writable directory, or a path that can be created: its
+    nearest existing ancestor (its parent, for one level) is a writable directory.
+    Writability is tried, not inferred from permission bits (root passes
+    ``os.access`` on ``/proc`` and on read-only mounts): a directory is created
+    there and removed at once.  Nothing else is created, ``out`` included.
+
+    Raises
+    ------
+    ParameterError
+        Named ``name`` (the CLI's option), with the value and the rule broken.
+    """
+    try:
+        path = os.path.abspath(os.fspath(out))
+    except TypeError:
+        raise ParameterError(name, out, "must be a directory path") from None
+    if os.path.exists(path):
+        if not os.path.isdir(path):
+            raise ParameterError(name, out, "must be a directory; it is an existing file")
+        where, rule = path, "must be a writable directory"
+    else:
+        where = os.path.dirname(path)
+        while not os.path.exists(where) and os.path.dirname(where) != where:
+            where = os.path.dirname(where)
+        if not os.path.isdir(where):
+            raise ParameterError(name, out, f"cannot be created: {where} is a file, "
+                                 f"not a directory")
+        rule = ("its parent must be a writable directory" if where == os.path.dirname(path)
+                else f"must be creatable: its nearest existing ancestor {where} must be a "
+                     f"writable directory")
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".multifric-probe-", dir=where))
+    except OSError as e:
+        why = e.strerror or type(e).__name__
+        raise ParameterError(name, out, f"{rule} (cannot write in {where}: {why})") from None
+    return path
+
+
+#: URL schemes of rerun's viewer, as ``rerun.experimental.ViewerClient.connect`` takes them
+VIEWER_SCHEMES = ("rerun+http", "rerun+https", "rerun")
+
+
+def check_viewer_url(url, name: str = "--viewer") -> str:
+    """Check the form of a running viewer's URL, ``rerun+http://HOST:PORT/proxy``.
+
+    The form rerun documents for ``ViewerClient.connect``: scheme ``rerun+http``,
+    ``rerun+https`` or ``rerun``, a host, an optional port 1-65535, path ``/proxy``.
+    Checked before any connection: rerun's client rejects a malformed URL at once,
+    but the start loop would have retried it for the whole timeout.
+
+    Raises
+    ------
+    ParameterError
+        Named ``name`` (the CLI's option), with the value and the rule broken.
+    """
+    from urllib.parse import urlsplit
+    rule = ("must be a viewer URL rerun+http://HOST:PORT/proxy (or rerun+https://, "
+            "rerun://), e.g. rerun+http://127.0.0.1:9876/proxy")
+    if not isinstance(url, str):
+        raise ParameterError(name, url, rule)
+    try:
+        u = urlsplit(url.strip())
+        port = u.port   # ValueError when not a number in 0-65535
+    except ValueError:
+        raise ParameterError(name, url, rule) from None
+    if (u.scheme.lower() not in VIEWER_SCHEMES or not u.hostname or u.path != "/proxy"
+            or u.query or u.fragment or u.username is not None or port == 0):
+        raise ParameterError(name, url, rule)
+    return url.strip()
+
+
 def _viewer_binary():
     """Path of rerun's viewer binary itself, or None.
 
@@ -254,7 +329,7 @@ class HeadlessViewer:
             raise ParameterError("timeout", timeout, "must be a finite number of seconds > 0")
         self.size = (int(size[0]), int(size[1]))
         self.timeout = float(timeout)
-        self.url = url
+        self.url = None if url is None else check_viewer_url(url, "url")
         self.exe = exe
         self.proc = None
         self.client = None
@@ -312,11 +387,19 @@ class HeadlessViewer:
                 raise ViewerUnavailable("viewer", self.url, self._exit_reason())
             try:
                 c = rx.ViewerClient.connect(self.url)
-                c.get_state()
-                self.client = c
-                break
+            except ValueError as e:  # "Invalid URI ...": no retry makes it valid
+                msg = str(e).strip().splitlines()[0][:160] if str(e).strip() else "invalid"
+                raise ViewerUnavailable("viewer", self.url, f"is not a viewer URL ({msg})") \
+                    from None
             except Exception as e:  # not listening yet / refused
-                last = e
+                last, c = e, None
+            if c is not None:
+                try:
+                    c.get_state()
+                    self.client = c
+                    break
+                except Exception as e:  # not answering yet
+                    last = e
             if time.perf_counter() > deadline:
                 why = str(last).strip().splitlines()[0][:120] if last is not None else ""
                 raise ViewerUnavailable("viewer", self.url,
@@ -444,6 +527,46 @@ class HeadlessViewer:
         vs = self._call(self.client.get_state).views
         return [v for v in vs if view_class is None or v.view_class == view_class]
 
+    def show_view(self, view_id) -> bool:
+        """Put view ``view_id`` on screen: make it the active tab of every ``Tabs``
+        container it is in (directly or through nested containers).
+
+        The viewer paints only the active tab of a ``Tabs`` container; a view in
+        another tab has no picture and ``take_screenshot`` of it fails with "View ...
+        not found".  multifric files of four or more runs written before the layout
+        put every 3-D view on screen (``reproduce --out``'s ``sphere.rrd``, ``compare
+        --rrd`` of four laws that all ran) hold their 3-D views in tabs.  The change is
+        made to the viewer's copy of the layout (``set_blueprint``), not to the file.
+
+        Returns
+        -------
+        bool
+            Whether the layout had to be changed.
+        """
+        bp = self._call(self.client.get_blueprint, of="recording").blueprint
+        target = f"/view/{view_id}"
+        boxes = {k: e["ContainerBlueprint"] for k, e in bp.items()
+                 if isinstance(e, dict) and isinstance(e.get("ContainerBlueprint"), dict)}
+
+        def holds(path, seen=()):
+            if path == target:
+                return True
+            box = boxes.get(path)
+            if box is None or path in seen:
+                return False
+            return any(holds(c, seen + (path,)) for c in box.get("contents") or ())
+        changed = False
+        for box in boxes.values():
+            if box.get("container_kind") != "Tabs":
+                continue
+            for child in box.get("contents") or ():
+                if holds(child) and box.get("active_tab") != child:
+                    box["active_tab"] = child
+                    changed = True
+        if changed:
+            self._call(self.client.set_blueprint, bp, of="recording")
+        return changed
+
     def set_time(self, t: float, timeline: str = None):
         """Move the time cursor to ``t`` s on ``timeline`` (default ``sim_time``), paused."""
         from .recording import TIMELINE
@@ -488,7 +611,8 @@ def snapshot(path, times, out, max_size: int = None, size=WINDOW_SIZE,
     times : sequence of float
         Times on ``sim_time``, s, inside the recording.
     out : str or path
-        Output directory (created with the first picture).  Files ``<stem>_3d_t<t>.png`` (one per
+        Output directory (created with the first picture; checked before any viewer
+        starts, :func:`check_out_dir`).  Files ``<stem>_3d_t<t>.png`` (one per
         3-D view; ``<stem>_3d-<view>_t<t>.png`` when there are several) and
         ``<stem>_viewer_t<t>.png``, each written atomically.
     max_size : int, optional
@@ -498,7 +622,8 @@ def snapshot(path, times, out, max_size: int = None, size=WINDOW_SIZE,
     timeout : float
         Seconds for the viewer to start and the file to load.
     url : str, optional
-        Use this running viewer instead of starting one.
+        Use this running viewer instead of starting one (its form checked first,
+        :func:`check_viewer_url`).
     progress : callable(str), optional
         Called with one line per file written.
 
@@ -516,6 +641,10 @@ def snapshot(path, times, out, max_size: int = None, size=WINDOW_SIZE,
     parse_times(",".join(repr(t) for t in times), t_range)
     if max_size is not None and not (isinstance(max_size, int) and max_size > 0):
         raise ParameterError("max_size", max_size, "must be a whole number of pixels > 0")
+    # named as the CLI's options (as parse_times names --at): multifric snapshot's checks
+    check_out_dir(out, "--out")
+    if url is not None:
+        url = check_viewer_url(url, "--viewer")
     stem = os.path.splitext(os.path.basename(os.fspath(path)))[0]
     files, shot_s, reports = [], [], []
 
@@ -536,6 +665,7 @@ def snapshot(path, times, out, max_size: int = None, size=WINDOW_SIZE,
         for t in times:
             v.set_time(t)
             for view in views3d:
+                v.show_view(view.view_id)  # a 3-D view in a tab: made the active one
                 t2 = time.perf_counter()
                 png = v.shot(view.view_id, max_size=max_size)
                 shot_s.append(time.perf_counter() - t2)
