@@ -18,6 +18,7 @@ __all__ = [
     "check_positive",
     "check_finite",
     "check_nonnegative",
+    "check_rtol",
 ]
 
 
@@ -86,7 +87,28 @@ def _scalar(name: str, value) -> float:
         if not math.isfinite(v):
             raise ParameterError(name, value, "must be finite (no NaN or infinity)")
         return v
-    return float(check_finite(name, value))
+    arr = check_finite(name, value)
+    if arr.ndim != 0:
+        raise ParameterError(name, value, "must be a single number")
+    return float(arr)
+
+
+#: the range of a relative tolerance: below 100 machine epsilons scipy's solvers (and
+#: DOP853c, their port) raise it to that floor, so the run would not be at the rtol it
+#: reports; above 0.1 the error control no longer holds a step to any accuracy (the sphere
+#: at rtol 0.3 produced NaN, its step through the slip's end unchecked)
+RTOL_RANGE = (100 * np.finfo(float).eps, 0.1)
+
+
+def check_rtol(name: str, value) -> float:
+    """Return ``float(value)``, raising unless it is a finite relative tolerance in
+    :data:`RTOL_RANGE` (2.2e-14 to 0.1)."""
+    v = _scalar(name, value)
+    lo, hi = RTOL_RANGE
+    if not lo <= v <= hi:
+        raise ParameterError(name, v, f"must be in [{lo:.2g}, {hi:g}] (below, the solvers "
+                             f"floor it at {lo:.2g}; above, the error control fails)")
+    return v
 
 
 def check_positive(name: str, value) -> float:

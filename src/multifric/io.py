@@ -1,4 +1,9 @@
-"""Output files are written to a temporary name and renamed when complete."""
+"""Output files are written to a temporary name and renamed when complete.
+
+Their paths are checked before any work starts (:func:`check_output_file`,
+:func:`check_output_dir`): a run must not end, after minutes of work, in a
+traceback about a path the user mistyped.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +11,96 @@ import os
 import tempfile
 from contextlib import contextmanager
 
-__all__ = ["atomic_write_text", "atomic_path"]
+from .errors import ParameterError
+
+__all__ = ["atomic_write_text", "atomic_path", "check_output_file", "check_output_dir"]
+
+
+def _nearest_dir(path):
+    """The nearest existing ancestor of ``path`` (its parent when that exists)."""
+    where = os.path.dirname(path)
+    while not os.path.exists(where) and os.path.dirname(where) != where:
+        where = os.path.dirname(where)
+    return where
+
+
+def _probe(name, value, where, rule):
+    """Raise unless a directory can be created (and is removed at once) in ``where``.
+
+    Writability is tried, not read from permission bits: as root ``os.access``
+    passes on ``/proc`` and on read-only mounts."""
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".multifric-probe-", dir=where))
+    except OSError as e:
+        why = e.strerror or type(e).__name__
+        raise ParameterError(name, value, f"{rule} (cannot write in {where}: {why})") from None
+
+
+def _abs(name, value, what):
+    try:
+        path = os.fspath(value)
+    except TypeError:
+        raise ParameterError(name, value, f"must be a {what} path") from None
+    if not isinstance(path, str) or not path.strip():
+        raise ParameterError(name, value, f"must be a {what} path (it is empty)")
+    return os.path.abspath(path)
+
+
+def check_output_file(value, name: str) -> str:
+    """Check, before any work, that a file can be written at ``value``; its absolute path.
+
+    ``value`` is not an existing directory, and its parent exists as a writable
+    directory or can be made (its nearest existing ancestor is one: the missing
+    folders are created when the file is written, :func:`atomic_path`).  Nothing is
+    left behind.
+
+    Raises
+    ------
+    ParameterError
+        Named ``name`` (the CLI option or the keyword), with the value and the rule.
+    """
+    path = _abs(name, value, "file")
+    if os.path.isdir(path):
+        raise ParameterError(name, value, "must be a file path; it is an existing directory")
+    where = _nearest_dir(path)
+    if not os.path.isdir(where):
+        raise ParameterError(name, value, f"cannot be written: {where} is a file, not a "
+                             f"directory")
+    rule = ("its folder must be a writable directory" if where == os.path.dirname(path)
+            else f"its folder must be creatable: the nearest existing one, {where}, must be "
+                 f"a writable directory")
+    _probe(name, value, where, rule)
+    return path
+
+
+def check_output_dir(value, name: str, exist_ok: bool = True) -> str:
+    """Check, before any work, that files can be written under directory ``value``.
+
+    ``value`` is a writable directory (``exist_ok``), or can be created: its
+    nearest existing ancestor is a writable directory.  Nothing is created.
+
+    Raises
+    ------
+    ParameterError
+        Named ``name``, with the value and the rule broken.
+    """
+    path = _abs(name, value, "directory")
+    if os.path.exists(path):
+        if not os.path.isdir(path):
+            raise ParameterError(name, value, "must be a directory; it is an existing file")
+        if not exist_ok:
+            raise ParameterError(name, value, "must not exist yet")
+        where, rule = path, "must be a writable directory"
+    else:
+        where = _nearest_dir(path)
+        if not os.path.isdir(where):
+            raise ParameterError(name, value, f"cannot be created: {where} is a file, "
+                                 f"not a directory")
+        rule = ("its parent must be a writable directory" if where == os.path.dirname(path)
+                else f"must be creatable: its nearest existing ancestor {where} must be a "
+                     f"writable directory")
+    _probe(name, value, where, rule)
+    return path
 
 
 @contextmanager

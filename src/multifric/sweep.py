@@ -36,6 +36,11 @@ How the runs are made
   integrator's status (``"contact lost"``, ``"max steps"``, ...).  Only
   runs whose task Dask gave up on (``status="lost"``) or that were
   interrupted are not written, so that the next run of the sweep makes them.
+* **Bad input first.**  Names, ranges, ``method``, the ``scheduler``
+  address, the ``out`` and ``plot`` paths (:mod:`multifric.io`: a probe made and removed
+  where they will be written) and the plot's options against the swept
+  parameters are checked before a cluster starts and before anything is
+  written: a one-line :class:`~multifric.errors.ParameterError`.
 
 The engine (``multifric.simulate`` and everything it imports) never imports
 dask, pandas, pyarrow or tqdm; only this module does, when a sweep runs.
@@ -57,8 +62,8 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["sweep", "latin_hypercube", "parse_range", "grid_runs", "read", "plot",
-           "STANDARD_OUTPUTS", "SCENE_OUTPUTS", "RUN_OPTIONS", "DEFAULT_PLOT_OUTPUT"]
+__all__ = ["sweep", "latin_hypercube", "parse_range", "grid_runs", "read", "read_samples",
+           "plot", "STANDARD_OUTPUTS", "SCENE_OUTPUTS", "RUN_OPTIONS", "DEFAULT_PLOT_OUTPUT"]
 
 #: outputs every run has, name -> meaning (units)
 STANDARD_OUTPUTS = {
@@ -181,6 +186,11 @@ def _sample_runs(samples) -> list:
         raise ParameterError("samples", samples, "is empty: no runs")
     out = []
     names = list(rows[0])
+    for k in names:
+        # a file without a header row (or not a CSV at all) gives "names" like '{' or '0.5'
+        if not (isinstance(k, str) and k.strip().isidentifier()):
+            raise ParameterError("samples", k, "is not a parameter name: a samples table needs "
+                                 "one column per parameter, named by a header row (e.g. u5,mu_k)")
     for i, r in enumerate(rows):
         if list(r) != names:
             raise ParameterError("samples", f"row {i}", f"must have the columns {names}")
@@ -194,6 +204,49 @@ def _sample_runs(samples) -> list:
                 raise ParameterError(str(k), v, f"must be finite (samples row {i})")
         out.append(d)
     return out
+
+
+def read_samples(path):
+    """A samples table from a file: ``.parquet``, or CSV (any other name) whose
+    first line is a header row of parameter names, then one row of numbers per run.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Usable as ``sweep(..., samples=table)`` (``sweep(..., samples=path)``
+        calls this).
+
+    Raises
+    ------
+    ParameterError
+        ``samples=<path>``: not a file, not readable as CSV/Parquet, no header
+        row of parameter names, no rows, or a value that is not a finite number.
+    """
+    import pandas as pd
+    name, shown = "samples", os.fspath(path)
+    rule = ("must be a CSV file with a header row of parameter names (e.g. u5,mu_k) and one "
+            "row of numbers per run, or a .parquet table")
+    if not os.path.isfile(shown):
+        raise ParameterError(name, shown, "does not exist or is not a file")
+    parquet = shown.endswith(".parquet")
+    try:
+        df = pd.read_parquet(shown) if parquet else pd.read_csv(shown)
+    except Exception as e:  # noqa: BLE001  (pandas' parsers raise many kinds; one line)
+        why = " ".join(str(e).split()) or type(e).__name__
+        raise ParameterError(name, shown, f"{rule}; it cannot be read as "
+                             f"{'Parquet' if parquet else 'CSV'} ({why})") from None
+    df.columns = [c.strip() if isinstance(c, str) else c for c in df.columns]
+    bad = [c for c in df.columns if not (isinstance(c, str) and c.isidentifier())]
+    if bad or not len(df.columns):
+        raise ParameterError(name, shown, f"{rule}; its first line has {bad[0]!r}, not a "
+                             "parameter name" if bad else rule)
+    if not len(df):
+        raise ParameterError(name, shown, "has a header row but no rows: no runs")
+    try:
+        _sample_runs(df)
+    except ParameterError as e:
+        raise ParameterError(name, shown, str(e)) from None
+    return df
 
 
 def latin_hypercube(ranges: dict, n: int, seed: int = 0):
@@ -210,8 +263,8 @@ def latin_hypercube(ranges: dict, n: int, seed: int = 0):
     n : int
         Number of samples, >= 1.
     seed : int
-        Seed of :class:`numpy.random.Generator` (PCG64): the same seed gives
-        the same table.
+        Seed of :class:`numpy.random.Generator` (PCG64), an integer >= 0: the
+        same seed gives the same table.
 
     Returns
     -------
@@ -223,7 +276,9 @@ def latin_hypercube(ranges: dict, n: int, seed: int = 0):
         raise ParameterError("n", n, "must be an integer >= 1")
     if not isinstance(ranges, dict) or not ranges:
         raise ParameterError("ranges", ranges, "must be a non-empty dict name -> (lo, hi)")
-    rng = np.random.default_rng(seed)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ParameterError("seed", seed, "must be an integer >= 0")
+    rng = np.random.default_rng(int(seed))
     n = int(n)
     cols = {}
     for k, r in ranges.items():
@@ -366,9 +421,14 @@ def _validate(spec):
     if spec.t_end is not None:
         from .errors import check_positive
         check_positive("t_end", spec.t_end)
-    for k, v in (("rtol", spec.rtol), ("atol", spec.atol)):
-        from .errors import check_positive
-        check_positive(k, v)
+    from .errors import check_positive, check_rtol
+    check_rtol("rtol", spec.rtol)
+    check_positive("atol", spec.atol)
+    # the integrator's own list (the names only: looking one up imports scipy)
+    from .integrator import METHODS
+    methods = ["auto"] + sorted(METHODS)
+    if not isinstance(spec.method, str) or spec.method not in methods:
+        raise ParameterError("method", spec.method, f"must be one of {', '.join(methods)}")
     if spec.outputs is not None:
         if not spec.outputs:
             raise ParameterError("outputs", spec.outputs, "is empty: name at least one output")
@@ -604,6 +664,91 @@ def _prepare_out(out, spec, resume, overwrite):
     return done, commit
 
 
+def _check_scheduler(address):
+    """A scheduler address Dask can parse: ``tcp://HOST:PORT`` (or another of its
+    schemes), checked before any connection is tried."""
+    if not isinstance(address, str):
+        return   # e.g. a Cluster object: distributed.Client takes it as it is
+    rule = "must be a Dask scheduler address tcp://HOST:PORT"
+    if not address.strip() or address != address.strip():
+        raise ParameterError("scheduler", address, rule)
+    from distributed.comm import registry
+    from distributed.comm.addressing import parse_address
+    try:
+        scheme, loc = parse_address(address)
+        backend = registry.get_backend(scheme)
+    except ValueError as e:
+        raise ParameterError("scheduler", address, f"{rule} ({e})") from None
+    if scheme == "inproc":
+        raise ParameterError("scheduler", address, f"{rule} (an in-process address cannot be "
+                             "reached from here; pass client= instead)")
+    try:
+        host, port = backend.get_address_host_port(loc)
+    except NotImplementedError:    # a scheme without HOST:PORT (e.g. ucx): Dask decides
+        return
+    except ValueError as e:
+        raise ParameterError("scheduler", address, f"{rule} ({e})") from None
+    if not host or any(c.isspace() for c in host) or not 0 < port < 65536:
+        raise ParameterError("scheduler", address, f"{rule} (a host name and a port 1..65535)")
+
+
+def _check_plot(spec, path, output, x, y, out):
+    """The plot's options against the sweep, before any run: returns the output drawn."""
+    if path is None:
+        for k, v in (("plot_output", output), ("plot_x", x), ("plot_y", y)):
+            if v is not None:
+                raise ParameterError(k, v, "applies only with plot= (--plot FILE.png), "
+                                     "which is not given: nothing would be drawn")
+        return None
+    scene_name = spec.scene if isinstance(spec.scene, str) else None
+    # the columns a row can have: the outputs asked for (all named ones by default)
+    # and the cost columns; a function's outputs are known only after the runs
+    if spec.outputs is None:
+        named = set(STANDARD_OUTPUTS) | set(SCENE_OUTPUTS.get(scene_name, ()))
+        complete = scene_name is not None
+    else:
+        named = {o for o in spec.outputs if isinstance(o, str)}
+        complete = len(named) == len(spec.outputs)
+    named |= {"nfev", "steps", "wall_s", "total_s"}
+    if output is None:
+        output = DEFAULT_PLOT_OUTPUT.get(scene_name)
+        if output is None:
+            raise ParameterError("plot_output", None, "must be given (--plot-output NAME) for a "
+                                 "scene function: there is no default output to draw")
+        if output not in named:
+            raise ParameterError("plot_output", None, f"must be given (--plot-output NAME): the "
+                                 f"default {output!r} is not among the outputs; choose one of "
+                                 f"{', '.join(sorted(named))}")
+    elif not isinstance(output, str) or (complete and output not in named):
+        raise ParameterError("plot_output", output, "must be an output of the sweep: "
+                             f"{', '.join(sorted(named))}")
+    for k, v in (("plot_x", x), ("plot_y", y)):
+        if v is not None and v not in spec.names:
+            raise ParameterError(k, v, f"must be a swept parameter: {', '.join(spec.names)}")
+    if x is not None and x == y:
+        raise ParameterError("plot_y", y, "must differ from plot_x")
+    varying = [k for k in spec.names if len({r[k] for r in spec.runs}) > 1]
+    if x is None and y is None:
+        if not varying:
+            raise ParameterError("plot", os.fspath(path), "no swept parameter takes more than one "
+                                 "value: nothing to plot")
+        if len(varying) > 2:
+            raise ParameterError("plot", os.fspath(path), _MORE_THAN_TWO.format(
+                names=", ".join(varying), read=f"multifric.sweep.read({os.fspath(out)!r})"
+                if out is not None else "df"))
+    from .io import check_output_file
+    check_output_file(path, "plot")
+    if out is not None and os.path.abspath(os.fspath(path)) == os.path.abspath(os.fspath(out)):
+        raise ParameterError("plot", os.fspath(path), "is the path of the dataset (out)")
+    return output
+
+
+_MORE_THAN_TWO = ("more than two parameters vary ({names}): choose the axes with --plot-x NAME "
+                  "--plot-y NAME (Python: plot_x=, plot_y=; the others are averaged over), sweep "
+                  "at most two, or draw from the saved rows: multifric.sweep.plot({read}, "
+                  "x=NAME, y=NAME)")
+
+
 # ---- the cluster --------------------------------------------------------------------
 class _Cluster:
     """Context: the client to use, and whatever we started (closed on exit)."""
@@ -625,6 +770,9 @@ class _Cluster:
                 raise ParameterError("scheduler", self.scheduler,
                                      f"no Dask scheduler answered within {self.timeout:g} s "
                                      f"({type(e).__name__})") from None
+            except ValueError as e:   # an address _check_scheduler let through
+                raise ParameterError("scheduler", self.scheduler, "is not an address Dask can "
+                                     f"connect to ({' '.join(str(e).split())})") from None
             return self.client
         import logging
         n = self.workers or os.cpu_count() or 1
@@ -657,7 +805,8 @@ def _n_workers(client):
 def sweep(scene, grid=None, samples=None, law=None, t_end=None, outputs=None, client=None,
           out="sweep.parquet", *, scheduler=None, workers=None, rtol=1e-9, atol=1e-9,
           method="auto", fixed=None, batch_size=None, retries=3, resume=False,
-          overwrite=False, progress=None, on_batch=None, max_batches=None, timeout=10.0):
+          overwrite=False, progress=None, on_batch=None, max_batches=None, timeout=10.0,
+          plot=None, plot_output=None, plot_x=None, plot_y=None):
     """Run ``scene`` once per parameter set on a Dask cluster; one row per run.
 
     Parameters
@@ -671,9 +820,11 @@ def sweep(scene, grid=None, samples=None, law=None, t_end=None, outputs=None, cl
     grid : dict, optional
         name -> values (sequence) or range text ``"LO:HI:N"`` / ``"V1,V2"``;
         the sweep is the product of the lists (last name fastest).
-    samples : table, optional
+    samples : table or path, optional
         A DataFrame (e.g. :func:`latin_hypercube`), dict of columns or list of
-        dicts: one run per row.  Give ``grid`` or ``samples``.
+        dicts, or the path of a CSV file with a header row of parameter names
+        (or of a ``.parquet`` table; :func:`read_samples`): one run per row.
+        Give ``grid`` or ``samples``.
     law : str, optional
         A law spec as in ``multifric compare`` (``"continuous:1e-3"``,
         ``"classical:1e-4"``); default the scene's (two-phase).
@@ -718,6 +869,13 @@ def sweep(scene, grid=None, samples=None, law=None, t_end=None, outputs=None, cl
         Stop after this many batches (the rest stays missing; rerun to resume).
     timeout : float
         Seconds to wait for ``scheduler`` to answer.
+    plot : str or path, optional
+        Draw :func:`plot` of the rows into this PNG once the runs are done
+        (``attrs["plot"]``: the path, or None when no row came back).
+    plot_output, plot_x, plot_y : str, optional
+        Its output column and axes (:func:`plot`'s ``output``, ``x``, ``y``);
+        only with ``plot``.  Without ``plot_x``/``plot_y`` at most two
+        parameters may vary.
 
     Returns
     -------
@@ -733,13 +891,18 @@ def sweep(scene, grid=None, samples=None, law=None, t_end=None, outputs=None, cl
     ------
     ParameterError
         Unknown parameter or output name, empty or malformed range, an
+        unknown ``method``, a malformed ``scheduler`` address or an
         unreachable scheduler (after ``timeout`` s), ``out`` holding a
-        different sweep without ``resume``/``overwrite``.
+        different sweep without ``resume``/``overwrite``, an ``out`` or
+        ``plot`` path that cannot be written, plot options that do not fit
+        the sweep.  All before any run starts and before anything is written.
     """
     import pandas as pd
     t_start = time.perf_counter()
     if (grid is None) == (samples is None):
         raise ParameterError("grid", grid, "give exactly one of grid= and samples=")
+    if isinstance(samples, (str, os.PathLike)):
+        samples = read_samples(samples)
     runs = grid_runs(grid) if grid is not None else _sample_runs(samples)
     names = list(runs[0])
     fixed = {str(k): float(v) for k, v in (fixed or {}).items()}
@@ -766,7 +929,13 @@ def sweep(scene, grid=None, samples=None, law=None, t_end=None, outputs=None, cl
         raise ParameterError("client/scheduler/workers", (client, scheduler, workers),
                              "give at most one: an existing cluster (client or scheduler) or the "
                              "worker count of the embedded one")
+    if scheduler is not None:
+        _check_scheduler(scheduler)
+    plot_output = _check_plot(spec, plot, plot_output, plot_x, plot_y, out)
     done, commit = _prepare_out(out, spec, resume, overwrite)
+    if out is not None:
+        from .io import check_output_dir
+        check_output_dir(out, "out")
     n_reused = len(done)
     todo = [(i, rid, p) for i, (rid, p) in enumerate(zip(spec.run_ids, runs)) if rid not in done]
     state = {"computed": 0, "failed": sum(1 for r in done.values() if r["status"] != "completed"),
@@ -790,8 +959,20 @@ def sweep(scene, grid=None, samples=None, law=None, t_end=None, outputs=None, cl
                     complete=complete and not state["lost"], parameters=names,
                     scene=_scene_id(scene), elapsed_s=time.perf_counter() - t_start,
                     batch_size=state["batch_size"], n_workers=state["n_workers"],
-                    sweep_hash=spec.sweep_hash, scheduler_address=state.get("address"))
+                    sweep_hash=spec.sweep_hash, scheduler_address=state.get("address"),
+                    plot=None)
+    if plot is not None and len(df):
+        _draw(df, plot, plot_output, plot_x, plot_y)
+        df.attrs["plot"] = os.fspath(plot)
     return df
+
+
+def _draw(df, path, output, x, y):
+    """:func:`plot` of a sweep's rows into ``path`` (options checked by :func:`_check_plot`)."""
+    # a column no completed run defined (e.g. every run failed) is drawn blank
+    drawn = df if output in df.columns else df.assign(**{output: float("nan")})
+    drawn.attrs = dict(df.attrs)
+    plot(drawn, output=output, x=x, y=y, path=path)
 
 
 def _execute(spec, todo, done, state, out, client, scheduler, workers, timeout, batch_size,
@@ -952,8 +1133,11 @@ def plot(df, output=None, x=None, y=None, path=None, title=None, ax=None):
             raise ParameterError("x/y", a, f"must be a parameter of the sweep: {', '.join(params)}")
     if not axes:
         raise ParameterError("grid", params, "no parameter varies: nothing to plot")
+    if x is not None and x == y:
+        raise ParameterError("y", y, "must differ from x")
     if x is None and y is None and len(varying) > 2:
-        raise ParameterError("plot", varying, "more than two parameters vary; choose x and y")
+        raise ParameterError("plot", varying, "more than two parameters vary: choose the axes, "
+                             "plot(df, x=NAME, y=NAME) (the others are averaged over)")
     ok = df[df["status"] == "completed"]
     if ax is not None:
         fig = ax.figure
