@@ -52,6 +52,11 @@ def __getattr__(name):
         return mod if name == "sweep" else mod.latin_hypercube
     raise AttributeError(f"module 'multifric' has no attribute {name!r}")
 
+
+def __dir__():
+    # the lazily imported names too (tab completion, dir(mf))
+    return sorted(set(globals()) | set(__all__))
+
 __all__ = [
     "bodies", "laws", "scenes", "contact", "Scene", "simulate", "Result", "Event", "METHODS",
     "simulate_many",

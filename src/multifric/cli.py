@@ -51,6 +51,8 @@ def parse_sets(items) -> dict:
             raise ParameterError("--set", it, "must be NAME=VALUE")
         k, v = it.split("=", 1)
         k = k.strip()
+        if k in out:
+            raise ParameterError("--set", it, f"sets {k} a second time (first {k}={out[k]:g})")
         try:
             out[k] = float(v)
         except ValueError:
@@ -61,7 +63,8 @@ def parse_sets(items) -> dict:
 def add_scene_args(p, laws=True, eps_v_many=False, tol=1e-10, project=True):
     """Options shared by commands that build a scene (run, compare)."""
     from .laws import REGISTRY
-    p.add_argument("scene", help="rattleback | sleeping-top | sphere")
+    p.add_argument("scene", help="a scene of `multifric list`: the paper's (rattleback, "
+                   "sleeping-top, sphere, ...) or the contact engine's (stool, ladder, ...)")
     if laws:
         # no argparse ``choices``: an unknown name becomes the one-line
         # ParameterError of scenes.make_law, which lists the valid names
@@ -93,13 +96,20 @@ def add_scene_args(p, laws=True, eps_v_many=False, tol=1e-10, project=True):
                             "onto them instead of stopping with an error (simulate(project=True))")
 
 
+def _option_into(ov, args, opt):
+    """``--opt`` into the overrides ``ov`` (from ``--set``), refusing the same symbol twice."""
+    v = getattr(args, opt, None)
+    if v is not None:
+        if opt in ov:
+            raise ParameterError(f"--{opt.replace('_', '-')}", v, f"conflicts with --set "
+                                 f"{opt}={ov[opt]:g} (give it once)")
+        ov[opt] = v
+
+
 def scene_overrides(args) -> dict:
     ov = parse_sets(args.set)
-    for opt, sym in (("eps_v", "eps_v"), ("mu_s", "mu_s"), ("mu_k", "mu_k"), ("eps1", "eps1"),
-                     ("eps2", "eps2")):
-        v = getattr(args, opt, None)
-        if v is not None:
-            ov[sym] = v
+    for opt in ("eps_v", "mu_s", "mu_k", "eps1", "eps2"):
+        _option_into(ov, args, opt)
     return ov
 
 
@@ -173,8 +183,7 @@ def _contact_overrides(args) -> dict:
                              f"contact scene {args.scene!r} integrates with DOP853 only")
     ov = parse_sets(args.set)
     for opt in ("mu_s", "mu_k"):
-        if getattr(args, opt) is not None:
-            ov[opt] = getattr(args, opt)
+        _option_into(ov, args, opt)
     return ov
 
 
@@ -224,6 +233,12 @@ def _reproduce_args(p):
 def _reproduce(args) -> int:
     from .reproduce import TABLES, markdown, reproduce
     tables = list(TABLES) if args.which == "all" else [args.which]
+    if args.out and not args.no_figures:
+        import importlib.util
+        if importlib.util.find_spec("matplotlib") is None:   # before any table is written
+            raise ParameterError("--out", args.out, "writes the paper's figures too, which "
+                                 "need matplotlib: pip install 'multifric[figures]', or add "
+                                 "--no-figures for the tables alone")
     t0 = time.perf_counter()
 
     def prog(rec):
@@ -373,15 +388,29 @@ def _compare_args(p):
     p.add_argument("--rrd", metavar="FILE", help="write one rerun recording of every run")
 
 
+def _check_run_options(args):
+    """The options every run of a command shares, checked before the first run (a bad
+    value would otherwise be a "not run" row per law under an exit status 0)."""
+    from .errors import check_positive, check_rtol
+    if getattr(args, "t_end", None) is not None:
+        check_positive("--t-end", args.t_end)
+    check_rtol("--rtol", args.rtol)
+    check_positive("--atol", args.atol)
+
+
 def _compare(args) -> int:
     from .compare import DEFAULT_LAWS, compare, markdown, write
     from .contact.scenes import SCENES as CONTACT_SCENES
+    _check_run_options(args)
     if args.scene in CONTACT_SCENES:   # issue 9: the contact engine's scenes
         return _compare_contact(args)
+    from .compare import SCENES
+    if args.scene not in SCENES:
+        raise ParameterError("scene", args.scene, f"must be one of "
+                             f"{', '.join(list(SCENES) + list(CONTACT_SCENES))}")
     ov = parse_sets(args.set)
     for opt in ("mu_s", "mu_k", "eps1", "eps2"):
-        if getattr(args, opt) is not None:
-            ov[opt] = getattr(args, opt)
+        _option_into(ov, args, opt)
     laws = args.laws.split(",") if args.laws else list(DEFAULT_LAWS)
 
     def prog(rec):
@@ -442,8 +471,8 @@ def _sweep_args(p):
                    help="a swept parameter by the paper's symbol (or t_end, rtol, atol): "
                         "N evenly spaced values LO..HI, or NAME=V1,V2,...; repeat for a product")
     p.add_argument("--samples", metavar="FILE", default=None,
-                   help="a table of runs instead of --grid: .csv or .parquet, one column per "
-                        "parameter")
+                   help="a table of runs instead of --grid: a CSV file with a header row of "
+                        "parameter names (or .parquet), one row per run")
     p.add_argument("--lhs", metavar="NAME=LO:HI", action="append", default=[],
                    help="a seeded Latin hypercube instead of --grid (repeat per parameter; "
                         "with --n and --seed)")
@@ -481,12 +510,16 @@ def _sweep_args(p):
     p.add_argument("--plot-output", default=None, metavar="NAME",
                    help="column to plot (default: rattleback spin_sign_final, sphere "
                         "slip_duration, sleeping-top delta_final_deg)")
+    p.add_argument("--plot-x", default=None, metavar="NAME",
+                   help="swept parameter on the plot's x axis (default: the first that varies; "
+                        "needed when more than two vary, the others are averaged over)")
+    p.add_argument("--plot-y", default=None, metavar="NAME",
+                   help="swept parameter on the plot's y axis (default: the second that varies)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def _sweep_cmd(args) -> int:
-    import os
-    from .sweep import latin_hypercube, parse_range, plot, sweep
+    from .sweep import latin_hypercube, parse_range, read_samples, sweep
     kinds = sum(bool(x) for x in (args.grid, args.samples, args.lhs))
     if kinds != 1:
         raise ParameterError("--grid", " ".join(args.grid) or None,
@@ -502,14 +535,7 @@ def _sweep_cmd(args) -> int:
                 raise ParameterError("--grid", it, f"{k} is given twice")
             grid[k] = parse_range(k, v)
     elif args.samples:
-        import pandas as pd
-        if not os.path.isfile(args.samples):
-            raise ParameterError("--samples", args.samples, "does not exist or is not a file")
-        try:
-            samples = (pd.read_parquet(args.samples) if args.samples.endswith(".parquet")
-                       else pd.read_csv(args.samples))
-        except Exception as e:  # noqa: BLE001  (one line, not a traceback)
-            raise ParameterError("--samples", args.samples, f"cannot be read: {e}") from None
+        samples = read_samples(args.samples)
     else:
         if args.n is None:
             raise ParameterError("--n", None, "--lhs needs the number of runs --n")
@@ -526,7 +552,9 @@ def _sweep_cmd(args) -> int:
                outputs=outputs, out=args.out, scheduler=args.scheduler, workers=args.workers,
                rtol=args.rtol, atol=args.atol, method=args.method, fixed=fixed,
                batch_size=args.batch_size, resume=args.resume, overwrite=args.overwrite,
-               progress=False if args.quiet else None, timeout=args.timeout)
+               progress=False if args.quiet else None, timeout=args.timeout,
+               plot=args.plot, plot_output=args.plot_output, plot_x=args.plot_x,
+               plot_y=args.plot_y)
     a = df.attrs
     n_bad = int((df["status"] != "completed").sum()) if len(df) else 0
     print(f"{len(df)} runs: {a['computed']} computed, {a['reused']} reused from {args.out}, "
@@ -537,9 +565,8 @@ def _sweep_cmd(args) -> int:
         for st, n in df.loc[df["status"] != "completed", "status"].value_counts().items():
             print(f"  {st}: {n}")
     print(f"wrote {args.out}")
-    if args.plot:
-        plot(df, output=args.plot_output, path=args.plot)
-        print(f"wrote {args.plot}")
+    if a.get("plot"):
+        print(f"wrote {a['plot']}")
     return 0 if a["complete"] else 1
 
 
@@ -554,6 +581,26 @@ COMMANDS = {
     "compare": (_compare_args, _compare, "friction laws side by side on one scene: outputs, error vs a reference, cost"),
     "sweep": (_sweep_args, _sweep_cmd, "a parameter sweep on Dask (local cores or a cluster) into a Parquet dataset"),
 }
+
+
+#: each command's output options: files, and directories (checked by main before the
+#: command starts, so that no run ends in a traceback about a path after its work;
+#: snapshot and sweep check theirs in their own modules)
+OUTPUT_FILES = {"run": ("json", "rrd"), "compare": ("json", "md", "rrd")}
+OUTPUT_DIRS = {"reproduce": ("out",), "bench": ("out",)}
+
+
+def _check_outputs(args):
+    """Raise ParameterError (one line) for an output path that cannot be written."""
+    from .io import check_output_dir, check_output_file
+    for opt in OUTPUT_FILES.get(args.cmd, ()):
+        v = getattr(args, opt, None)
+        if v is not None:
+            check_output_file(v, f"--{opt}")
+    for opt in OUTPUT_DIRS.get(args.cmd, ()):
+        v = getattr(args, opt, None)
+        if v is not None:
+            check_output_dir(v, f"--{opt}")
 
 
 def build_parser():
@@ -576,6 +623,7 @@ def main(argv=None) -> int:
         ap.commands[args.cmd].error(f"unrecognized arguments: {' '.join(extra)}")
     handler = COMMANDS[args.cmd][1]
     try:
+        _check_outputs(args)
         return handler(args)
     except ParameterError as e:
         print(f"multifric: error: {e}", file=sys.stderr)

@@ -352,8 +352,12 @@ def markdown(records, title=None) -> str:
     scene = records[0]["scene"]
     key, qlabel, unit = QUANTITY[scene]
     ref = records[0].get("reference_spec")
-    rt = next((r for r in records if r.get("rtol")), {})
-    title = title or (f"### {scene}: laws compared (reference {ref}; "
+    # the laws' tolerances (a Coulomb reference runs at its own, COULOMB_REF: said apart)
+    rt = next((r for r in records if r.get("rtol") and not r.get("reference")), {})
+    rr = next((r for r in records if r.get("rtol") and r.get("reference")), None)
+    at_ref = ("" if rr is None or (rr["rtol"], rr["atol"]) == (rt.get("rtol"), rt.get("atol"))
+              else f" at rtol={_f(rr['rtol'], 'g')} atol={_f(rr['atol'], 'g')}")
+    title = title or (f"### {scene}: laws compared (reference {ref}{at_ref}; "
                       f"rtol={_f(rt.get('rtol'), 'g')} atol={_f(rt.get('atol'), 'g')})")
     sphere = scene == "sphere"
     head = ["law", "parameters", "status", "q1 deg", "delta deg"]

@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit
 
 from .errors import (ParameterError, SimulationError, check_finite, check_nonnegative,
-                     check_positive)
+                     check_positive, check_rtol)
 from .laws.base import Phase
 from .result import Event, Result, Segment
 from .rotation import euler123_from_C, quat_to_C
@@ -45,6 +45,7 @@ from ._compile import WATCH as _COMPILE_WATCH
 from .fastsolve import CompiledDOP853, _guarded, turn_toward_zero
 from .stiff import CompiledRadau
 from .system import BODY_STATES, UnifiedSystem
+from .scene import Scene
 
 __all__ = ["simulate", "METHODS"]
 
@@ -136,11 +137,16 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     t_end : float
         Final time, s, > 0.
     rtol, atol : float
-        Solver tolerances (> 0).  atol applies to every state: quaternion
+        Solver tolerances: rtol in [2.2e-14, 0.1] (``errors.RTOL_RANGE``), atol > 0.
+        atol applies to every state: quaternion
         (1), speeds (rad/s, m/s), positions (m) and dissipated energy (J).
     method : str
-        ``"DOP853"``, ``"RK45"``, ``"RK23"``, ``"Radau"``, ``"BDF"``,
-        ``"LSODA"`` or ``"auto"`` (see :func:`choose_method`).
+        ``"auto"`` (see :func:`choose_method`: the compiled ``"DOP853c"``, or
+        ``"Radau5c"`` for the stiff continuous law); the compiled loops by name
+        (``"DOP853c"``, ``"Radau5c"``); scipy's solvers guarded by the compiled
+        event watch (``"LSODAc"``, ``"Radauc"``, ``"BDFc"``); or scipy's own:
+        ``"DOP853"``, ``"RK45"``, ``"RK23"``, ``"Radau"``, ``"BDF"``, ``"LSODA"``
+        (``multifric.METHODS`` lists them all).
     t_eval : array_like, optional
         Output times, s (within [0, t_end]).  Default: ``output_rate`` Hz.
     output_rate : float
@@ -190,9 +196,16 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     """
     call0 = time.perf_counter()
     compile0 = _COMPILE_WATCH.elapsed()
+    if not isinstance(scene, Scene):    # the contact engine's scenes have their own
+        raise ParameterError("scene", type(scene).__name__, "must be a multifric.Scene" + (
+            " (a multifric.contact.ContactScene runs with multifric.contact.simulate)"
+            if type(scene).__name__ == "ContactScene" else f", not {type(scene).__name__}"))
     t_end = check_positive("t_end", t_end)
-    rtol = check_positive("rtol", rtol)
+    rtol = check_rtol("rtol", rtol)
     atol = check_positive("atol", atol)
+    if record is not None:   # before the run: a mistyped path must not cost the run
+        from .io import check_output_file
+        check_output_file(record, "record")
     if not scene.placements:
         raise ParameterError("scene", scene.name, "has no bodies: call scene.add(...) first")
     method = choose_method(scene, method)

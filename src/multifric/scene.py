@@ -119,6 +119,9 @@ class Scene:
         if not isinstance(law, FrictionLaw):
             raise ParameterError("law", law, "must be a multifric.laws.FrictionLaw")
         if quaternion is not None:
+            if any(float(a) != 0.0 for a in np.ravel(check_finite("q123_deg", q123_deg))):
+                raise ParameterError("q123_deg", q123_deg, "conflicts with quaternion= (give "
+                                     "the orientation once)")
             qt = check_finite("quaternion", quaternion)
             if qt.shape != (4,) or np.linalg.norm(qt) == 0:
                 raise ParameterError("quaternion", qt, "must be 4 numbers, not all zero")
@@ -189,7 +192,8 @@ class Scene:
         return float(np.linalg.norm(pl.velocity) + np.linalg.norm(pl.omega) * pl.body.support_extent())
 
     def __repr__(self):
-        lines = [f"Scene({self.name!r}, g={self.g:g} m/s^2, {len(self.placements)} bodies)"]
+        nb = len(self.placements)
+        lines = [f"Scene({self.name!r}, g={self.g:g} m/s^2, {nb} bod{'y' if nb == 1 else 'ies'})"]
         def clean(x):  # no "-0" or 1e-19 round-off in the printout
             return 0.0 if abs(x) < 1e-12 else float(x)
         for pl in self.placements:

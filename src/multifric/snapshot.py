@@ -185,41 +185,17 @@ def parse_times(text: str, t_range=None):
 def check_out_dir(out, name: str = "--out") -> str:
     """Check that pictures can be written under ``out``; return its absolute path.
 
-    ``out`` is an existing writable directory, or a path that can be created: its
-    nearest existing ancestor (its parent, for one level) is a writable directory.
-    Writability is tried, not inferred from permission bits (root passes
-    ``os.access`` on ``/proc`` and on read-only mounts): a directory is created
-    there and removed at once.  Nothing else is created, ``out`` included.
+    :func:`multifric.io.check_output_dir`: an existing writable directory, or a
+    path whose nearest existing ancestor is one (tried, not read from permission
+    bits); nothing is created.
 
     Raises
     ------
     ParameterError
         Named ``name`` (the CLI's option), with the value and the rule broken.
     """
-    try:
-        path = os.path.abspath(os.fspath(out))
-    except TypeError:
-        raise ParameterError(name, out, "must be a directory path") from None
-    if os.path.exists(path):
-        if not os.path.isdir(path):
-            raise ParameterError(name, out, "must be a directory; it is an existing file")
-        where, rule = path, "must be a writable directory"
-    else:
-        where = os.path.dirname(path)
-        while not os.path.exists(where) and os.path.dirname(where) != where:
-            where = os.path.dirname(where)
-        if not os.path.isdir(where):
-            raise ParameterError(name, out, f"cannot be created: {where} is a file, "
-                                 f"not a directory")
-        rule = ("its parent must be a writable directory" if where == os.path.dirname(path)
-                else f"must be creatable: its nearest existing ancestor {where} must be a "
-                     f"writable directory")
-    try:
-        os.rmdir(tempfile.mkdtemp(prefix=".multifric-probe-", dir=where))
-    except OSError as e:
-        why = e.strerror or type(e).__name__
-        raise ParameterError(name, out, f"{rule} (cannot write in {where}: {why})") from None
-    return path
+    from .io import check_output_dir
+    return check_output_dir(out, name)
 
 
 #: URL schemes of rerun's viewer, as ``rerun.experimental.ViewerClient.connect`` takes them

@@ -47,7 +47,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..errors import ParameterError, SimulationError
+from ..errors import ParameterError, SimulationError, check_positive, check_rtol
 from .impact import InelasticCoulomb  # noqa: F401
 from .impacts import law_of_scene, make as make_impact
 from .bodycontact import bb_event_gap, bb_impact, bb_kin, gate_out
@@ -213,7 +213,8 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
     t_end : float
         s, > 0.
     rtol, atol : float
-        DOP853 tolerances (atol in each state's SI unit).
+        DOP853 tolerances: rtol in [2.2e-14, 0.1] (``errors.RTOL_RANGE``), atol > 0 (in
+        each state's SI unit).
     impact_law : ImpactLaw or str, optional
         A law or a spec (``"newton:0.5"``, :mod:`contact.impacts`); default the
         scene's (per-pair laws, ``scene.impact_law``, else :class:`InelasticCoulomb`).
@@ -228,11 +229,14 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
         With ``status`` "completed", "painleve", "no consistent mode",
         "too many events" or "failed"; never raises for a physical stop.
     """
+    if not isinstance(scene, ContactScene):
+        raise ParameterError("scene", type(scene).__name__, "must be a multifric.contact.ContactScene" + (
+            " (a multifric.Scene runs with multifric.simulate)"
+            if type(scene).__name__ == "Scene" else f", not {type(scene).__name__}"))
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
         raise ParameterError("t_end", t_end, "must be a finite number > 0")
-    for nm, v in (("rtol", rtol), ("atol", atol)):
-        if not (math.isfinite(v) and v > 0):
-            raise ParameterError(nm, v, "must be a finite number > 0")
+    rtol = check_rtol("rtol", rtol)
+    atol = check_positive("atol", atol)
     if scene.nb == 0:
         raise ParameterError("scene", scene.name, "has no bodies")
     tol = tol or Tolerances()

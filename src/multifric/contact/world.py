@@ -92,6 +92,18 @@ class ContactScene:
         self.params: dict = {}
         self.outputs = None
 
+    def __repr__(self):
+        def n(k, what):
+            return f"{k} {what}" + ("" if k == 1 else "s")
+        g = ", ".join(f"{x:g}" for x in self.gravity)
+        nbb = len(getattr(self, "body_pairs", ()))
+        lines = [f"ContactScene({self.name!r}, gravity=({g}) m/s^2, {n(self.nb, 'body')}, "
+                 f"{n(len(self.planes), 'plane')}, {n(len(self.pairs), 'plane contact')}, "
+                 f"{n(nbb, 'body pair')})"]
+        for b in self.bodies:
+            lines.append(f"  {b.name}: {len(b.parts)} part(s), mass {b.mass:g} kg")
+        return "\n".join(lines)
+
     # ---- building ---------------------------------------------------------
     def add_plane(self, name: str, point=(0.0, 0.0, 0.0), normal=(1.0, 0.0, 0.0)) -> Plane:
         """Add a fixed plane (a point and a normal, normalised); returns it."""

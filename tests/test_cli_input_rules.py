@@ -1,0 +1,142 @@
+"""Bad input refused up front: output paths, tolerances, conflicting options, wrong scenes.
+
+Found by a new user's review of the command line and the Python API: every case here
+ended in a traceback (often after the whole run), a NaN status, a silently ignored or
+overridden option, or an exit status 0.  The rule (README, "Command line"): one line on
+stderr naming the parameter, its value and the rule it broke, exit status 2, before any
+work starts and before anything is written.
+"""
+
+import os
+
+import pytest
+
+import multifric as mf
+from multifric import cli
+from multifric.errors import RTOL_RANGE, ParameterError, check_rtol
+from multifric.io import check_output_dir, check_output_file
+
+PROC = os.path.isdir("/proc") and os.path.exists("/proc/self")   # an unwritable folder (Linux)
+
+
+def _refused(capsys, argv, *words):
+    """Run the CLI; exit 2, one line on stderr containing ``words``, no traceback."""
+    rc = cli.main(argv)
+    out, err = capsys.readouterr()
+    lines = [ln for ln in err.splitlines() if ln.strip() and "compiling the numba" not in ln]
+    assert rc == 2, (rc, out, err)
+    assert len(lines) == 1 and lines[0].startswith("multifric: error: "), err
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    assert "Traceback" not in err and "wrote" not in out
+    return lines[0]
+
+
+# ---- output paths: checked before the run, nothing written ------------------------------
+@pytest.mark.skipif(not PROC, reason="needs /proc (an unwritable folder)")
+@pytest.mark.parametrize("argv, opt", [
+    (["run", "sphere", "--json", "/proc/x"], "--json"),
+    (["run", "sphere", "--rrd", "/proc/x.rrd"], "--rrd"),
+    (["run", "stool", "--json", "/proc/x"], "--json"),           # the contact engine's run
+    (["compare", "sphere", "--md", "/proc/x"], "--md"),
+    (["compare", "sphere", "--rrd", "/proc/x"], "--rrd"),
+    (["reproduce", "table3", "--out", "/proc/x"], "--out"),
+    (["bench", "sphere", "--quick", "--out", "/proc/x"], "--out"),
+])
+def test_an_unwritable_output_is_refused_before_the_run(capsys, argv, opt):
+    _refused(capsys, argv, f"{opt}=", "/proc", "writable")
+
+
+def test_a_directory_or_an_empty_name_is_not_a_file(capsys, tmp_path):
+    _refused(capsys, ["run", "sphere", "--json", str(tmp_path)], "--json=", "directory")
+    _refused(capsys, ["run", "sphere", "--json="], "--json=''", "empty")
+    assert os.listdir(tmp_path) == []
+
+
+def test_reproduce_into_an_existing_file_is_refused(capsys, tmp_path):
+    f = tmp_path / "file"
+    f.write_text("keep")
+    _refused(capsys, ["reproduce", "table3", "--out", str(f)], "--out=", "existing file")
+    assert f.read_text() == "keep"
+
+
+def test_the_checks_leave_nothing_behind_and_accept_new_folders(tmp_path):
+    # a file two folders down: the folders are made when it is written (atomic_path)
+    p = tmp_path / "a" / "b" / "x.json"
+    assert check_output_file(p, "--json") == str(p)
+    assert check_output_dir(tmp_path / "new", "--out") == str(tmp_path / "new")
+    assert os.listdir(tmp_path) == []       # no probe, no folder left
+    with pytest.raises(ParameterError, match="is a file"):
+        (tmp_path / "f").write_text("")
+        check_output_file(tmp_path / "f" / "x.json", "--json")
+
+
+def test_simulate_checks_its_record_path_first():
+    with pytest.raises(ParameterError, match="record="):
+        mf.simulate(mf.scenes.build("sphere"), 1.0, record="/proc/x.rrd" if PROC else "")
+
+
+# ---- tolerances --------------------------------------------------------------------------
+@pytest.mark.parametrize("rtol", [0.5, 1e-30, float("nan")])
+def test_rtol_outside_its_range_is_refused(capsys, rtol):
+    _refused(capsys, ["run", "sphere", "--rtol", repr(rtol)], "rtol=")
+    with pytest.raises(ParameterError, match="rtol="):
+        mf.simulate(mf.scenes.build("sphere"), 1.0, rtol=rtol)
+
+
+def test_rtol_range_ends_are_accepted_and_why_they_are_ends():
+    lo, hi = RTOL_RANGE
+    assert check_rtol("rtol", lo) == lo and check_rtol("rtol", hi) == hi
+    # the upper end still runs to completion (the sphere at rtol 0.3 ended in NaN)
+    assert mf.simulate(mf.scenes.build("sphere"), 1.0, rtol=hi).status == "completed"
+
+
+def test_a_list_atol_is_one_line():
+    with pytest.raises(ParameterError, match=r"atol=\[1, 2\]: must be a single number"):
+        mf.simulate(mf.scenes.build("sphere"), 1.0, atol=[1, 2])
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["compare", "sphere", "--t-end", "-1"], ("--t-end=-1",)),
+    (["compare", "sphere", "--rtol", "nan"], ("--rtol=nan",)),
+    (["compare", "stool", "--rtol", "1"], ("--rtol=1",)),
+    (["compare", "nosuch"], ("scene='nosuch'", "stool")),     # both engines' scenes listed
+])
+def test_compare_checks_its_options_before_any_run(capsys, argv, words):
+    _refused(capsys, argv, *words)
+
+
+# ---- the same value given twice ----------------------------------------------------------
+@pytest.mark.parametrize("argv, words", [
+    (["run", "sphere", "--mu-k", "0.1", "--set", "mu_k=0.2"], ("--mu-k=0.1", "mu_k=0.2")),
+    (["run", "sphere", "--set", "M=1", "--set", "M=2"], ("M a second time",)),
+    (["run", "stool", "--mu-s", "0.3", "--set", "mu_s=0.4"], ("--mu-s=0.3",)),
+])
+def test_a_value_given_twice_is_refused(capsys, argv, words):
+    _refused(capsys, argv, *words)
+
+
+def test_an_orientation_given_twice_is_refused():
+    sc = mf.Scene(g=9.81)
+    with pytest.raises(ParameterError, match="q123_deg=.*conflicts with quaternion"):
+        sc.add(mf.bodies.Sphere(radius=1.0, mass=1.0), mf.laws.TwoPhase(0.3, 0.3, 1e-5),
+               q123_deg=(0, 10, 0), quaternion=(1, 0, 0, 0))
+
+
+# ---- each engine's scenes go to its own simulate -----------------------------------------
+def test_a_scene_given_to_the_other_engine_says_which_simulate_runs_it():
+    with pytest.raises(ParameterError, match="multifric.contact.simulate"):
+        mf.simulate(mf.scenes.build("stool"), 1.0)
+    with pytest.raises(ParameterError, match="multifric.simulate"):
+        mf.contact.simulate(mf.scenes.build("sphere"), 1.0)
+    with pytest.raises(ParameterError, match="not int"):
+        mf.simulate(3, 1.0)
+
+
+def test_reprs_and_dir():
+    r = repr(mf.scenes.build("stool"))
+    assert r.startswith("ContactScene('stool', gravity=(") and "1 body," in r
+    assert "5 plane contacts" in r and "0 body pairs" in r
+    assert repr(mf.scenes.build("sphere")).startswith("Scene('sphere', g=9.81 m/s^2, 1 body)")
+    for name in ("simulate", "sweep", "latin_hypercube", "simulate_many", "contact"):
+        assert name in dir(mf)
