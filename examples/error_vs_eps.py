@@ -23,7 +23,7 @@ and tolerance 1e-10: 5-10 s a run).
 What it shows (measured): the error is the law's, not the solver's.  The
 sphere's path error is 0.239 s x eps_v at every tolerance (2.4e-6 m at
 eps_v = 1e-5); the rattleback's q1(5 s) is off by 5.3 deg at eps_v = 1e-5 and
-by tens of degrees above (the creep changes when the spin reverses), the same
+by 41-149 deg above (1e-4 .. 1e-2; the creep changes when the spin reverses), the same
 to 0.001 deg at tolerances 1e-6..1e-10, while tolerance 1e-10 costs 2.6-4.9x
 the evaluations of 1e-6 (sphere: 1.2-2.4x).
 """
