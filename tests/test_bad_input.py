@@ -214,8 +214,9 @@ def test_cli_subprocess_no_traceback():
     p = subprocess.run([sys.executable, "-m", "multifric.cli", "run", "sphere", "--set",
                         "r=-1"], capture_output=True, text=True, timeout=120)
     assert p.returncode == 2
-    # the body's own name for the paper's r
-    assert p.stderr.strip() == "multifric: error: radius=-1: must be > 0"
+    # the paper's r as the user typed it (it read "radius=-1", the body's own name, before)
+    assert p.stderr.strip() == ("multifric: error: r=-1: must be >= 1e-06 m "
+                                "(allowed: r in [1e-06, 1000] m)")
     assert "Traceback" not in p.stderr
 
 

@@ -21,7 +21,100 @@ from .errors import ParameterError
 from .laws import REGISTRY as LAWS
 from .scene import Scene
 
-__all__ = ["build", "Builder", "SCENES", "make_law", "ParamSpec", "describe"]
+__all__ = ["build", "Builder", "SCENES", "make_law", "ParamSpec", "describe", "Rule",
+           "check_rules", "blame", "param_lines"]
+
+
+@dataclass(frozen=True)
+class Rule:
+    """The values a scene parameter admits (checked before anything is built).
+
+    ``lo <= v <= hi`` (``lo_open`` / ``hi_open``: strict), an integer if
+    ``integer``, or one of ``choices``.  ``meaning`` is added to the error (what
+    the choices select).  ``defer_nonpositive``: a value <= 0 is left to the body or
+    law it is passed to, whose message names the parameter in its own words.
+
+    The bounds are physical magnitudes, far inside what keeps a run's arithmetic
+    finite (energies ~ M v^2 overflow near 1e150 in SI units): see the groups below.
+    """
+
+    lo: float = -math.inf
+    hi: float = math.inf
+    lo_open: bool = False
+    hi_open: bool = False
+    integer: bool = False
+    choices: tuple = ()
+    meaning: str = ""
+    defer_nonpositive: bool = False
+
+    def allowed(self, name: str, unit: str = "-") -> str:
+        """The rule as text, e.g. ``0 < g <= 10000 m/s^2`` or ``0 or 1``."""
+        u = "" if unit in ("-", "") else f" {unit}"
+        if self.choices:
+            return " or ".join(f"{c:g}" for c in self.choices)
+        lo = "" if self.lo == -math.inf else f"{self.lo:g} {'<' if self.lo_open else '<='} "
+        hi = "" if self.hi == math.inf else f" {'<' if self.hi_open else '<='} {self.hi:g}"
+        return ("integer " if self.integer else "") + f"{lo}{name}{hi}{u}"
+
+    def check(self, name: str, value, unit: str = "-") -> None:
+        """Raise :class:`ParameterError` naming ``name`` unless ``value`` obeys the rule."""
+        v = value
+        u = "" if unit in ("-", "") else f" {unit}"
+        if self.choices:
+            if v not in self.choices:
+                raise ParameterError(name, v, f"must be {self.allowed(name)}"
+                                     + (f" ({self.meaning})" if self.meaning else ""))
+            return
+        lo = f"{'(' if self.lo_open else '['}{self.lo:g}"
+        hi = f"{self.hi:g}{')' if self.hi_open else ']'}"
+        kind = " an integer" if self.integer else ""
+        allowed = (f" (allowed: {name}{kind} in {lo}, {hi}{u}"
+                   + (f"; {self.meaning})" if self.meaning else ")"))
+        if self.integer and v != math.floor(v):
+            raise ParameterError(name, v, "must be a whole number" + allowed)
+        if self.defer_nonpositive and v <= 0:
+            return
+        if v <= self.lo if self.lo_open else v < self.lo:
+            raise ParameterError(name, v, f"must be {'>' if self.lo_open else '>='} "
+                                 f"{self.lo:g}{u}" + allowed)
+        if v >= self.hi if self.hi_open else v > self.hi:
+            raise ParameterError(name, v, f"must be {'<' if self.hi_open else '<='} "
+                                 f"{self.hi:g}{u}" + allowed)
+
+
+# ---- the admissible magnitudes (SI units), shared by every built-in scene ----------
+#: a length (radius, semi-diameter, rail length, gap): the contact engine's part sizes
+LENGTH = Rule(1e-6, 1e3)
+#: a mass: up to a thousand tonnes
+MASS = Rule(0.0, 1e6, lo_open=True)
+#: a central moment of inertia: up to (1e6 kg) (1e3 m)^2
+MOMENT = Rule(0.0, 1e12, lo_open=True)
+#: a central product of inertia (positive definiteness is checked with the matrix)
+PRODUCT = Rule(-1e12, 1e12)
+#: gravitational acceleration: up to about 1000 Earth gravities (the body presses on its plane)
+GRAVITY = Rule(0.0, 1e4, lo_open=True)
+#: a friction coefficient: 100 already grips like infinite friction
+FRICTION = Rule(0.0, 100.0)
+#: a speed, m/s: 10 km/s, beyond any rigid body in contact
+SPEED = Rule(-1e4, 1e4)
+#: a speed scale of a friction law, m/s
+SPEED_SCALE = Rule(0.0, 1e4, lo_open=True)
+#: an angular velocity, rad/s: an ultracentrifuge rotor spins at ~1e4 rad/s
+SPIN = Rule(-1e5, 1e5)
+#: an angle, deg: one turn either way
+ANGLE = Rule(-360.0, 360.0)
+#: a restitution coefficient
+RESTITUTION = Rule(0.0, 1.0)
+#: a 0/1 switch
+FLAG = Rule(choices=(0.0, 1.0))
+#: the paper scenes' sphere radius r: a LENGTH, checked as ``r`` (the name the user typed;
+#: the body's own check would call it ``radius``)
+_RADIUS = Rule(1e-6, 1e3)
+#: the paper scenes' friction coefficients and law speeds: their sign is the law's rule,
+#: in its words under the same name (tests pin "eps_v=-0.001: must be > 0"); the upper
+#: bounds are checked here
+_LAW_FRICTION = Rule(FRICTION.lo, FRICTION.hi, defer_nonpositive=True)
+_LAW_SPEED = Rule(SPEED_SCALE.lo, SPEED_SCALE.hi, lo_open=True, defer_nonpositive=True)
 
 
 @dataclass(frozen=True)
@@ -29,42 +122,63 @@ class ParamSpec:
     default: object
     unit: str
     doc: str
+    #: the values it admits (:class:`Rule`; checked by :func:`resolve_params`); None: any
+    #: finite number
+    rule: Rule = None
+
+
+def check_rules(params: dict, p: dict) -> None:
+    """Check each resolved value ``p[k]`` against ``params[k].rule`` (None values skipped:
+    a paper scene's "rolling" initial speeds)."""
+    for k, spec in params.items():
+        rule = getattr(spec, "rule", None)
+        if rule is not None and p.get(k) is not None:
+            rule.check(k, p[k], spec.unit)
+
+
+def blame(given, dependent: str, reference: str) -> str:
+    """The parameter a rule joining two parameters names: ``dependent`` (e.g. ``h`` of
+    ``|h| < r``) unless only ``reference`` was given by the user."""
+    return reference if reference in given and dependent not in given else dependent
 
 
 def _common(mu_s, mu_k, eps_v):
     return {
-        "g": ParamSpec(9.81, "m/s^2", "gravitational acceleration"),
-        "M": ParamSpec(1.0, "kg", "mass"),
-        "mu_s": ParamSpec(mu_s, "-", "static friction coefficient"),
-        "mu_k": ParamSpec(mu_k, "-", "kinetic friction coefficient"),
-        "eps_v": ParamSpec(eps_v, "m/s", "continuous-law speed (eq. 5)"),
-        "eps1": ParamSpec(1e-6, "m/s", "classical law: slip -> stick below this speed"),
-        "eps2": ParamSpec(2e-6, "m/s", "classical law: transition -> slip above this speed"),
+        "g": ParamSpec(9.81, "m/s^2", "gravitational acceleration", GRAVITY),
+        "M": ParamSpec(1.0, "kg", "mass", MASS),
+        "mu_s": ParamSpec(mu_s, "-", "static friction coefficient", _LAW_FRICTION),
+        "mu_k": ParamSpec(mu_k, "-", "kinetic friction coefficient, <= mu_s", _LAW_FRICTION),
+        "eps_v": ParamSpec(eps_v, "m/s", "continuous-law speed (eq. 5)", _LAW_SPEED),
+        "eps1": ParamSpec(1e-6, "m/s", "classical law: slip -> stick below this speed",
+                          _LAW_SPEED),
+        "eps2": ParamSpec(2e-6, "m/s", "classical law: transition -> slip above this speed "
+                          "(> eps1)", _LAW_SPEED),
     }
 
 
 def _angles_speeds(q, u):
     d = {}
     for i, v in enumerate(q, 1):
-        d[f"q{i}"] = ParamSpec(v, "deg", f"body-fixed 1-2-3 angle q{i} (eq. 8)")
+        d[f"q{i}"] = ParamSpec(v, "deg", f"body-fixed 1-2-3 angle q{i} (eq. 8)", ANGLE)
     for i, v in enumerate(u[:3], 1):
-        d[f"u{i}"] = ParamSpec(v, "rad/s", f"angular velocity . b{i} (eq. 16)")
+        d[f"u{i}"] = ParamSpec(v, "rad/s", f"angular velocity . b{i} (eq. 16)", SPIN)
     for i, v in enumerate(u[3:], 4):
         d[f"u{i}"] = ParamSpec(v, "m/s", f"mass-centre velocity . n{i - 3} (eq. 17)"
-                               + ("; rolling constraint if None" if v is None else ""))
+                               + ("; rolling constraint if None" if v is None else ""), SPEED)
     return d
 
 
 RATTLEBACK = {
     **_common(0.8, 0.8, 1e-5),
-    "a": ParamSpec(0.02, "m", "semi-diameter along b1"),
-    "b": ParamSpec(0.2, "m", "semi-diameter along b2"),
-    "c": ParamSpec(0.03, "m", "semi-diameter along b3"),
-    "h": ParamSpec(0.01, "m", "mass centre below the ellipsoid centre along b1"),
-    "I11": ParamSpec(1.7e-3, "kg m^2", "central moment about b1"),
-    "I22": ParamSpec(2.0e-4, "kg m^2", "central moment about b2"),
-    "I33": ParamSpec(1.6e-3, "kg m^2", "central moment about b3"),
-    "I23": ParamSpec(2.0e-5, "kg m^2", "central product of inertia b2 b3"),
+    "a": ParamSpec(0.02, "m", "semi-diameter along b1", LENGTH),
+    "b": ParamSpec(0.2, "m", "semi-diameter along b2", LENGTH),
+    "c": ParamSpec(0.03, "m", "semi-diameter along b3", LENGTH),
+    "h": ParamSpec(0.01, "m", "mass centre below the ellipsoid centre along b1 [|h| < a]"),
+    "I11": ParamSpec(1.7e-3, "kg m^2", "central moment about b1", MOMENT),
+    "I22": ParamSpec(2.0e-4, "kg m^2", "central moment about b2", MOMENT),
+    "I33": ParamSpec(1.6e-3, "kg m^2", "central moment about b3", MOMENT),
+    "I23": ParamSpec(2.0e-5, "kg m^2", "central product of inertia b2 b3 (the matrix: positive "
+                     "definite)", PRODUCT),
     **_angles_speeds((0.0, 0.5, -0.5), (5.0, 0.0, 0.0, None, None, None)),
 }
 
@@ -75,40 +189,44 @@ RATTLEBACK = {
 # = -0.087 * 0.015 = -1.305e-3 m/s, which is what is used (derived, not read).
 SLEEPING_TOP = {
     **_common(0.01, 0.009, 1e-5),
-    "r": ParamSpec(0.01, "m", "radius of the spherical tip (a = b = c)"),
-    "h": ParamSpec(-0.005, "m", "mass centre offset along -b1 (negative: above the tip centre)"),
-    "I11": ParamSpec(5.0e-6, "kg m^2", "central moment about the symmetry axis b1"),
-    "I22": ParamSpec(7.0e-6, "kg m^2", "central transverse moment"),
-    "I33": ParamSpec(7.0e-6, "kg m^2", "central transverse moment"),
-    "I23": ParamSpec(0.0, "kg m^2", "central product of inertia"),
+    "r": ParamSpec(0.01, "m", "radius of the spherical tip (a = b = c)", _RADIUS),
+    "h": ParamSpec(-0.005, "m", "mass centre offset along -b1 (negative: above the tip centre) "
+                   "[|h| < r]"),
+    "I11": ParamSpec(5.0e-6, "kg m^2", "central moment about the symmetry axis b1", MOMENT),
+    "I22": ParamSpec(7.0e-6, "kg m^2", "central transverse moment", MOMENT),
+    "I33": ParamSpec(7.0e-6, "kg m^2", "central transverse moment", MOMENT),
+    "I23": ParamSpec(0.0, "kg m^2", "central product of inertia", PRODUCT),
     **_angles_speeds((0.0, 0.0, 0.0), (43.94, 0.087, 0.0, None, None, None)),
 }
 
 SPHERE = {
     **_common(0.33, 0.3, 1e-5),
-    "r": ParamSpec(1.0, "m", "radius"),
-    "h": ParamSpec(0.0, "m", "mass-centre offset from the centre along -b1"),
-    "I11": ParamSpec(0.4, "kg m^2", "central moment"),
-    "I22": ParamSpec(0.4, "kg m^2", "central moment"),
-    "I33": ParamSpec(0.4, "kg m^2", "central moment"),
-    "I23": ParamSpec(0.0, "kg m^2", "central product of inertia"),
+    "r": ParamSpec(1.0, "m", "radius", _RADIUS),
+    "h": ParamSpec(0.0, "m", "mass-centre offset from the centre along -b1 [|h| < r]"),
+    "I11": ParamSpec(0.4, "kg m^2", "central moment", MOMENT),
+    "I22": ParamSpec(0.4, "kg m^2", "central moment", MOMENT),
+    "I33": ParamSpec(0.4, "kg m^2", "central moment", MOMENT),
+    "I23": ParamSpec(0.0, "kg m^2", "central product of inertia", PRODUCT),
     **_angles_speeds((0.0, 0.0, 0.0), (0.0, -7.0, 0.0, 0.0, 5.0, 0.0)),
 }
 
 
-# Issue 11: a torus (rounded-edge disk) in steady circular rolling; the spin
-# follows from the steady-motion relation (docs/rolling_disk.md).
+# Issue 11 (not a scene of the paper): a torus (rounded-edge disk) in steady circular
+# rolling; the spin follows from the steady-motion relation (docs/rolling_disk.md).
 ROLLING_DISK = {
     # steady rolling needs |F_t| / tau1 = Omega V / g (docs/rolling_disk.md): about 1
     # at alpha = 40 deg, Omega = 3 rad/s; mu = 1.5 keeps the defaults inside the cone
     **_common(1.5, 1.5, 1e-5),
-    "M": ParamSpec(0.1, "kg", "mass"),
-    "R": ParamSpec(0.05, "m", "radius of the torus' centre circle (disk radius)"),
-    "rho": ParamSpec(0.005, "m", "tube radius (rounded edge; 0: knife edge)"),
-    "I11": ParamSpec(1.25e-4, "kg m^2", "central moment about the symmetry axis b1"),
-    "I22": ParamSpec(6.25e-5, "kg m^2", "central diametral moment (I33 = I22)"),
-    "alpha": ParamSpec(70.0, "deg", "inclination of the disk's plane to the ground (90: upright)"),
-    "Omega": ParamSpec(3.0, "rad/s", "precession rate about the vertical"),
+    "M": ParamSpec(0.1, "kg", "mass", MASS),
+    "R": ParamSpec(0.05, "m", "radius of the torus' centre circle (disk radius)", LENGTH),
+    "rho": ParamSpec(0.005, "m", "tube radius (rounded edge; 0: knife edge) [0 <= rho < R]"),
+    "I11": ParamSpec(1.25e-4, "kg m^2", "central moment about the symmetry axis b1 "
+                     "[I11 <= 2 I22]", MOMENT),
+    "I22": ParamSpec(6.25e-5, "kg m^2", "central diametral moment (I33 = I22)", MOMENT),
+    "alpha": ParamSpec(70.0, "deg", "inclination of the disk's plane to the ground (90: upright)",
+                       Rule(0.0, 90.0, lo_open=True,
+                            meaning="0: lying flat, a degenerate contact")),
+    "Omega": ParamSpec(3.0, "rad/s", "precession rate about the vertical, nonzero", SPIN),
 }
 
 
@@ -204,16 +322,49 @@ def make_law(name: str, **params):
 
 
 def _resolve(spec: SceneSpec, overrides: dict) -> dict:
-    return resolve_params(spec.name, spec.params, overrides, allow_none=True)
+    p = resolve_params(spec.name, spec.params, overrides, allow_none=True)
+    _check_joint(spec, p, overrides)
+    return p
+
+
+def _check_joint(spec: SceneSpec, p: dict, given) -> None:
+    """The rules of a paper scene that join parameters, each naming the parameter the user
+    set (:func:`blame`); the single-parameter ones are :func:`check_rules`'."""
+    # the laws' rule, the same words, naming what was set (a sign: the law's own words)
+    if p["mu_k"] > p["mu_s"] and min(p["mu_k"], p["mu_s"]) >= 0.0:
+        if blame(given, "mu_k", "mu_s") == "mu_k":
+            raise ParameterError("mu_k", p["mu_k"], f"must be <= mu_s={p['mu_s']:g} "
+                                 "(mu_s >= mu_k >= 0)")
+        raise ParameterError("mu_s", p["mu_s"], f"must be >= mu_k={p['mu_k']:g} "
+                             "(mu_s >= mu_k >= 0)")
+    if spec.body == "torus":
+        if not 0.0 <= p["rho"] < p["R"]:
+            nm = "rho" if p["rho"] < 0 else blame(given, "rho", "R")
+            raise ParameterError(nm, p[nm], f"must satisfy 0 <= rho < R (rho={p['rho']:g}, "
+                                 f"R={p['R']:g} m; R <= rho is no ring torus)")
+        if p["I11"] > 2.0 * p["I22"]:   # the triangle inequality I11 <= I22 + I33, I33 = I22
+            nm = blame(given, "I11", "I22")
+            raise ParameterError(nm, p[nm], f"must satisfy I11 <= 2 I22 (I11={p['I11']:g}, "
+                                 f"I22={p['I22']:g} kg m^2: the principal moments' triangle "
+                                 "inequality, I33 = I22)")
+        if p["Omega"] == 0.0:
+            raise ParameterError("Omega", p["Omega"], "must be nonzero for steady circular "
+                                 "rolling")
+        return
+    ref = "a" if spec.body == "ellipsoid" else "r"
+    if p[ref] > 0 and not abs(p["h"]) < p[ref]:
+        nm = blame(given, "h", ref)
+        raise ParameterError(nm, p[nm], f"must satisfy |h| < {ref} (h={p['h']:g}, "
+                             f"{ref}={p[ref]:g} m: the mass centre lies inside the body)")
 
 
 def resolve_params(scene: str, params: dict, overrides: dict, allow_none: bool = False) -> dict:
     """A scene's parameter values: defaults (``params[k].default``) with ``overrides``.
 
     One-line :class:`ParameterError` for an unknown name, a value that is not a
-    number or not finite.  With ``allow_none``, an override ``None`` is kept
-    (a paper scene's "rolling" initial speeds); shared by the paper's scenes and
-    those of :mod:`multifric.contact`.
+    number or not finite, or one outside its parameter's :class:`Rule`.  With
+    ``allow_none``, an override ``None`` is kept (a paper scene's "rolling" initial
+    speeds); shared by the paper's scenes and those of :mod:`multifric.contact`.
     """
     unknown = sorted(set(overrides) - set(params))
     if unknown:
@@ -231,6 +382,7 @@ def resolve_params(scene: str, params: dict, overrides: dict, allow_none: bool =
             raise ParameterError(k, v, "must be a number") from None
         if not math.isfinite(p[k]):
             raise ParameterError(k, p[k], "must be finite (no NaN or infinity)")
+    check_rules(params, p)
     return p
 
 
@@ -280,10 +432,17 @@ def _parts(spec, p, law, law_options):
     if spec.body == "torus":
         return lawobj, None
     I = np.array([[p["I11"], 0.0, 0.0], [0.0, p["I22"], p["I23"]], [0.0, p["I23"], p["I33"]]])
-    if spec.body == "ellipsoid":
-        body = Ellipsoid(a=p["a"], b=p["b"], c=p["c"], h=p["h"], mass=p["M"], inertia=I)
-    else:
-        body = Sphere(radius=p["r"], h=p["h"], mass=p["M"], inertia=I)
+    try:
+        if spec.body == "ellipsoid":
+            body = Ellipsoid(a=p["a"], b=p["b"], c=p["c"], h=p["h"], mass=p["M"], inertia=I)
+        else:
+            body = Sphere(radius=p["r"], h=p["h"], mass=p["M"], inertia=I)
+    except ParameterError as e:
+        if e.name != "inertia":
+            raise
+        # a rule of the whole matrix: say which parameters make it
+        raise ParameterError("inertia", e.value, f"{e.rule} (the matrix of I11={p['I11']:g}, "
+                             f"I22={p['I22']:g}, I33={p['I33']:g}, I23={p['I23']:g})") from None
     return lawobj, body
 
 
@@ -467,12 +626,28 @@ _OUTPUTS = {"rattleback": _rattleback_outputs, "sleeping-top": _top_outputs,
             "sphere": _sphere_outputs, "rolling-disk": _rolling_disk_outputs}
 
 
+def param_lines(params: dict) -> list:
+    """``multifric list``'s rows of a scene's parameters: name, default, unit, description
+    and the admitted values (:class:`Rule`), in columns as wide as the widest entry
+    (at least 6 and 10 characters, the width every scene used to have)."""
+    vals = {k: "rolling" if v.default is None else f"{v.default:g}" for k, v in params.items()}
+    wk = max([6] + [len(k) for k in params])
+    wv = max([10] + [len(x) for x in vals.values()])
+    wu = max([8] + [len(v.unit) for v in params.values()])
+    lines = []
+    for k, v in params.items():
+        rule = getattr(v, "rule", None)
+        doc = v.doc if rule is None else f"{v.doc} [{rule.allowed(k)}]"
+        lines.append(f"    {k:<{wk}} = {vals[k]:<{wv}} {v.unit:<{wu}} {doc}")
+    return lines
+
+
 def describe(name: str) -> str:
     """A table of a scene's parameters, values and units (``multifric list``)."""
     spec = SCENES[name]
-    lines = [f"{name}  (sec. {spec.section}: {spec.doc}; t_end {spec.t_end:g} s, "
+    where = (f"{spec.section}, not in the paper" if spec.section.startswith("issue")
+             else f"sec. {spec.section}")
+    lines = [f"{name}  ({where}: {spec.doc}; t_end {spec.t_end:g} s, "
              f"body {spec.body}, default law {spec.default_law})"]
-    for k, v in spec.params.items():
-        val = "rolling" if v.default is None else f"{v.default:g}"
-        lines.append(f"    {k:<6} = {val:<10} {v.unit:<8} {v.doc}")
+    lines += param_lines(spec.params)
     return "\n".join(lines)

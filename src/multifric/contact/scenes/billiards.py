@@ -25,16 +25,26 @@ T_END = 0.5
 
 def params():
     from . import Param
+    from ...scenes import FRICTION, GRAVITY, LENGTH, MASS, RESTITUTION, SPEED, Rule
     return {
-        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)"),
-        "M": Param(0.17, "kg", "mass of each ball"),
-        "R": Param(0.028575, "m", "radius of each ball"),
-        "V": Param(1.0, "m/s", "striker's rolling speed (n2)"),
-        "d": Param(0.05, "m", "initial gap between the balls"),
-        "mu_k": Param(0.2, "-", "ball-cloth friction (mu_s = mu_k)"),
-        "e_n": Param(1.0, "-", "ball-ball restitution"),
-        "mu_bb": Param(0.0, "-", "ball-ball friction (mu_s = mu_k; 0: frictionless)"),
+        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)", GRAVITY),
+        "M": Param(0.17, "kg", "mass of each ball", MASS),
+        "R": Param(0.028575, "m", "radius of each ball", LENGTH),
+        "V": Param(1.0, "m/s", "striker's rolling speed (n2), towards the other ball",
+                   Rule(0.0, SPEED.hi, lo_open=True, meaning="V <= 0 never hits")),
+        "d": Param(0.05, "m", "initial gap between the balls",
+                   Rule(0.0, LENGTH.hi, defer_nonpositive=True)),     # < 0: check()
+        "mu_k": Param(0.2, "-", "ball-cloth friction (mu_s = mu_k)",
+                      Rule(0.0, FRICTION.hi, lo_open=True,
+                           meaning="0: the balls would never roll")),
+        "e_n": Param(1.0, "-", "ball-ball restitution", RESTITUTION),
+        "mu_bb": Param(0.0, "-", "ball-ball friction (mu_s = mu_k; 0: frictionless)", FRICTION),
     }
+
+
+def check(p, given):
+    from .newtons_cradle import check_gap
+    check_gap(p["d"], p["R"], "striker", "object")
 
 
 def build(p):

@@ -23,16 +23,24 @@ T_END = 1.5
 
 def params():
     from . import Param
+    from ...scenes import FRICTION, GRAVITY, LENGTH, MASS, RESTITUTION, Rule
     return {
-        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)"),
-        "M": Param(1.0, "kg", "mass"),
-        "r": Param(0.1, "m", "radius (uniform solid sphere)"),
-        "h0": Param(1.0, "m", "drop height of the lowest point"),
-        "e_n": Param(0.5, "-", "coefficient of restitution, [0, 1]"),
-        "v_rest": Param(1e-3, "m/s", "approach speed below which the contact closes (Zeno guard)"),
-        "mu_s": Param(0.5, "-", "static friction coefficient"),
-        "mu_k": Param(0.5, "-", "kinetic friction coefficient"),
+        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)", GRAVITY),
+        "M": Param(1.0, "kg", "mass", MASS),
+        "r": Param(0.1, "m", "radius (uniform solid sphere)", LENGTH),
+        "h0": Param(1.0, "m", "drop height of the lowest point (> 0: it falls and bounces)",
+                    LENGTH),
+        "e_n": Param(0.5, "-", "coefficient of restitution", RESTITUTION),
+        "v_rest": Param(1e-3, "m/s", "approach speed below which the contact closes (Zeno guard)",
+                        Rule(0.0, 1e4)),
+        "mu_s": Param(0.5, "-", "static friction coefficient", FRICTION),
+        "mu_k": Param(0.5, "-", "kinetic friction coefficient, <= mu_s", FRICTION),
     }
+
+
+def check(p, given):
+    from . import check_mu
+    check_mu(p, given)
 
 
 def build(p):

@@ -34,21 +34,53 @@ T_END = 10.0
 
 def params():
     from . import Param
+    from ...scenes import FRICTION, GRAVITY, LENGTH, MASS, MOMENT, Rule
     return {
-        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)"),
-        "M": Param(0.45, "kg", "mass"),
-        "R": Param(0.0375, "m", "radius of the torus' centre circle"),
-        "rho": Param(0.002, "m", "tube radius (rounded edge)"),
-        "I11": Param(0.5 * 0.45 * 0.0375**2, "kg m^2", "moment about the axis (uniform disk M R^2/2)"),
-        "I22": Param(0.25 * 0.45 * 0.0375**2, "kg m^2", "diametral moment (uniform disk M R^2/4)"),
-        "alpha0": Param(20.0, "deg", "initial inclination of the disk's plane to the ground"),
+        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)", GRAVITY),
+        "M": Param(0.45, "kg", "mass", MASS),
+        "R": Param(0.0375, "m", "radius of the torus' centre circle", LENGTH),
+        "rho": Param(0.002, "m", "tube radius (rounded edge) [0 <= rho < R]"),
+        "I11": Param(0.5 * 0.45 * 0.0375**2, "kg m^2", "moment about the axis (uniform disk "
+                     "M R^2/2) [I11 <= 2 I22]", MOMENT),
+        "I22": Param(0.25 * 0.45 * 0.0375**2, "kg m^2", "diametral moment (uniform disk M R^2/4)",
+                     MOMENT),
+        "alpha0": Param(20.0, "deg", "initial inclination of the disk's plane to the ground",
+                        Rule(0.0, 90.0, lo_open=True, hi_open=True)),
         # the centre drifts into circular rolling as the disk settles: the needed
         # |F_t| / tau1 grows to 2.1 by alpha = 1 deg (measured), so mu = 3 keeps it sticking
-        "mu": Param(3.0, "-", "Coulomb friction coefficient (mu_s = mu_k)"),
-        "mu_r": Param(1e-3, "m", "rolling-resistance length (couple bound mu_r tau1)"),
-        "mu_d": Param(0.0, "m", "spin-friction length (couple bound mu_d tau1); 0: off"),
-        "alpha_stop": Param(1.0, "deg", "inclination at which the run stops with status 'flat'"),
+        "mu": Param(3.0, "-", "Coulomb friction coefficient (mu_s = mu_k)", FRICTION),
+        "mu_r": Param(1e-3, "m", "rolling-resistance length (couple bound mu_r tau1) "
+                      "[0 <= mu_r <= R]"),
+        "mu_d": Param(0.0, "m", "spin-friction length (couple bound mu_d tau1); 0: off "
+                      "[0 <= mu_d <= R]"),
+        "alpha_stop": Param(1.0, "deg", "inclination at which the run stops with status 'flat' "
+                            "[0 < alpha_stop < alpha0]"),
     }
+
+
+def check(p, given):
+    """The rules joining parameters, naming the one the user set."""
+    from ...errors import ParameterError
+    from ...scenes import blame
+    if not 0.0 <= p["rho"] < p["R"]:
+        nm = "rho" if p["rho"] < 0 else blame(given, "rho", "R")
+        raise ParameterError(nm, p[nm], f"must satisfy 0 <= rho < R (rho={p['rho']:g}, "
+                             f"R={p['R']:g} m; R <= rho is no ring torus)")
+    for k in ("mu_r", "mu_d"):
+        if not 0.0 <= p[k] <= p["R"]:
+            nm = k if p[k] < 0 else blame(given, k, "R")
+            raise ParameterError(nm, p[nm], f"must satisfy 0 <= {k} <= R ({k}={p[k]:g}, "
+                                 f"R={p['R']:g} m: the couple's arm lies in the contact "
+                                 "patch, smaller than the disk)")
+    if p["I11"] > 2.0 * p["I22"]:   # the triangle inequality I11 <= I22 + I33, I33 = I22
+        nm = blame(given, "I11", "I22")
+        raise ParameterError(nm, p[nm], f"must satisfy I11 <= 2 I22 (I11={p['I11']:g}, "
+                             f"I22={p['I22']:g} kg m^2: the principal moments' triangle "
+                             "inequality, I33 = I22)")
+    if not 0.0 < p["alpha_stop"] < p["alpha0"]:
+        nm = "alpha_stop" if p["alpha_stop"] <= 0 else blame(given, "alpha_stop", "alpha0")
+        raise ParameterError(nm, p[nm], f"must satisfy 0 < alpha_stop < alpha0 (alpha_stop="
+                             f"{p['alpha_stop']:g}, alpha0={p['alpha0']:g} deg)")
 
 
 def in_place(p, alpha):
@@ -67,10 +99,6 @@ def in_place(p, alpha):
 
 def build(p):
     from .. import CompositeBody, ContactScene, RollingSpin, TorusPart
-    from ...errors import ParameterError
-    if not 0.0 < p["alpha_stop"] < p["alpha0"] < 90.0:
-        raise ParameterError("alpha0", p["alpha0"],
-                             f"must satisfy 0 < alpha_stop = {p['alpha_stop']:g} < alpha0 < 90 deg")
     sc = ContactScene(g=p["g"], name=NAME)
     sc.add_plane("ground")
     torus = TorusPart(p["R"], p["rho"], name="rim")

@@ -29,17 +29,37 @@ T_END = 1.0
 
 def params():
     from . import Param
+    from ...scenes import FLAG, FRICTION, GRAVITY, LENGTH, MASS, MOMENT, SPIN, Rule
     return {
-        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)"),
-        "M": Param(1.0, "kg", "mass"),
-        "r": Param(0.1, "m", "radius"),
-        "e": Param(0.05, "m", "mass centre offset from the sphere's centre"),
-        "I": Param(2e-3, "kg m^2", "central moment (isotropic)"),
-        "omega0": Param(45.0, "rad/s", "initial spin about n3 (rolling, mass centre at the bottom)"),
-        "rolling": Param(0.0, "-", "1: infinite friction (never slips; stops at N = 0); 0: Coulomb"),
-        "mu_s": Param(0.5, "-", "static friction coefficient (rolling=0)"),
-        "mu_k": Param(0.4, "-", "kinetic friction coefficient (rolling=0)"),
+        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)", GRAVITY),
+        "M": Param(1.0, "kg", "mass", MASS),
+        "r": Param(0.1, "m", "radius", LENGTH),
+        "e": Param(0.05, "m", "mass centre offset from the sphere's centre [0 <= e < r]"),
+        "I": Param(2e-3, "kg m^2", "central moment (isotropic)", MOMENT),
+        "omega0": Param(45.0, "rad/s", "initial spin about n3 (rolling, mass centre at the "
+                        "bottom)", SPIN),
+        "rolling": Param(0.0, "-", "1: infinite friction (never slips; stops at N = 0); "
+                         "0: Coulomb",
+                         Rule(choices=FLAG.choices,
+                              meaning="1: infinite friction; 0: Coulomb mu_s, mu_k")),
+        "mu_s": Param(0.5, "-", "static friction coefficient (rolling=0)", FRICTION),
+        "mu_k": Param(0.4, "-", "kinetic friction coefficient (rolling=0), <= mu_s", FRICTION),
     }
+
+
+def check(p, given):
+    from . import check_mu, check_unused
+    from ...errors import ParameterError
+    from ...scenes import blame
+    r, e = p["r"], p["e"]
+    if not 0.0 <= e < r:
+        # the mass centre of a body bounded by this sphere lies inside it
+        nm = "e" if e < 0 else blame(given, "e", "r")
+        raise ParameterError(nm, p[nm], f"must satisfy 0 <= e < r (e={e:g}, r={r:g} m: mass "
+                             "centre inside the sphere)")
+    check_unused(p, given, ("mu_s", "mu_k"), "rolling", 1.0,
+                 "infinite friction; mu_s, mu_k are for rolling=0")
+    check_mu(p, given)
 
 
 def build(p):
@@ -47,10 +67,6 @@ def build(p):
     sc = ContactScene(g=p["g"], name=NAME)
     sc.add_plane("ground", (0.0, 0.0, 0.0), (1.0, 0.0, 0.0))
     r, e = p["r"], p["e"]
-    if not 0.0 <= e < r:
-        # the mass centre of a body bounded by this sphere lies inside it
-        from ...errors import ParameterError
-        raise ParameterError("e", e, f"must satisfy 0 <= e < r = {r:g} (mass centre inside the sphere)")
     body = CompositeBody([SpherePart(r, (e, 0.0, 0.0), name="ball")], mass=p["M"],
                          inertia=(p["I"],) * 3, name="sphere")
     law = Coulomb(math.inf, math.inf) if p["rolling"] else Coulomb(p["mu_s"], p["mu_k"])

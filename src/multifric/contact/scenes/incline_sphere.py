@@ -19,14 +19,22 @@ T_END = 1.0
 
 def params():
     from . import Param
+    from ...scenes import FRICTION, GRAVITY, LENGTH, MASS, Rule
     return {
-        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)"),
-        "M": Param(1.0, "kg", "mass"),
-        "r": Param(0.1, "m", "radius"),
-        "alpha": Param(20.0, "deg", "incline angle (normal turned from n1 towards n2)"),
-        "mu_s": Param(0.3, "-", "static friction coefficient"),
-        "mu_k": Param(0.25, "-", "kinetic friction coefficient"),
+        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)", GRAVITY),
+        "M": Param(1.0, "kg", "mass", MASS),
+        "r": Param(0.1, "m", "radius", Rule(LENGTH.lo, LENGTH.hi,
+                                            meaning="the radius of part 'ball'")),
+        "alpha": Param(20.0, "deg", "incline angle (normal turned from n1 towards n2)",
+                       Rule(0.0, 90.0, hi_open=True, meaning="90: a wall, nothing rests on it")),
+        "mu_s": Param(0.3, "-", "static friction coefficient", FRICTION),
+        "mu_k": Param(0.25, "-", "kinetic friction coefficient, <= mu_s", FRICTION),
     }
+
+
+def check(p, given):
+    from . import check_mu
+    check_mu(p, given)
 
 
 def build(p):
@@ -61,9 +69,12 @@ def outputs(res) -> dict:
     s = float(v[-1] @ cf["downhill"])
     d_cf, s_cf = 0.5 * cf["acceleration"] * T * T, cf["acceleration"] * T
     k = 0
+    # alpha = 0 (flat ground): at rest, exact distance and speed 0, no relative error
     return {"rolls": bool(res.phase[-1, k] == "stick"), "rolls_exact": cf["rolls"],
-            "distance": d, "distance_exact": d_cf, "distance_rel_err": abs(d - d_cf) / d_cf,
-            "speed": s, "speed_exact": s_cf, "speed_rel_err": abs(s - s_cf) / s_cf,
+            "distance": d, "distance_exact": d_cf,
+            "distance_rel_err": abs(d - d_cf) / d_cf if d_cf else None,
+            "speed": s, "speed_exact": s_cf,
+            "speed_rel_err": abs(s - s_cf) / s_cf if s_cf else None,
             "friction": float(np.hypot(res.tau[-1, k, 1], res.tau[-1, k, 2])),
             "friction_exact": cf["friction"], "normal": float(res.tau[-1, k, 0]),
             "normal_exact": cf["normal"]}

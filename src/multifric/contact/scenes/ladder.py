@@ -35,15 +35,18 @@ T_END = 1.5
 
 def params():
     from . import Param
+    from ...scenes import FRICTION, GRAVITY, LENGTH, MASS, Rule
     return {
-        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)"),
-        "M": Param(10.0, "kg", "ladder mass (two uniform capsule rails)"),
-        "L": Param(4.0, "m", "rail length between the end-sphere centres"),
-        "w": Param(0.5, "m", "distance between the rails"),
-        "rho": Param(0.05, "m", "radius of the rails' end spheres"),
-        "theta0": Param(35.0, "deg", "initial angle of the rails from the vertical"),
-        "mu1": Param(0.3, "-", "floor friction coefficient (static = kinetic)"),
-        "mu2": Param(0.2, "-", "wall friction coefficient (static = kinetic)"),
+        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)", GRAVITY),
+        "M": Param(10.0, "kg", "ladder mass (two uniform capsule rails)", MASS),
+        "L": Param(4.0, "m", "rail length between the end-sphere centres", LENGTH),
+        "w": Param(0.5, "m", "distance between the rails", LENGTH),
+        "rho": Param(0.05, "m", "radius of the rails' end spheres",
+                     Rule(LENGTH.lo, LENGTH.hi, meaning="the radius of the rails' end spheres")),
+        "theta0": Param(35.0, "deg", "initial angle of the rails from the vertical",
+                        Rule(0.0, 90.0, hi_open=True, meaning="90: lying on the floor")),
+        "mu1": Param(0.3, "-", "floor friction coefficient (static = kinetic)", FRICTION),
+        "mu2": Param(0.2, "-", "wall friction coefficient (static = kinetic)", FRICTION),
     }
 
 
@@ -70,7 +73,10 @@ def critical_angle(p) -> float:
     """theta_c (deg): at rest iff theta0 <= theta_c (see the module doc)."""
     m1, m2, L, rho = p["mu1"], p["mu2"], p["L"], p["rho"]
     A, B, Cc = 1.0 - m1 * m2, 2.0 * m1, 2.0 * m1 * rho * (1.0 + m2) / L
-    return math.degrees(math.atan2(B, A) + math.asin(Cc / math.hypot(A, B)))
+    s = Cc / math.hypot(A, B)
+    if s >= 1.0:   # A sin(theta) - B cos(theta) < Cc at every angle: it never slips
+        return 90.0
+    return math.degrees(math.atan2(B, A) + math.asin(s))
 
 
 def theta_of(res) -> np.ndarray:

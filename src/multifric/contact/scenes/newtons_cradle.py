@@ -21,16 +21,39 @@ T_END = 0.05
 
 def params():
     from . import Param
+    from ...scenes import FLAG, GRAVITY, LENGTH, MASS, RESTITUTION, SPEED, Rule
     return {
-        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)"),
-        "M": Param(0.1, "kg", "mass of each ball"),
-        "R": Param(0.02, "m", "radius of each ball"),
-        "n": Param(3, "-", "number of balls (2..10)"),
-        "V": Param(1.0, "m/s", "speed of ball 1 (n2)"),
-        "d": Param(0.01, "m", "initial gap between ball 1 and ball 2"),
-        "e_n": Param(1.0, "-", "ball-ball restitution"),
-        "mode": Param(0, "-", "0: simultaneous (LCP); 1: sequential pairwise impacts"),
+        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)", GRAVITY),
+        "M": Param(0.1, "kg", "mass of each ball", MASS),
+        "R": Param(0.02, "m", "radius of each ball", LENGTH),
+        "n": Param(3, "-", "number of balls", Rule(2, 10, integer=True)),
+        "V": Param(1.0, "m/s", "speed of ball 1 (n2), towards the others",
+                   Rule(0.0, SPEED.hi, lo_open=True, meaning="V <= 0 never hits")),
+        "d": Param(0.01, "m", "initial gap between ball 1 and ball 2",
+                   Rule(0.0, LENGTH.hi, defer_nonpositive=True)),     # < 0: check()
+        "e_n": Param(1.0, "-", "ball-ball restitution", RESTITUTION),
+        "mode": Param(0, "-", "0: simultaneous (LCP); 1: sequential pairwise impacts",
+                      Rule(choices=FLAG.choices, meaning="0: simultaneous; 1: sequential")),
     }
+
+
+def check_gap(d, R, a, b):
+    """The gap ``d`` between balls ``a`` and ``b`` (radius R, ``b`` ahead of ``a`` by
+    ``2 R + d``) must be >= 0: they would overlap (the message names both and the
+    depth), or ``b`` would lie behind ``a``.  The Rule of ``d`` leaves ``d < 0`` to this."""
+    from ...errors import ParameterError
+    if d >= 0:
+        return
+    depth = 2 * R - abs(2 * R + d)
+    if depth > 0:
+        raise ParameterError("d", d, f"must be >= 0 m: balls {a!r} and {b!r} would start "
+                             f"overlapping by depth {depth:.6g} m")
+    raise ParameterError("d", d, f"must be >= 0 m: ball {b!r} would lie behind {a!r}, "
+                         "which moves away from it (no impact)")
+
+
+def check(p, given):
+    check_gap(p["d"], p["R"], "ball1", "ball2")
 
 
 def build(p):

@@ -23,21 +23,42 @@ DOC = "stool on 3 or 4 spherical feet on an incline: at rest iff tan(alpha) <= m
 T_END = 10.0
 
 
+#: half thickness of the seat (flat ellipsoid 0.3 x 0.3 x 0.02 m, semi-axes), m
+SEAT_HALF = 0.02
+
+
 def params():
     from . import Param
+    from ...scenes import ANGLE, FRICTION, GRAVITY, LENGTH, MASS, Rule
     return {
-        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)"),
-        "alpha": Param(20.0, "deg", "incline angle"),
-        "mu_s": Param(0.5, "-", "static friction coefficient of every foot"),
-        "mu_k": Param(0.4, "-", "kinetic friction coefficient of every foot"),
-        "nfeet": Param(4, "-", "number of feet, 1 to 8 (3 or 4 for a stool)"),
-        "ring": Param(0.25, "m", "radius of the ring of feet"),
-        "leg": Param(0.15, "m", "foot centre below the seat centre"),
-        "rf": Param(0.02, "m", "foot radius"),
-        "m_seat": Param(2.0, "kg", "seat mass (flat ellipsoid 0.3 x 0.3 x 0.02 m)"),
-        "m_foot": Param(0.1, "kg", "mass of each foot"),
-        "phi": Param(0.0, "deg", "turn of the ring of feet about the seat normal"),
+        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)", GRAVITY),
+        "alpha": Param(20.0, "deg", "incline angle",
+                       Rule(0.0, 90.0, hi_open=True, meaning="90: a wall, nothing rests on it")),
+        "mu_s": Param(0.5, "-", "static friction coefficient of every foot", FRICTION),
+        "mu_k": Param(0.4, "-", "kinetic friction coefficient of every foot, <= mu_s", FRICTION),
+        "nfeet": Param(4, "-", "number of feet (3 or 4 for a stool)",
+                       Rule(1, 8, integer=True)),
+        "ring": Param(0.25, "m", "radius of the ring of feet", LENGTH),
+        "leg": Param(0.15, "m", "foot centre below the seat centre; leg + rf > 0.02 (the feet "
+                     "reach below the seat)", Rule(-LENGTH.hi, LENGTH.hi)),
+        "rf": Param(0.02, "m", "foot radius",
+                    Rule(LENGTH.lo, LENGTH.hi, meaning="the radius of parts 'foot0', ...")),
+        "m_seat": Param(2.0, "kg", "seat mass (flat ellipsoid 0.3 x 0.3 x 0.02 m)", MASS),
+        "m_foot": Param(0.1, "kg", "mass of each foot", MASS),
+        "phi": Param(0.0, "deg", "turn of the ring of feet about the seat normal", ANGLE),
     }
+
+
+def check(p, given):
+    from . import check_mu
+    from ...errors import ParameterError
+    from ...scenes import blame
+    check_mu(p, given)
+    if not p["leg"] + p["rf"] > SEAT_HALF:   # else the seat, not the feet, touches first
+        nm = blame(given, "leg", "rf")
+        raise ParameterError(nm, p[nm], f"must satisfy leg + rf > {SEAT_HALF:g} m (leg="
+                             f"{p['leg']:g}, rf={p['rf']:g}: the feet must reach below the "
+                             f"seat, {SEAT_HALF:g} m thick below its centre)")
 
 
 def make_body(p, name="stool"):

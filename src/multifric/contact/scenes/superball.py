@@ -32,19 +32,30 @@ T_END = 0.15
 
 def params():
     from . import Param
+    from ...scenes import FLAG, FRICTION, GRAVITY, LENGTH, MASS, RESTITUTION, SPEED, SPIN, Rule
     return {
-        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)"),
-        "M": Param(0.05, "kg", "mass"),
-        "R": Param(0.025, "m", "radius (uniform solid sphere)"),
-        "h0": Param(0.05, "m", "drop height of the lowest point"),
-        "V": Param(1.0, "m/s", "horizontal speed (n2)"),
-        "w": Param(20.0, "rad/s", "spin about n3 (rolling: V = R w)"),
-        "e_n": Param(1.0, "-", "normal restitution, [0, 1]"),
-        "e_t": Param(1.0, "-", "tangential restitution, [-1, 1]"),
-        "grip": Param(1.0, "-", "1: infinite friction (Garwin); 0: Coulomb mu_s, mu_k"),
-        "mu_s": Param(0.3, "-", "static friction coefficient (grip=0)"),
-        "mu_k": Param(0.3, "-", "kinetic friction coefficient (grip=0)"),
+        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)", GRAVITY),
+        "M": Param(0.05, "kg", "mass", MASS),
+        "R": Param(0.025, "m", "radius (uniform solid sphere)", LENGTH),
+        "h0": Param(0.05, "m", "drop height of the lowest point (> 0: it falls and hits)",
+                    LENGTH),
+        "V": Param(1.0, "m/s", "horizontal speed (n2)", SPEED),
+        "w": Param(20.0, "rad/s", "spin about n3 (rolling: V = R w)", SPIN),
+        "e_n": Param(1.0, "-", "normal restitution", RESTITUTION),
+        "e_t": Param(1.0, "-", "tangential restitution", Rule(-1.0, 1.0)),
+        "grip": Param(1.0, "-", "1: infinite friction (Garwin); 0: Coulomb mu_s, mu_k",
+                      Rule(choices=FLAG.choices, meaning="1: infinite friction (Garwin); "
+                           "0: Coulomb mu_s, mu_k")),
+        "mu_s": Param(0.3, "-", "static friction coefficient (grip=0)", FRICTION),
+        "mu_k": Param(0.3, "-", "kinetic friction coefficient (grip=0), <= mu_s", FRICTION),
     }
+
+
+def check(p, given):
+    from . import check_mu, check_unused
+    check_unused(p, given, ("mu_s", "mu_k"), "grip", 1.0,
+                 "infinite friction; mu_s, mu_k are for grip=0")
+    check_mu(p, given)
 
 
 def build(p):

@@ -27,26 +27,49 @@ DOC = "tippe top: exact Coulomb rolls upright; regularised law turns over onto i
 T_END = 10.0
 
 
+#: ball and peg radii, their centres above the mass centre along b1, m (Leine & Glocker)
+BALL_R, BALL_C, PEG_R, PEG_C = 0.015, 0.003, 0.005, 0.016
+#: the tilt at which the peg touches the ground: 15 + 13 cos(theta) = 5 mm, 2.448 rad
+THETA_PEG = math.acos((PEG_R - BALL_R) / (PEG_C - BALL_C))
+
+
 def params():
     from . import Param
+    from ...scenes import FLAG, FRICTION, GRAVITY, SPEED_SCALE, SPIN, Rule
     return {
-        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)"),
-        "mu": Param(0.3, "-", "friction coefficient (mu_s = mu_k)"),
-        "theta0": Param(0.1, "rad", "initial tilt of the symmetry axis from the vertical"),
-        "spin": Param(180.0, "rad/s", "initial spin about the symmetry axis"),
-        "law": Param(0.0, "-", "0: exact Coulomb with sticking; 1: regularised (eps_v)"),
-        "eps_v": Param(1e-2, "m/s", "regularised law's speed"),
+        "g": Param(9.81, "m/s^2", "gravitational acceleration (-g n1)", GRAVITY),
+        "mu": Param(0.3, "-", "friction coefficient (mu_s = mu_k)", FRICTION),
+        # in rad, unlike the other scenes' angles (tests and figures use it so)
+        "theta0": Param(0.1, "rad", "initial tilt of the symmetry axis from the vertical, in "
+                        "RADIANS (not deg: 0.1 rad = 5.7 deg)",
+                        Rule(0.0, THETA_PEG, hi_open=True,
+                             meaning=f"{THETA_PEG:.4g} rad = {math.degrees(THETA_PEG):.4g} deg: "
+                             "the peg touches the ground")),
+        "spin": Param(180.0, "rad/s", "initial spin about the symmetry axis", SPIN),
+        "law": Param(0.0, "-", "0: exact Coulomb with sticking; 1: regularised (eps_v)",
+                     Rule(choices=FLAG.choices, meaning="0: exact Coulomb with sticking; "
+                          "1: regularised (eps_v)")),
+        "eps_v": Param(1e-2, "m/s", "regularised law's speed (law=1)", SPEED_SCALE),
         "r_c": Param(0.0, "m", "Contensou radius of spin friction with law=0 (issue 11; "
-                     "Leine & Glocker: 5e-4); 0: pure Coulomb"),
+                     "Leine & Glocker: 5e-4; at most the ball radius); 0: pure Coulomb",
+                     Rule(0.0, BALL_R)),
     }
+
+
+def check(p, given):
+    from . import check_unused
+    check_unused(p, given, ("eps_v",), "law", 0.0, "exact Coulomb; eps_v is the regularised "
+                 "law's, law=1")
+    check_unused(p, given, ("r_c",), "law", 1.0, "the regularised law has no spin friction; "
+                 "r_c is for law=0")
 
 
 def build(p):
     from .. import CompositeBody, ContactScene, Coulomb, Regularised, SpherePart
     sc = ContactScene(g=p["g"], name=NAME)
     sc.add_plane("ground")
-    b = CompositeBody([SpherePart(0.015, (0.003, 0.0, 0.0), name="ball"),
-                       SpherePart(0.005, (0.016, 0.0, 0.0), name="peg")], mass=6e-3,
+    b = CompositeBody([SpherePart(BALL_R, (BALL_C, 0.0, 0.0), name="ball"),
+                       SpherePart(PEG_R, (PEG_C, 0.0, 0.0), name="peg")], mass=6e-3,
                       inertia=(7e-7, 8e-7, 8e-7), name="top")
     th = p["theta0"]
     c, s = math.cos(th), math.sin(th)
