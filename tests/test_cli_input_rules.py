@@ -140,3 +140,14 @@ def test_reprs_and_dir():
     assert repr(mf.scenes.build("sphere")).startswith("Scene('sphere', g=9.81 m/s^2, 1 body)")
     for name in ("simulate", "sweep", "latin_hypercube", "simulate_many", "contact"):
         assert name in dir(mf)
+
+
+def test_an_initial_state_beyond_double_range_ends_with_a_status():
+    # a speed of 1e300 m/s (finite, but its squares overflow) raised ZeroDivisionError from
+    # the compiled first-step estimate; now the run ends at t = 0 with status "nan"
+    sc = mf.Scene(g=9.81)
+    sc.add(mf.bodies.Sphere(radius=1.0, mass=1.0), mf.laws.TwoPhase(0.3, 0.3, 1e-5),
+           velocity=(0.0, 1e300, 0.0))
+    with pytest.warns(RuntimeWarning):         # numpy's overflow in the energy
+        res = mf.simulate(sc, 1.0)
+    assert res.status == "nan" and "first step" in res.message

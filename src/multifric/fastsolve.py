@@ -613,9 +613,14 @@ class MacroStepSolver:
         self.fl = np.empty_like(self.y)
         self.cnt = np.zeros(2, dtype=np.int64)
         signs = self.guard and len(self.ev) > 0
-        err, self._h0, self._h0_err, signs_ok = start(
-            self.t, self.yl, self.fl, self.t_bound, self.max_step, self.rtol, self.atol,
-            *self._kargs, self.kin, self.x, self._ORDER, self.ev, self.evsign, signs)
+        try:
+            err, self._h0, self._h0_err, signs_ok = start(
+                self.t, self.yl, self.fl, self.t_bound, self.max_step, self.rtol, self.atol,
+                *self._kargs, self.kin, self.x, self._ORDER, self.ev, self.evsign, signs)
+        except (ZeroDivisionError, OverflowError) as e:   # e.g. an initial speed of 1e300
+            raise SimulationError("nan", f"the first step's size could not be estimated "
+                                  f"({e}): the initial state is beyond the range of double "
+                                  f"precision for this system") from None
         system.nfev += 1
         if err:
             system._raise(err, phases)
