@@ -155,7 +155,7 @@ def test_failed_runs_are_rows(client):
                   (-1.0, 3.0, 0.5): "not run", (-1.0, 3.0, -1.0): "not run",
                   (-1.0, 5.0, 0.5): "not run", (-1.0, 5.0, -1.0): "not run"}
     msg = df.set_index(["r", "u5", "t_end"])["message"]
-    assert "no such ball" in msg[(1.0, 5.0, 0.5)] and "radius" in msg[(-1.0, 3.0, 0.5)]
+    assert "no such ball" in msg[(1.0, 5.0, 0.5)] and "r=-1" in msg[(-1.0, 3.0, 0.5)]
     assert "t_end" in msg[(1.0, 3.0, -1.0)]
     assert df.loc[df["status"] == "completed", "nfev"].iloc[0] > 0
     assert df.loc[df["status"] == "completed", "t_final"].iloc[0] == 0.5

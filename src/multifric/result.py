@@ -384,7 +384,10 @@ class Result:
             f"u           {np.array2string(np.array(s['u']), precision=6)}",
             f"energy      {s['energy_initial']:.12g} -> {s['energy_final']:.12g} J "
             f"(dissipated {s['energy_dissipated']:.6g} J, drift {self.energy_drift:.2e})",
-            f"cone        max |F_t|/(mu_s tau1) while sticking = {self.max_cone_ratio:.6g}",
+            (f"cone        max |F_t|/(mu_s tau1) while sticking = {self.max_cone_ratio:.6g}"
+             if any(getattr(ph, "name", None) == "stick" for seg in self.segments
+                    for ph in seg.phases)
+             else "cone        never sticking (no stick phase: no cone ratio)"),
             f"cost        nfev={s['nfev']} steps={s['steps']} events={s['n_events']} "
             f"event evals={s['n_event_evals']} wall={s['wall_s']:.4f} s",
         ]

@@ -577,7 +577,11 @@ def _rattleback_outputs(res) -> dict:
         out["spin_reversal_t"] = None
     law = res.system.laws[0]
     if math.isfinite(law.mu_s):
-        out["max_Ft_over_tau1"] = res.max_cone_ratio * law.mu_s
+        # measured while sticking: None for a run that never stuck (the continuous law
+        # has no stick phase; it read 0.0, as if no friction acted)
+        stuck = any(getattr(ph, "name", None) == "stick" for seg in res.segments
+                    for ph in seg.phases)
+        out["max_Ft_over_tau1"] = res.max_cone_ratio * law.mu_s if stuck else None
     return out
 
 
