@@ -81,3 +81,13 @@ def test_continuous_law_rows(eps_v, paper):
     # both compiled loops macro-step: without events, the engine sees one piece per
     # many internal steps (Radau5c and DOP853c alike)
     assert res.steps > 10 * len(res.segments[0].pieces)
+
+
+def test_a_run_that_never_sticks_has_no_cone_ratio():
+    # the continuous law has no stick phase: its cone ratio is not 0 (friction acts all
+    # along), it is undefined; the rolling law sticks throughout and has one
+    res = mf.simulate(mf.scenes.build("rattleback", law="continuous", eps_v=1e-3), 0.2)
+    assert res.outputs["max_Ft_over_tau1"] is None
+    assert "never sticking" in res.report()
+    res = mf.simulate(mf.scenes.build("rattleback", law="rolling"), 0.2)
+    assert 0.0 < res.outputs["max_Ft_over_tau1"] < res.system.laws[0].mu_s
