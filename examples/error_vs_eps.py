@@ -30,6 +30,7 @@ the evaluations of 1e-6 (sphere: 1.2-2.4x).
 
 import argparse
 import os
+import sys
 
 import multifric as mf
 
@@ -55,6 +56,7 @@ def main():
     tol = [float(x) for x in a.tol.split(",")]
     samples = [{"eps_v": e, "rtol": t, "atol": t} for e in eps for t in tol]
 
+    sys.stdout.reconfigure(line_buffering=True)    # each table as it is done, in a pipe too
     ref = mf.simulate(mf.scenes.build("rattleback", eps_v=1e-9), 5.0, rtol=1e-10, atol=1e-10)
     q1_ref = float(ref.q1_deg[-1])
     print(f"rattleback reference (two-phase, eps_v=1e-9, tol 1e-10): q1(5 s) = {q1_ref:.6f} deg, "
@@ -62,6 +64,8 @@ def main():
 
     results = {}
     for scene in ("sphere", "rattleback"):
+        print(f"{scene}: {len(samples)} runs of the continuous law (the rattleback's: ~20-40 s "
+              f"on 2 cores) ...", file=sys.stderr, flush=True)
         df = mf.sweep(scene, samples=samples, law="continuous", scheduler=a.scheduler,
                       out=os.path.join(a.data, f"error_vs_eps_{scene}.parquet"), overwrite=True)
         if scene == "rattleback":

@@ -24,6 +24,7 @@ longer than 5 s and most spins keep their initial sign.
 
 import argparse
 import os
+import sys
 
 import multifric as mf
 from multifric import sweep as sw
@@ -37,6 +38,8 @@ def main():
     ap.add_argument("--png", default=os.path.join("docs", "reversal_map.png"), help="the picture")
     ap.add_argument("--scheduler", default=None, help="a running Dask scheduler (default: local)")
     a = ap.parse_args()
+    print(f"{a.u1 * a.i23} rattleback runs of 5 s (~30 s on 2 cores; a progress bar on a "
+          f"terminal) ...", file=sys.stderr, flush=True)
     df = mf.sweep("rattleback", grid={"u1": f"-6:6:{a.u1}", "I23": f"-4e-5:4e-5:{a.i23}"},
                   out=a.data, scheduler=a.scheduler, overwrite=True)
     ok = df[df["status"] == "completed"]

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,10 @@ def main():
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     t_eval = np.linspace(0.0, a.t_end, int(a.t_end * 2000) + 1)
+    # each line as it is computed, also into a pipe or a log (not at the end)
+    sys.stdout.reconfigure(line_buffering=True)
+    print("the exact Coulomb reference (event-driven, rtol 1e-10; ~5-15 s), then three "
+          "laws ...", file=sys.stderr, flush=True)
     ref = CoulombReference(scene(ClassicalKaneLevinson(MU_S, MU_K)), rtol=1e-10, atol=1e-12,
                            v_stop=1e-9).run(a.t_end, t_eval=t_eval)
     laws = {"two-phase (Fig. 4), eps_v=1e-5": TwoPhase(MU_S, MU_K, 1e-5),
