@@ -151,3 +151,14 @@ def test_an_initial_state_beyond_double_range_ends_with_a_status():
     with pytest.warns(RuntimeWarning):         # numpy's overflow in the energy
         res = mf.simulate(sc, 1.0)
     assert res.status == "nan" and "first step" in res.message
+
+
+def test_a_many_body_result_repr_gives_every_body():
+    sc = mf.Scene(g=9.81)
+    for v in (0.5, 2.0):
+        sc.add(mf.bodies.Sphere(radius=1.0, mass=1.0), mf.laws.TwoPhase(0.3, 0.3, 1e-5),
+               velocity=(0.0, v, 0.0))
+    res = mf.simulate(sc, 0.2)
+    r = repr(res)
+    q1 = ", ".join(f"{v:.6g}" for v in res.q123_deg[-1, :, 0])
+    assert f"q1=[{q1}] deg" in r and r.count("delta=[") == 1

@@ -367,9 +367,15 @@ class Result:
         return s
 
     def __repr__(self):
-        q1 = self.q1_deg[-1]
+        nb = self.q123_deg.shape[1]
+        if nb == 1:
+            ang = (f"q1={self.q123_deg[-1, 0, 0]:.6g} deg "
+                   f"delta={self.delta_deg[-1, 0]:.6g} deg")
+        else:   # every body's, in scene order
+            ang = ("q1=[" + ", ".join(f"{v:.6g}" for v in self.q123_deg[-1, :, 0]) + "] deg "
+                   "delta=[" + ", ".join(f"{v:.6g}" for v in self.delta_deg[-1, :]) + "] deg")
         return (f"<Result {self.scene_name} law={','.join(self.law_names)} status={self.status!r} "
-                f"t={self.t_final:g} s q1={q1:.6g} deg delta={self.delta_deg[-1, 0]:.6g} deg "
+                f"t={self.t_final:g} s {ang} "
                 f"events={self.n_events} nfev={self.nfev} steps={self.steps} wall={self.wall_s:.3g} s>")
 
     def report(self) -> str:
