@@ -113,3 +113,19 @@ def test_other_methods_agree_on_the_sphere(method):
     # every solver finds the same slip-to-roll time: the law's own error
     # (1.5e-3 %) plus the solver's (loose-ish for BDF/LSODA at 1e-9)
     assert res.outputs["slip_duration_error_pct"] < 0.01
+
+
+def test_state_names_label_sol():
+    # two bodies: 2 x 12 states + one E_diss per contact = 26 entries, each labelled
+    sc = mf.Scene(g=9.81)
+    sc.add(mf.bodies.Sphere(radius=1.0, mass=1.0), mf.laws.TwoPhase(0.3, 0.3, 1e-5),
+           velocity=(0.0, 0.5, 0.0), name="a")
+    sc.add(mf.bodies.Sphere(radius=1.0, mass=1.0), mf.laws.TwoPhase(0.3, 0.3, 1e-5),
+           velocity=(0.0, 2.0, 0.0), name="b")
+    res = mf.simulate(sc, 0.1)
+    names = res.state_names
+    y0 = res.sol(0.0)
+    assert len(names) == y0.size == 26
+    assert y0[names.index("b.u5 (m/s)")] == pytest.approx(2.0)
+    assert y0[names.index("a.u5 (m/s)")] == pytest.approx(0.5)
+    assert names[-2:] == ["E_diss[a contact] (J)", "E_diss[b contact] (J)"]

@@ -275,7 +275,11 @@ class Result:
     def sol(self, t):
         """Dense state at time(s) ``t`` (s) from the integrator's interpolants.
 
-        Returns ndarray (ny,) for scalar t, (ny, m) for an array.
+        Returns ndarray (ny,) for scalar t, (ny, m) for an array, ``ny = 12 nb + nc``:
+        body ``i`` owns ``y[12 i : 12 i + 12]`` - quaternion (w, x, y, z) ``0..3``,
+        u1..u3 (rad/s, body frame) ``4..6``, u4..u6 (m/s, ground frame, n1 up)
+        ``7..9``, the mass centre's x2, x3 (m) ``10..11`` - then the energy dissipated
+        at each contact, J (:mod:`multifric.system`; ``Result.state_names`` labels them).
         """
         self.finish()   # before any dense evaluation: nfev counts as if eager
         if np.ndim(t) == 0:
@@ -290,6 +294,24 @@ class Result:
         out = np.empty((self.y.shape[1], ts.size))
         out[:, order] = Y.T
         return out[:, 0] if np.ndim(t) == 0 else out
+
+    @property
+    def state_names(self) -> list:
+        """Labels of :meth:`sol`'s entries, e.g. ``"ball.u5 (m/s)"``, ``"E_diss[ball] (J)"``."""
+        names = []
+        sysm = self.system
+        nb = self.q123_deg.shape[1]
+        bodies = ([pl.name for pl in sysm.scene.placements] if sysm is not None
+                  else [f"body{i}" for i in range(nb)])
+        for b in bodies:
+            names += [f"{b}.q{c}" for c in "wxyz"]
+            names += [f"{b}.u{i} (rad/s)" for i in (1, 2, 3)]
+            names += [f"{b}.u{i} (m/s)" for i in (4, 5, 6)]
+            names += [f"{b}.x2 (m)", f"{b}.x3 (m)"]
+        ny = self.y.shape[1]
+        cb = list(sysm.contact_body) if sysm is not None else list(range(ny - len(names)))
+        names += [f"E_diss[{bodies[b]} contact] (J)" for b in cb]
+        return names
 
     def phases_at(self, t):
         """Phases (tuple of Phase) in force at time t."""
