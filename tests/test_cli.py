@@ -4,6 +4,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 
 FIELDS = ["scene", "law", "parameters", "t_end", "q1_deg", "q2_deg", "q3_deg", "delta_deg",
           "u", "events", "status", "nfev", "steps", "wall_s", "energy_initial",
@@ -48,6 +50,16 @@ def test_list_shows_parameters_with_units():
 
 # Bad input (one line, exit 2, no traceback) is tested once, in tests/test_bad_input.py:
 # every case in-process through cli.main, and one through a real subprocess.
+
+
+def test_reproduce_one_table_writes_only_its_figures(tmp_path):
+    # table3 is the sphere's: its Fig. 11 and recording, not the rattleback's and top's
+    # runs and figures too (they were all written, a new-user review)
+    pytest.importorskip("matplotlib")
+    p = cli("reproduce", "table3", "--out", str(tmp_path))
+    assert p.returncode == 0, p.stderr
+    assert sorted(f.name for f in tmp_path.iterdir()) == [
+        "fig11_sphere_contact_path.png", "reproduce.json", "sphere.rrd", "table3.md"]
 
 
 def test_reproduce_table3_writes_markdown(tmp_path):

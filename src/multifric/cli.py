@@ -255,7 +255,8 @@ def _reproduce(args) -> int:
         except ImportError:
             write_figures = None
         if write_figures is not None:
-            for path in write_figures(args.out):
+            from .figures import TABLE_SCENES
+            for path in write_figures(args.out, scenes=[TABLE_SCENES[tb] for tb in tables]):
                 print(f"wrote {path}")
     if args.out:
         print(f"wrote tables under {args.out}/")

@@ -64,7 +64,11 @@ def _sim(scene, t_end, progress, label, **opts):
     return res
 
 
-def run_figure_sims(t_scale: float = 1.0, progress=None) -> dict:
+#: the scene whose figures go with each of the paper's tables (``reproduce TABLE --out``)
+TABLE_SCENES = {"table1": "rattleback", "table2": "sleeping-top", "table3": "sphere"}
+
+
+def run_figure_sims(t_scale: float = 1.0, progress=None, scenes=None) -> dict:
     """Run every simulation the figures need.
 
     Parameters
@@ -73,6 +77,8 @@ def run_figure_sims(t_scale: float = 1.0, progress=None) -> dict:
         Fraction of each scene's paper duration to simulate (1 for the
         figures; small for a smoke test).
     progress : callable(str), optional
+    scenes : iterable of str, optional
+        Only these of ``"rattleback"``, ``"sleeping-top"``, ``"sphere"`` (default all).
 
     Returns
     -------
@@ -81,21 +87,30 @@ def run_figure_sims(t_scale: float = 1.0, progress=None) -> dict:
     """
     from .scenes import SCENES, build
     T = {k: v.t_end * t_scale for k, v in SCENES.items()}
-    out = {"rattleback": {}, "sleeping-top": {}, "sphere": {}}
+    want = set(scenes) if scenes is not None else {"rattleback", "sleeping-top", "sphere"}
+    out = {}
+    if "rattleback" in want:
+        out["rattleback"] = _rattleback_sims(T, progress)
+    if "sleeping-top" in want:
+        out["sleeping-top"] = {f"u2_{u2:g}": _sim(
+            build("sleeping-top", u2=u2), T["sleeping-top"], progress, f"sleeping-top u2={u2:g}",
+            rtol=1e-10, atol=1e-10) for u2 in TOP_U2}
+    if "sphere" in want:
+        out["sphere"] = {f"eps_v_{e:.0e}": _sim(
+            build("sphere", eps_v=e), T["sphere"], progress, f"sphere eps_v={e:g}",
+            rtol=1e-10, atol=1e-10) for e in SPHERE_EPS}
+    return out
+
+
+def _rattleback_sims(T, progress):
+    from .scenes import build
+    out = {"rattleback": {}}
     out["rattleback"]["rolling"] = _sim(build("rattleback", law="rolling"), T["rattleback"],
                                         progress, "rattleback rolling", rtol=1e-10, atol=1e-10)
     out["rattleback"]["continuous_eps5e-5"] = _sim(
         build("rattleback", law="continuous", eps_v=RATTLEBACK_EPS), T["rattleback"], progress,
         "rattleback continuous 5e-5", rtol=1e-8, atol=1e-8)  # method "auto": Radau5c
-    for u2 in TOP_U2:
-        out["sleeping-top"][f"u2_{u2:g}"] = _sim(
-            build("sleeping-top", u2=u2), T["sleeping-top"], progress, f"sleeping-top u2={u2:g}",
-            rtol=1e-10, atol=1e-10)
-    for e in SPHERE_EPS:
-        out["sphere"][f"eps_v_{e:.0e}"] = _sim(
-            build("sphere", eps_v=e), T["sphere"], progress, f"sphere eps_v={e:g}",
-            rtol=1e-10, atol=1e-10)
-    return out
+    return out["rattleback"]
 
 
 def _figure(w=6.4, h=4.2):
@@ -195,7 +210,7 @@ def _fig11(runs, out):
 
 
 def write_figures(out, *, t_scale: float = 1.0, rrd: bool = True, rate: float = 240.0,
-                  progress=None, runs=None) -> list:
+                  progress=None, runs=None, scenes=None) -> list:
     """Write the four PNG figures (and one ``.rrd`` per scene) into ``out``.
 
     Parameters
@@ -213,6 +228,9 @@ def write_figures(out, *, t_scale: float = 1.0, rrd: bool = True, rate: float = 
         Called with one line per simulation (default: print to stderr).
     runs : dict, optional
         Results from :func:`run_figure_sims`, to draw without re-running.
+    scenes : iterable of str, optional
+        Only these scenes' figures and recordings (default all three;
+        ``reproduce table3 --out`` writes the sphere's, :data:`TABLE_SCENES`).
 
     Returns
     -------
@@ -236,11 +254,14 @@ def write_figures(out, *, t_scale: float = 1.0, rrd: bool = True, rate: float = 
     out = os.fspath(out)
     os.makedirs(out, exist_ok=True)
     if runs is None:
-        runs = run_figure_sims(t_scale, progress)
+        runs = run_figure_sims(t_scale, progress, scenes)
     paths = []
-    paths += _fig6_7(runs["rattleback"], out)
-    paths += _fig9(runs["sleeping-top"], out)
-    paths += _fig11(runs["sphere"], out)
+    if "rattleback" in runs:
+        paths += _fig6_7(runs["rattleback"], out)
+    if "sleeping-top" in runs:
+        paths += _fig9(runs["sleeping-top"], out)
+    if "sphere" in runs:
+        paths += _fig11(runs["sphere"], out)
     if rrd:
         from .recording import record_results
         for scene, rs in runs.items():
