@@ -1,5 +1,7 @@
 """Uniform sphere, sec. V / Table 3, against the closed form."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -102,3 +104,17 @@ def test_energy_accounting_while_slipping(runs):
     # 1e-9 J: the integration error in E_diss (rtol 1e-10 on ~10 J)
     assert np.all(lag > -1e-9)
     assert 0.99 * bound < lag.max() <= bound + 1e-9
+
+
+@pytest.mark.parametrize("over, exact", [({"mu_s": 0.0, "mu_k": 0.0}, math.inf),
+                                         ({"u5": 0.0, "u2": 0.0}, 0.0)])
+def test_closed_form_edge_cases_without_warnings(over, exact):
+    # frictionless: it slides for ever (t* = inf); no initial slip: it rolls from the start
+    # (t* = 0).  Both printed numpy divide warnings (0/0, x/0, 0 * inf) before
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = mf.simulate(mf.scenes.build("sphere", **over), 1.0)
+        out = res.outputs
+    assert res.status == "completed" and out["slip_duration_exact"] == exact
+    assert out["path_max_deviation_m"] < 1e-12

@@ -18,6 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
+import math
+
 import numpy as np
 
 __all__ = ["SphereSlipToRoll"]
@@ -81,12 +83,19 @@ class SphereSlipToRoll:
 
     @property
     def direction(self) -> np.ndarray:
+        """Unit initial slip direction (n2, n3); zero when the sphere starts rolling."""
+        if self._slip_speed0 == 0.0:
+            return np.zeros(2)
         return self._slip_velocity0 / self._slip_speed0
 
     @cached_property
     def slip_duration(self) -> float:
-        """t*, s."""
+        """t*, s: 0 for a sphere that starts rolling, inf without friction (mu_k = 0)."""
         k = self.mu_k * self.g * (1.0 + self.mass * self.radius**2 / self.inertia)
+        if self._slip_speed0 == 0.0:
+            return 0.0
+        if k == 0.0:
+            return math.inf
         return float(self._slip_speed0 / k)
 
     def centre_velocity(self, t):
@@ -103,5 +112,7 @@ class SphereSlipToRoll:
         x0 = np.asarray(self.x0, float)
         tt = np.minimum(t, ts)
         x = x0 + np.multiply.outer(tt, v0) + 0.5 * np.multiply.outer(tt**2, a)
+        if math.isinf(ts):          # no friction: it slides for ever, no rolling phase
+            return x
         vs = v0 + a * ts
         return x + np.multiply.outer(np.maximum(t - ts, 0.0), vs)
