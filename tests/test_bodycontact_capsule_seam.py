@@ -59,18 +59,23 @@ def _scene(kind, v0=V0, mu=0.0):
     return sc
 
 
+def _lift_off(sc, res):
+    """The run completed and the pair (any sub-pair of a split one) lifted off once: when."""
+    assert res.status == "completed", res.message
+    names = {p.name for p in group_of(sc, sc.body_pairs[0])}
+    lift = [e for e in res.events if e.kind == "lift-off" and e.contact in names]
+    assert len(lift) == 1, [(e.t, e.kind, e.contact) for e in res.events]
+    return lift[0].t
+
+
 @pytest.mark.parametrize("kind", ["sphere", "ellipsoid", "capsule", "capsule-one"])
 def test_a_ball_leaves_the_end_cap_where_a_particle_leaves_a_sphere(kind):
     sc = _scene(kind)
     res = mf.contact.simulate(sc, 0.25)
-    assert res.status == "completed", res.message
     pair = sc.body_pairs[0]
     # the crossed capsule is a split pair (its inside points, then B's end on A's
     # capsule past the seam: a "hand-over"); it leaves once, from whichever holds
-    names = {p.name for p in group_of(sc, pair)}
-    lift = [e for e in res.events if e.kind == "lift-off" and e.contact in names]
-    assert len(lift) == 1, [(e.t, e.kind, e.contact) for e in res.events]
-    t_lift = lift[0].t
+    t_lift = _lift_off(sc, res)
 
     y = res.sol(t_lift)
     oa, ob = BODY_STATES * 1, BODY_STATES * 0
@@ -138,18 +143,15 @@ def test_a_fast_ball_leaves_at_the_seam(kind, mu):
     v0, d = 2.0, 0.05
     sc = _scene(kind, v0, mu)
     res = mf.contact.simulate(sc, 0.04)
-    assert res.status == "completed", res.message
     pair = sc.body_pairs[0]
     # the split crossed capsule leaves from its inside points' sub-pair, at the edge of
     # its domain (bbgate), before B's end could take the force over
-    names = {p.name for p in group_of(sc, pair)}
-    lift = [e for e in res.events if e.kind == "lift-off" and e.contact in names]
-    assert len(lift) == 1, [(e.t, e.kind, e.contact) for e in res.events]
+    t_lift = _lift_off(sc, res)
     t_seam = d / v0 if mu == 0.0 else (v0 - math.sqrt(v0**2 - 2 * mu * G * d)) / (mu * G)
     # 1e-9 s: the seam event lies SEAM_LAG (1e-12) of the segment parameter past the seam
     # (2.5e-14 s here); the rest is the located event's tolerance.  B sticks: it does not move
-    assert lift[0].t == pytest.approx(t_seam, abs=1e-9)
-    after = res.t > lift[0].t + 1e-6
+    assert t_lift == pytest.approx(t_seam, abs=1e-9)
+    after = res.t > t_lift + 1e-6
     gaps = np.array([min(pair_gap(sc, p, yy) for p in group_of(sc, pair)) for yy in res.y[after]])
     assert gaps.size and np.all(gaps > 0.0)
     # E_diss never falls (friction's work only; 1e-11 J as above), E + E_diss holds

@@ -37,7 +37,7 @@ from multifric import scenes
 from multifric.integrator import simulate
 from multifric.recording import (
     BODY_COLORS, TRACE_COLOR, VIEWER_FOV_Y_DEG, frame_scene, sample_result)
-from multifric.snapshot import HeadlessViewer, vulkan_driver_present
+from multifric.snapshot import HeadlessViewer, viewer_unavailable_reason
 
 RATE = 240.0  # the recorder's default sample rate, Hz
 
@@ -50,13 +50,6 @@ SCENES = {
 }
 
 
-def _skip_reason():
-    if shutil.which("rerun") is None:
-        return "rerun's viewer executable is not on PATH (pip install rerun-sdk==0.41.0)"
-    if not vulkan_driver_present():
-        return ("no Vulkan driver for rerun's viewer (Debian/Ubuntu: apt-get install "
-                "mesa-vulkan-drivers; .ci/run installs it when run as root)")
-    return None
 
 
 def decode(png: bytes) -> np.ndarray:
@@ -110,7 +103,7 @@ def project(points, fr, width, height):
 
 @pytest.fixture(scope="module")
 def played(tmp_path_factory):
-    why = _skip_reason()
+    why = viewer_unavailable_reason()
     if why:
         pytest.skip(why)
     d = tmp_path_factory.mktemp("playback")
@@ -419,7 +412,7 @@ def _wait_gone(port: int, within: float) -> list:
 def test_viewer_gone_after_close():
     """close() stops the viewer process itself, not only a launcher in front of it
     (the ``rerun`` on PATH is a Python wrapper whose child is the real viewer)."""
-    why = _skip_reason()
+    why = viewer_unavailable_reason()
     if why:
         pytest.skip(why)
     with HeadlessViewer() as v:
@@ -434,7 +427,7 @@ def test_viewer_gone_after_close():
 def test_viewer_dies_with_a_killed_parent():
     """A process killed outright (SIGKILL: no ``close()``, no ``with`` exit) must not
     leave its headless viewer running: the viewer runs under PR_SET_PDEATHSIG."""
-    why = _skip_reason()
+    why = viewer_unavailable_reason()
     if why:
         pytest.skip(why)
     code = ("from multifric.snapshot import HeadlessViewer\n"

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import io
 import os
-import shutil
 import sys
 import time
 import uuid
@@ -28,19 +27,12 @@ import pytest
 from multifric import scenes
 from multifric.integrator import simulate
 from multifric.recording import BODY_COLORS, TRACE_COLOR, record_results
-from multifric.snapshot import vulkan_driver_present
+from multifric.snapshot import viewer_unavailable_reason
 
 T_SCALE = 0.5   # of the paper's durations: the sphere runs to 0.5 s, still slipping
 AT = 0.5        # s, the time of the reviewer's command
 
 
-def _skip_reason():
-    if shutil.which("rerun") is None:
-        return "rerun's viewer executable is not on PATH (pip install rerun-sdk==0.41.0)"
-    if not vulkan_driver_present():
-        return ("no Vulkan driver for rerun's viewer (Debian/Ubuntu: apt-get install "
-                "mesa-vulkan-drivers; .ci/run installs it when run as root)")
-    return None
 
 
 def _mask(img, rgb, hue_tol=12.0, s_min=0.35, v_min=0.08):
@@ -125,7 +117,7 @@ def test_snapshot_of_reproduce_sphere_rrd(reproduce_sphere_rrd, tmp_path, capsys
     (>= 30 px; measured ~220 px a view at 0.5 s), the whole viewer showing the sphere
     in each quarter of the 3-D grid (the four views painted side by side; measured
     ~10 % of each)."""
-    why = _skip_reason()
+    why = viewer_unavailable_reason()
     if why:
         pytest.skip(why)
     from multifric.cli import main
@@ -174,7 +166,7 @@ def test_snapshot_of_a_tabbed_layout(sphere_runs, tmp_path):
     """A file written before the fix (its four 3-D views in Tabs, as ``reproduce --out``
     wrote ``sphere.rrd``): every 3-D view is made the active tab before its picture, so
     each is taken (each picture shows the sphere) instead of ``View ... not found``."""
-    why = _skip_reason()
+    why = viewer_unavailable_reason()
     if why:
         pytest.skip(why)
     import rerun as rr

@@ -36,6 +36,19 @@ def _probe(name, value, where, rule):
         raise ParameterError(name, value, f"{rule} (cannot write in {where}: {why})") from None
 
 
+def _probe_creatable(name, value, path, verb, parent):
+    """Raise unless ``path`` (absent) can be made: its nearest existing ancestor is a
+    writable directory (``verb``, ``parent``: the message's words)."""
+    where = _nearest_dir(path)
+    if not os.path.isdir(where):
+        raise ParameterError(name, value, f"cannot be {verb}: {where} is a file, not a "
+                             f"directory")
+    rule = (f"{parent} must be a writable directory" if where == os.path.dirname(path)
+            else f"{parent} must be creatable: its nearest existing ancestor {where} must "
+                 f"be a writable directory")
+    _probe(name, value, where, rule)
+
+
 def _abs(name, value, what):
     try:
         path = os.fspath(value)
@@ -62,14 +75,7 @@ def check_output_file(value, name: str) -> str:
     path = _abs(name, value, "file")
     if os.path.isdir(path):
         raise ParameterError(name, value, "must be a file path; it is an existing directory")
-    where = _nearest_dir(path)
-    if not os.path.isdir(where):
-        raise ParameterError(name, value, f"cannot be written: {where} is a file, not a "
-                             f"directory")
-    rule = ("its folder must be a writable directory" if where == os.path.dirname(path)
-            else f"its folder must be creatable: the nearest existing one, {where}, must be "
-                 f"a writable directory")
-    _probe(name, value, where, rule)
+    _probe_creatable(name, value, path, "written", "its folder")
     return path
 
 
@@ -90,16 +96,9 @@ def check_output_dir(value, name: str, exist_ok: bool = True) -> str:
             raise ParameterError(name, value, "must be a directory; it is an existing file")
         if not exist_ok:
             raise ParameterError(name, value, "must not exist yet")
-        where, rule = path, "must be a writable directory"
+        _probe(name, value, path, "must be a writable directory")
     else:
-        where = _nearest_dir(path)
-        if not os.path.isdir(where):
-            raise ParameterError(name, value, f"cannot be created: {where} is a file, "
-                                 f"not a directory")
-        rule = ("its parent must be a writable directory" if where == os.path.dirname(path)
-                else f"must be creatable: its nearest existing ancestor {where} must be a "
-                     f"writable directory")
-    _probe(name, value, where, rule)
+        _probe_creatable(name, value, path, "created", "its parent")
     return path
 
 

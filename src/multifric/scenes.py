@@ -107,9 +107,6 @@ ANGLE = Rule(-360.0, 360.0)
 RESTITUTION = Rule(0.0, 1.0)
 #: a 0/1 switch
 FLAG = Rule(choices=(0.0, 1.0))
-#: the paper scenes' sphere radius r: a LENGTH, checked as ``r`` (the name the user typed;
-#: the body's own check would call it ``radius``)
-_RADIUS = Rule(1e-6, 1e3)
 #: the paper scenes' friction coefficients and law speeds: their sign is the law's rule,
 #: in its words under the same name (tests pin "eps_v=-0.001: must be > 0"); the upper
 #: bounds are checked here
@@ -189,7 +186,7 @@ RATTLEBACK = {
 # = -0.087 * 0.015 = -1.305e-3 m/s, which is what is used (derived, not read).
 SLEEPING_TOP = {
     **_common(0.01, 0.009, 1e-5),
-    "r": ParamSpec(0.01, "m", "radius of the spherical tip (a = b = c)", _RADIUS),
+    "r": ParamSpec(0.01, "m", "radius of the spherical tip (a = b = c)", LENGTH),
     "h": ParamSpec(-0.005, "m", "mass centre offset along -b1 (negative: above the tip centre) "
                    "[|h| < r]"),
     "I11": ParamSpec(5.0e-6, "kg m^2", "central moment about the symmetry axis b1", MOMENT),
@@ -201,7 +198,7 @@ SLEEPING_TOP = {
 
 SPHERE = {
     **_common(0.33, 0.3, 1e-5),
-    "r": ParamSpec(1.0, "m", "radius", _RADIUS),
+    "r": ParamSpec(1.0, "m", "radius", LENGTH),
     "h": ParamSpec(0.0, "m", "mass-centre offset from the centre along -b1 [|h| < r]"),
     "I11": ParamSpec(0.4, "kg m^2", "central moment", MOMENT),
     "I22": ParamSpec(0.4, "kg m^2", "central moment", MOMENT),

@@ -57,11 +57,11 @@ __all__ = [
     "HeadlessViewer",
     "recording_time_range",
     "parse_times",
-    "check_out_dir",
     "check_viewer_url",
     "snapshot",
     "free_port",
     "vulkan_driver_present",
+    "viewer_unavailable_reason",
 ]
 
 #: Seconds allowed for the viewer to start and answer, and for a file to load.
@@ -81,6 +81,18 @@ def free_port() -> int:
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def viewer_unavailable_reason():
+    """Why rerun's headless viewer cannot run here (a sentence), or None when it can:
+    its executable must be on PATH and a Vulkan driver present."""
+    import shutil
+    if shutil.which("rerun") is None:
+        return "rerun's viewer executable is not on PATH (pip install rerun-sdk==0.41.0)"
+    if not vulkan_driver_present():
+        return ("no Vulkan driver for rerun's viewer (Debian/Ubuntu: apt-get install "
+                "mesa-vulkan-drivers; .ci/run installs it when run as root)")
+    return None
 
 
 def vulkan_driver_present() -> bool:
@@ -180,22 +192,6 @@ def parse_times(text: str, t_range=None):
                 raise ParameterError("--at", t, f"is outside the recording: "
                                      f"its sim_time runs from {t0:g} to {t1:g} s")
     return ts
-
-
-def check_out_dir(out, name: str = "--out") -> str:
-    """Check that pictures can be written under ``out``; return its absolute path.
-
-    :func:`multifric.io.check_output_dir`: an existing writable directory, or a
-    path whose nearest existing ancestor is one (tried, not read from permission
-    bits); nothing is created.
-
-    Raises
-    ------
-    ParameterError
-        Named ``name`` (the CLI's option), with the value and the rule broken.
-    """
-    from .io import check_output_dir
-    return check_output_dir(out, name)
 
 
 #: URL schemes of rerun's viewer, as ``rerun.experimental.ViewerClient.connect`` takes them
@@ -588,7 +584,7 @@ def snapshot(path, times, out, max_size: int = None, size=WINDOW_SIZE,
         Times on ``sim_time``, s, inside the recording.
     out : str or path
         Output directory (created with the first picture; checked before any viewer
-        starts, :func:`check_out_dir`).  Files ``<stem>_3d_t<t>.png`` (one per
+        starts, :func:`multifric.io.check_output_dir`).  Files ``<stem>_3d_t<t>.png`` (one per
         3-D view; ``<stem>_3d-<view>_t<t>.png`` when there are several) and
         ``<stem>_viewer_t<t>.png``, each written atomically.
     max_size : int, optional
@@ -618,7 +614,8 @@ def snapshot(path, times, out, max_size: int = None, size=WINDOW_SIZE,
     if max_size is not None and not (isinstance(max_size, int) and max_size > 0):
         raise ParameterError("max_size", max_size, "must be a whole number of pixels > 0")
     # named as the CLI's options (as parse_times names --at): multifric snapshot's checks
-    check_out_dir(out, "--out")
+    from .io import check_output_dir
+    check_output_dir(out, "--out")
     if url is not None:
         url = check_viewer_url(url, "--viewer")
     stem = os.path.splitext(os.path.basename(os.fspath(path)))[0]

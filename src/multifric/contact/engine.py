@@ -230,9 +230,11 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
         "too many events" or "failed"; never raises for a physical stop.
     """
     if not isinstance(scene, ContactScene):
-        raise ParameterError("scene", type(scene).__name__, "must be a multifric.contact.ContactScene" + (
-            " (a multifric.Scene runs with multifric.simulate)"
-            if type(scene).__name__ == "Scene" else f", not {type(scene).__name__}"))
+        raise ParameterError("scene", type(scene).__name__,
+                             "must be a multifric.contact.ContactScene" + (
+                                 " (a multifric.Scene runs with multifric.simulate)"
+                                 if type(scene).__name__ == "Scene"
+                                 else f", not {type(scene).__name__}"))
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
         raise ParameterError("t_end", t_end, "must be a finite number > 0")
     rtol = check_rtol("rtol", rtol)
@@ -362,8 +364,9 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 continue
             if kind == "bbseam":        # a closed capsule pair's closest point passed a
                 # segment end: the forces jump with the bias; the same mode on the new
-                # branch unless a contact would pull or leave its cone there
-                model.bb_lock = _isl.seam_locks(model, y)
+                # branch unless a contact would pull or leave its cone there (no lock: the
+                # branches of y, SEAM_LAG past the seam; the next segment holds them)
+                model.bb_lock = {}
                 p = scene.body_pairs[k_or_b - len(scene.pairs)]
                 if not _isl.seam_mode_holds(model, (p.a, p.b), y):
                     y = _isl.island_event(model, law, y, t, res, (kind, k_or_b), (p.a, p.b),
@@ -372,7 +375,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             if kind == "bbgate" and model.phase[k_or_b] == OPEN:
                 continue                # (opened by another event at this instant)
             if kind == "bbgate":        # the mode search on the new domain's branches
-                model.bb_lock = _isl.seam_locks(model, y)
+                model.bb_lock = {}
             if kind.startswith("bb"):   # a closed body pair's lift-off, cone or slip stop
                 p = scene.body_pairs[k_or_b - len(scene.pairs)]
                 y = _isl.island_event(model, law, y, t, res, (kind, k_or_b), (p.a, p.b),

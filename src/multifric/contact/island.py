@@ -361,6 +361,15 @@ def normal_acc(ik, sol, key) -> float:
     return float(r.n @ (r.J @ sol.udot)) + r.bias_n
 
 
+def closed_forces_hold(ik, sol, ftol) -> bool:
+    """Every closed contact of ``sol`` pushes (``tau1 >= -ftol``) and every sticking one is
+    inside its mu_s cone (``mu_s tau1 - |tau_t| >= -ftol``); ``ftol`` N (or N s)."""
+    for k, ph, _ in sol.closed:
+        if sol.tau[k][0] < -ftol or (ph == STICK and _margin(ik, sol, k) < -ftol):
+            return False
+    return True
+
+
 def _margin(ik, sol, key):
     t = sol.tau[key]
     ph = dict((k, p) for k, p, e in sol.closed)[key]
@@ -512,16 +521,7 @@ def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
             if e.status == "painleve":
                 painleve = painleve or e
             continue
-        sc = sol.scale
-        ok = True
-        for k, p, e in closed:
-            t_ = sol.tau[k]
-            if t_[0] < -tol.force * sc:
-                ok = False
-            mu = vk.rows[k].law.mu_s
-            if p == STICK and math.isfinite(mu) and mu * t_[0] - math.hypot(t_[1], t_[2]) < \
-                    -tol.force * sc:
-                ok = False
+        ok = closed_forces_hold(vk, sol, tol.force * sol.scale)
         for k in cand:
             if phases[k][0] == OPEN and normal_acc(vk, sol, k) < -atol:
                 ok = False
@@ -728,7 +728,8 @@ def _closed_of(model, ik, keys):
 
 def island_solve(model, bodies, y):
     """(IslandKin, IslandSolution) of an island in the current mode (cached per state)."""
-    key = (bodies, y.tobytes(), model.phase.tobytes(), tuple(sorted(model.bb_lock.items())))
+    # model.bb_lock is replaced, never mutated (seam_locks): compared by identity first
+    key = (bodies, y.tobytes(), model.phase.tobytes(), model.bb_lock)
     c = getattr(model, "_isl_cache", None)
     if c is not None and c[0] == key:
         return c[1]
@@ -881,7 +882,8 @@ SEAM_LAG = 1e-12
 def seam_locks(model, y):
     """``j -> branch`` at ``y`` of each closed capsule pair that has one: :func:`bb_row`
     continues that branch until the segment ends (set by the engine at every segment's
-    start and at each ``bbseam`` and ``bbgate``).  A split pair's gated sub-pair leaves its
+    start; at ``bbseam`` and ``bbgate`` the engine clears it, so that the mode is checked
+    on the branches of the state there, the new ones).  A split pair's gated sub-pair leaves its
     domain where its branch changes (the inside points' sub-pair where a segment's closest
     point reaches its end): held, its force is smooth up to ``bbgate``, SEAM_LAG past,
     where the owner of the new domain takes the force over."""
@@ -912,11 +914,7 @@ def seam_mode_holds(model, bodies, y) -> bool:
         ik, sol = island_solve(model, isl, y)
     except SimulationError:
         return False
-    ftol = model.tol.force * sol.scale
-    for k, ph, _ in sol.closed:
-        if sol.tau[k][0] < -ftol or (ph == STICK and _margin(ik, sol, k) < -ftol):
-            return False
-    return True
+    return closed_forces_hold(ik, sol, model.tol.force * sol.scale)
 
 
 def seam_events(model, y, add):
