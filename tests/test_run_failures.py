@@ -202,3 +202,37 @@ def test_start_with_negative_normal_force_reports_contact_lost_at_zero():
     assert res.tau[0, 0, 0] < 0      # the start really has tau1 < 0 (-19.5 N)
     assert res.status == "contact lost"
     assert res.t_final == 0.0
+
+
+def test_lopsided_inertia_nan_names_the_inertia():
+    """I11 = 1e-18 beside 0.4 kg m^2 (in range, the triangle inequality holds in double
+    precision) makes eq. 28 singular to working precision: the run ends "nan" at once and
+    its message says why, naming the body and its principal moments."""
+    res = mf.simulate(build("sphere", I11=1e-18), 1.0)
+    assert res.status == "nan"
+    assert "body 0: principal moments 1e-18 to 0.4 kg m^2" in res.message
+    assert "ill-conditioned" in res.message
+    # the default sphere gives no such note when a run fails for another reason
+    from multifric.plugin import inertia_notes
+    assert inertia_notes([p.body for p in build("sphere").placements]) == ""
+
+
+def test_stiff_lopsided_sphere_explicit_hint_and_radau_balance():
+    """I11 = 1e-9: the continuous law's slope mu N / eps_v over an axis of 1e-9 kg m^2 is
+    stiff (explicit steps of ~1e-8 s).  DOP853c stops at max_steps and its message points
+    to Radau5c; Radau5c finishes with friction's work balancing the energy and the
+    sticking force inside the cone."""
+    sc = build("sphere", I11=1e-9)
+    res = mf.simulate(sc, 1.0, max_steps=2000)
+    assert res.status == "max steps"
+    assert "method='Radau5c'" in res.message and "mean step" in res.message
+    res = mf.simulate(sc, 1.0, method="Radau5c", rtol=1e-10, atol=1e-10)
+    assert res.status == "completed" and res.t_final == 1.0
+    total = res.energy + res.E_diss
+    # 1e-8 of the initial 32 J: the run's own drift is 1e-11 relative at rtol 1e-10;
+    # 1e-8 leaves room for the stiff solver's error control across 4 events
+    assert np.max(np.abs(total - total[0])) <= 1e-8 * abs(total[0])
+    assert np.all(np.diff(res.E_diss) >= -1e-12)   # friction never does positive work
+    assert any(e.kind == "stick" for e in res.events)
+    # 1e-6: the located events bracket the cone boundary to event_tol
+    assert res.max_cone_ratio <= 1.0 + 1e-6

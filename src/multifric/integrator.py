@@ -49,6 +49,10 @@ from .scene import Scene
 
 __all__ = ["simulate", "METHODS"]
 
+#: the explicit methods, whose step size a stiff problem limits by stability
+_EXPLICIT = ("DOP853", "RK45", "RK23", "DOP853c")
+
+
 class _Methods(Mapping):
     """:data:`METHODS`: name -> solver class.  scipy's classes (and the guarded ones
     built on them) are imported on first look-up, so a run of the compiled solvers
@@ -347,6 +351,7 @@ class _Engine:
                  progress):
         self.system = system
         self.cls = METHODS[method]
+        self.method = method
         self.rtol, self.atol, self.max_step = rtol, atol, max_step
         self.max_steps, self.event_tol, self.substeps = max_steps, event_tol, substeps
         self.progress = progress
@@ -454,6 +459,10 @@ class _Engine:
                     if self.steps >= self.max_steps:
                         self.status = "max steps"
                         self.message = f"stopped after max_steps={self.max_steps} steps at t={solver.t:.6g} s"
+                        if self.method in _EXPLICIT and self.steps > 0:
+                            self.message += (f"; mean step {solver.t / self.steps:.2g} s: if "
+                                             "the problem is stiff, method='Radau5c' "
+                                             "(--method Radau5c) takes far fewer steps")
                         seg.t1 = solver.t
                         return self._finish(wall0)
                     with warnings.catch_warnings():
@@ -469,7 +478,9 @@ class _Engine:
                     t_old, t_new = solver.t_old, solver.t
                     if not np.all(np.isfinite(solver.y)):
                         self.status = "nan"
-                        self.message = f"non-finite state at t={t_new:.6g} s"
+                        from .plugin import inertia_notes
+                        self.message = (f"non-finite state at t={t_new:.6g} s"
+                                        + inertia_notes(sysm.bodies))
                         seg.t1 = t_old
                         return self._finish(wall0)
                     dense = solver.dense_output()
@@ -499,9 +510,11 @@ class _Engine:
             self.status = e.status
             tt = seg.pieces[-1][1] if (seg and seg.pieces) else (seg.t0 if seg else 0.0)
             self.message = f"{e} near t={tt:.6g} s"
-            if e.status == "nan" and seg and seg.pieces:  # say so if a body lies degenerate
-                from .plugin import pose_notes
-                self.message += pose_notes(sysm.bodies, np.asarray(seg.pieces[-1][2](tt)))
+            if e.status == "nan":   # say so if a body lies degenerate or its inertia is
+                from .plugin import inertia_notes, pose_notes
+                if seg and seg.pieces:
+                    self.message += pose_notes(sysm.bodies, np.asarray(seg.pieces[-1][2](tt)))
+                self.message += inertia_notes(sysm.bodies)
             if seg is not None:
                 seg.t1 = tt
         except KeyboardInterrupt:

@@ -263,6 +263,28 @@ def _load(cls, what, make):
     return info
 
 
+#: smallest principal moment over the largest below which a non-finite run is blamed on
+#: the inertia: eq. 28's W then spans more than 1e8, and double-precision round-off
+#: (2.2e-16) in the elimination grows past 1e-8 of the angular accelerations
+LOPSIDED_INERTIA = 1e-8
+
+
+def inertia_notes(bodies) -> str:
+    """``"; " + reasons`` why the bodies' inertias make eq. 28 ill-conditioned, or "".
+
+    Used with :func:`pose_notes` to explain a run that stopped with non-finite values.
+    """
+    import numpy as np
+    notes = []
+    for i, b in enumerate(bodies):
+        lam = np.linalg.eigvalsh(np.asarray(b.inertia, dtype=float))
+        if lam[-1] > 0 and lam[0] < LOPSIDED_INERTIA * lam[-1]:
+            notes.append(f"body {i}: principal moments {lam[0]:.3g} to {lam[-1]:.3g} kg m^2 "
+                         f"(ratio {lam[0] / lam[-1]:.2g} < {LOPSIDED_INERTIA:g}): eq. 28 is "
+                         "ill-conditioned in double precision")
+    return "".join(f"; {n}" for n in notes)
+
+
 def pose_notes(bodies, y) -> str:
     """``"; " + reasons`` why the bodies' poses at state ``y`` are degenerate contacts, or "".
 

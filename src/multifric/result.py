@@ -37,6 +37,7 @@ class Event:
     kind: str
 
     def to_dict(self):
+        """The event as a JSON-ready dict: ``t`` (s), ``contact``, ``from``, ``to``, ``kind``."""
         return {"t": self.t, "contact": self.contact, "from": self.from_phase,
                 "to": self.to_phase, "kind": self.kind}
 
@@ -382,6 +383,20 @@ class Result:
         return d
 
     def to_json(self, path=None, **kw) -> str:
+        """:meth:`summary` as JSON text; written atomically to ``path`` when given.
+
+        Parameters
+        ----------
+        path : str or path-like, optional
+            File to write (replaced whole: a failed write leaves no partial file).
+        **kw
+            Passed to :func:`json.dumps` (``indent=2`` is set).
+
+        Returns
+        -------
+        str
+            The JSON text.
+        """
         s = json.dumps(self.summary(), indent=2, **kw)
         if path is not None:
             from .io import atomic_write_text

@@ -32,6 +32,30 @@ class ImpactLaw:
     name = "impact-law"
 
     def resolve(self, scene, b, bk, cks, cand, tol):
+        """The velocity jump of body ``b`` at an impact.
+
+        Parameters
+        ----------
+        scene : ContactScene
+        b : int
+            Body index.
+        bk : list of int
+            The body's pair indices.
+        cks : dict
+            Contact kinematics per pair index at the impact instant.
+        cand : list of int
+            Pairs closed or closing at the impact.
+        tol : Tolerances
+
+        Returns
+        -------
+        u_plus : ndarray (6,)
+            Post-impact speeds (v in m/s, w in rad/s).
+        phases : dict
+            ``{k: (phase, e)}`` per candidate pair after the impact.
+        impulses : dict
+            ``{k: ndarray (3,)}`` impulse per pair, N s, on (n, t1, t2).
+        """
         raise NotImplementedError
 
 
@@ -41,6 +65,7 @@ class InelasticCoulomb(ImpactLaw):
     name = "inelastic-coulomb"
 
     def resolve(self, scene, b, bk, cks, cand, tol):
+        """See :meth:`ImpactLaw.resolve`; the mode search of the module doc."""
         phases = {}
         for k in cand:
             law = scene.pairs[k].law

@@ -29,6 +29,8 @@ class ContactEvent:
     info: dict = field(default_factory=dict)
 
     def to_dict(self):
+        """The event as a JSON-ready dict: ``t`` (s), ``kind``, ``contact``, ``body``,
+        ``surface`` and the entries of ``info``."""
         return {"t": self.t, "kind": self.kind, "contact": self.contact, "body": self.body,
                 "surface": self.surface, **{k: v for k, v in self.info.items()}}
 
@@ -142,6 +144,9 @@ class ContactResult:
         return self.contacts.index(contact)
 
     def events_of(self, kind: str, contact: str = None):
+        """The events of one ``kind`` (``lift-off``, ``touch-down``, ``impact``, ``stick``,
+        ``slip``, ...), in time order; only those of ``contact`` (``body/part@plane``) when
+        given."""
         return [e for e in self.events if e.kind == kind and (contact is None or e.contact == contact)]
 
     @property
@@ -161,6 +166,9 @@ class ContactResult:
         return float(np.max(np.abs(tot - tot[0])) / ref)
 
     def summary(self) -> dict:
+        """The run's figures as a JSON-ready dict: status, message, ``t_final`` (s), cost
+        (``nfev``, ``steps``, ``n_events``, ``wall_s`` in s), ``energy_drift`` (relative),
+        ``E_diss`` (J, friction's and impacts' dissipated work at the end) and the events."""
         return {"scene": self.scene.name, "status": self.status, "message": self.message,
                 "t_final": self.t_final, "nfev": self.nfev, "steps": self.steps,
                 "n_events": self.n_events, "wall_s": self.wall_s,
@@ -168,6 +176,7 @@ class ContactResult:
                 "events": [e.to_dict() for e in self.events]}
 
     def report(self) -> str:
+        """A readable multi-line report: status, cost, energy balance, the first 40 events."""
         lines = [f"{self.scene.name}: {self.status} at t = {self.t_final:.6g} s"
                  + (f" ({self.message})" if self.message else ""),
                  f"  cost: nfev {self.nfev:,}  steps {self.steps:,}  events {self.n_events}  "
@@ -180,9 +189,14 @@ class ContactResult:
             lines.append(f"  ... {len(self.events) - 40} more events")
         return "\n".join(lines)
 
-    def to_json(self, path):
-        with open(path, "w") as f:
-            json.dump(self.summary(), f, indent=1, default=float)
+    def to_json(self, path=None) -> str:
+        """:meth:`summary` as JSON text; written atomically to ``path`` when given
+        (replaced whole: a failed write leaves no partial file)."""
+        s = json.dumps(self.summary(), indent=1, default=float)
+        if path is not None:
+            from ..io import atomic_write_text
+            atomic_write_text(path, s + "\n")
+        return s
 
     def __repr__(self):
         return (f"ContactResult({self.scene.name!r}, status={self.status!r}, t_final="

@@ -193,6 +193,7 @@ class ContactScene:
         return body
 
     def plane(self, name: str) -> Plane:
+        """The plane called ``name``; ParameterError (listing the planes) if none is."""
         for p in self.planes:
             if p.name == name:
                 return p
@@ -233,12 +234,16 @@ class ContactScene:
         return hit
 
     def pair(self, name: str) -> Pair:
+        """The contact pair called ``name`` (``body/part@plane``); ParameterError if none is."""
         for p in self.pairs:
             if p.name == name:
                 return p
         raise ParameterError("pair", name, "no such contact pair")
 
     def initial_state(self) -> np.ndarray:
+        """The initial state, shape (13 nb + 1,): per body x (3, world, m), q (4, unit
+        quaternion body -> world), v (3, world, m/s), omega (3, body frame, rad/s), as in the
+        module docstring's layout, then E_diss = 0 (J)."""
         return np.concatenate(self._init + [np.zeros(1)])
 
     @property
