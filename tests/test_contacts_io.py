@@ -130,10 +130,12 @@ def test_result_histories_shapes_and_events_named():
     assert "nfev" in res.report()
 
 
-def test_painleve_rod_is_a_clear_stop():
+def test_painleve_rod_is_resolved_by_a_tangential_impact():
     # A thin rod leaning at 45 deg on its lower end, sliding: the normal-acceleration
     # coefficient is (1/m)(1 + 3 cos^2 - 3 mu sin cos) for one sliding direction, so a
     # consistent normal force exists iff mu < (1 + 3 cos^2)/(3 sin cos) = 5/3 at 45 deg.
+    # Beyond it the run used to stop "painleve" at t = 0; it now takes the sticking
+    # impulse (tests/test_contacts_painleve.py checks its value) and goes on.
     def run(mu, v):
         sc = ContactScene()
         sc.add_plane("ground")
@@ -144,8 +146,9 @@ def test_painleve_rod_is_a_clear_stop():
         sc.add(rod, orientation=C, resting_on="ground", velocity=(0.0, v, 0.0),
                law=Coulomb(mu, mu))
         return mf.contact.simulate(sc, 0.01)
-    st = {(mu, v): run(mu, v).status for mu in (1.5, 1.9) for v in (-1.0, 1.0)}
-    assert st[(1.5, -1.0)] == st[(1.5, 1.0)] == "completed"
-    assert sorted([st[(1.9, -1.0)], st[(1.9, 1.0)]]) == ["completed", "painleve"]
-    res = run(1.9, -1.0) if st[(1.9, -1.0)] == "painleve" else run(1.9, 1.0)
-    assert "Painleve" in res.message and "\n" not in res.message
+    runs = {(mu, v): run(mu, v) for mu in (1.5, 1.9) for v in (-1.0, 1.0)}
+    assert all(r.status == "completed" for r in runs.values())
+    hit = {key for key, r in runs.items() if r.events_of("tangential impact")}
+    assert len(hit) == 1 and next(iter(hit))[0] == 1.9      # one direction, only past 5/3
+    ev = runs[next(iter(hit))].events_of("tangential impact")[0]
+    assert ev.t == 0.0 and "Painleve" in ev.info["resolves"] and "\n" not in ev.info["resolves"]

@@ -48,7 +48,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import ParameterError, SimulationError, check_positive, check_rtol
-from .impact import InelasticCoulomb  # noqa: F401
+from .impact import InelasticCoulomb
 from .impacts import law_of_scene, make as make_impact
 from .bodycontact import bb_event_gap, bb_impact, bb_kin, gate_out
 from . import island as _isl    # issue 10: persistent body-body contact (islands)
@@ -691,8 +691,19 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
         r = _torque_cause(model, b, y, cks, cand, cause)
         if r == "rereferenced":
             return y
-    new, sol = find_mode(scene, b, bk, cks, cand, phases, tol, "acc", prefer_open,
-                         tq=model.tq(b, cks))
+    try:
+        new, sol = find_mode(scene, b, bk, cks, cand, phases, tol, "acc", prefer_open,
+                             tq=model.tq(b, cks))
+    except SimulationError as err:
+        # the Painleve paradox: no consistent force at the acceleration level (a slip
+        # with A_nn <= 0); resolved, where possible, by a tangential impact (once)
+        if err.status not in JAM_STATUSES or (cause and cause[0] == "tangential"):
+            raise
+        y2 = tangential_impact(model, b, bk, cks, cand, y, t, res, err)
+        if y2 is None:
+            raise
+        return _event_at(model, law, b, y2, t, res, cause=("tangential", b), initial=initial,
+                         island_ok=False)
     if model.has_tq:
         new, sol = _torque_modes(model, b, bk, cks, cand, phases, new, sol, prefer_open)
     for k in model.body_pairs[b]:
@@ -732,6 +743,65 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
                 if n and (a != n or initial):
                     res.events.append(ContactEvent(t, f"{nm}-{PHASE_NAMES[n]}", pair.name, body.name,
                                                    pair.plane.name, {}))
+    return y
+
+
+#: mode-search failures a tangential impact may resolve (Painleve: a slip whose normal
+#: compliance A_nn <= 0, or no open / stick / slip assignment consistent)
+JAM_STATUSES = ("painleve", "no consistent mode")
+
+
+def tangential_impact(model, b, bk, cks, cand, y, t, res, err):
+    """``y`` after a tangential impact of body ``b`` at its closed contacts, or None.
+
+    The Painleve paradox (Painleve 1895; Genot & Brogliato 1999; Stewart 1997): a
+    contact slipping with friction whose normal compliance ``A_nn`` (1/kg) is <= 0 has
+    no consistent force at the acceleration level.  Rigid-body dynamics then admits an
+    impulse with no approach speed (an "impact without collision"): the perfectly
+    inelastic Coulomb impact of :class:`InelasticCoulomb` at the velocity level, with
+    every slipping candidate started sticking.  For the classical rod its sticking
+    impulse ``P = -D^-1 v`` (``D`` the contact's 3x3 Delassus matrix, ``v`` the slip
+    velocity) has ``P_n > 0`` and lies in the cone ``|P_t| <= mu P_n`` exactly when
+    ``A_nn <= 0`` along the slip, so the impulse exists where the forces do not.  A
+    sticking end loses ``1/2 v . D^-1 v >= 0`` J.
+
+    Returns None (and the caller keeps ``err``) when no contact slips with friction, or
+    when the velocity-level search gives no normal impulse (nothing to resolve).  The
+    event ``tangential impact`` carries the impulse (N s on (n, t1, t2)), the phase it
+    ends in, the energy lost (J) and the acceleration-level failure it resolved.
+    """
+    scene, tol = model.scene, model.tol
+    slipping = [k for k in cand if scene.pairs[k].law.mu_k > 0
+                and float(np.linalg.norm(cks[k].vt)) > tol.v]
+    if not slipping:
+        return None
+    try:
+        u_plus, ph_v, imp = InelasticCoulomb().resolve(scene, b, bk, cks, cand, tol)
+    except SimulationError:
+        return None
+    body = scene.bodies[b]
+    vmax = max(float(np.linalg.norm(cks[k].vc)) for k in cand)
+    pmin = 1e-9 * body.mass * max(vmax, tol.v)       # N s: below it, no impulse at all
+    hit = [k for k in imp if float(imp[k][0]) > pmin]
+    if not hit:
+        return None
+    y = y.copy()
+    o = BODY_STATES * b
+    E0 = energy(scene, y)
+    y[o + 7:o + 10] = u_plus[:3]
+    y[o + 10:o + 13] = bk.R.T @ u_plus[3:]
+    dE = E0 - energy(scene, y)
+    if dE < -1e-9 * max(abs(E0), kinetic_energy(scene, y), 1e-300):
+        raise SimulationError("impact", f"tangential impact created energy {-dE:.3g} J")
+    y[-1] += dE
+    for k in hit:
+        pair = scene.pairs[k]
+        res.events.append(ContactEvent(t, "tangential impact", pair.name, body.name,
+                                       pair.plane.name,
+                                       {"impulse": imp[k].tolist(),
+                                        "through": PHASE_NAMES[ph_v[k][0]],
+                                        "slip_speed": float(np.linalg.norm(cks[k].vt)),
+                                        "energy_lost": dE, "resolves": str(err)}))
     return y
 
 

@@ -105,8 +105,9 @@ class ContactResult:
                 tqs.append(tq)
                 phs.append([PHASE_NAMES[int(p)] for p in phase[:nc]])
                 Es.append(energy(sc, yi))
-        self.t = np.array(ts)
-        self.y = np.array(ys)
+        self.t = np.array(ts, float)
+        # (n samples, 13 nb + 1) even with none (a run stopped at its start event)
+        self.y = np.array(ys, float).reshape(len(ts), BODY_STATES * sc.nb + 1)
         # (n samples, nc contacts) even with no contacts (reshape(-1, 0) is ambiguous)
         self.gap = np.array(gaps, float).reshape(len(ts), nc)
         self.tau = np.array(taus, float).reshape(len(ts), nc, 3)
@@ -114,8 +115,8 @@ class ContactResult:
         self.closed = self.phase != "open"
         self.slip_speed = np.array(sls, float).reshape(len(ts), nc)
         self.torque = np.array(tqs, float).reshape(len(ts), nc, 3)
-        self.E = np.array(Es)
-        self.E_diss = self.y[:, -1] if self.y.size else np.zeros(0)
+        self.E = np.array(Es, float)
+        self.E_diss = self.y[:, -1]
         self.t_final = float(t_final) if not self.t.size else float(self.t[-1])
         # issue 10: body pairs' forces (N, on (n, t1, t2), on body A) and phases per sample
         from .island import bb_history
@@ -153,6 +154,8 @@ class ContactResult:
     def energy_drift(self) -> float:
         """max |E + E_diss - (E + E_diss)(0)| / max(|E(0)|, max |E|, max kinetic energy), -."""
         tot = self.E + self.E_diss
+        if not tot.size:        # no samples: a run stopped at its start event
+            return 0.0
         # the largest kinetic energy too: a body falling from the origin has E = 0 throughout
         # (potential and kinetic cancel), and a drift relative to |E| alone would be round-off
         # over round-off
@@ -172,7 +175,8 @@ class ContactResult:
         return {"scene": self.scene.name, "status": self.status, "message": self.message,
                 "t_final": self.t_final, "nfev": self.nfev, "steps": self.steps,
                 "n_events": self.n_events, "wall_s": self.wall_s,
-                "energy_drift": self.energy_drift, "E_diss": float(self.E_diss[-1]),
+                "energy_drift": self.energy_drift,
+                "E_diss": float(self.E_diss[-1]) if self.E_diss.size else 0.0,
                 "events": [e.to_dict() for e in self.events]}
 
     def report(self) -> str:
@@ -181,8 +185,9 @@ class ContactResult:
                  + (f" ({self.message})" if self.message else ""),
                  f"  cost: nfev {self.nfev:,}  steps {self.steps:,}  events {self.n_events}  "
                  f"wall {self.wall_s:.3f} s",
-                 f"  energy: E + E_diss drift {self.energy_drift:.2e} (relative), "
-                 f"E_diss {self.E_diss[-1]:.6g} J"]
+                 (f"  energy: E + E_diss drift {self.energy_drift:.2e} (relative), "
+                  f"E_diss {self.E_diss[-1]:.6g} J" if self.t.size
+                  else "  no samples: the run stopped at its start")]
         for e in self.events[:40]:
             lines.append(f"  t = {e.t:.9f} s  {e.kind:<10} {e.contact}")
         if len(self.events) > 40:
