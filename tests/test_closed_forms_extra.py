@@ -371,6 +371,20 @@ def test_weighted_ball_rocks_with_the_exact_large_amplitude_period(engine, rolli
 EL = dict(M=1.0, a=0.04, b=0.1, c=0.07, th0=0.4)
 
 
+@pytest.mark.parametrize("rolling", [True, False])
+def test_rocking_quadratures_reduce_to_the_small_amplitude_frequencies(rolling):
+    # the helpers' check, no engine: at 1e-4 rad the energy integral gives the textbook
+    # omega^2 = M g h / (I + M (r - h)^2) (or M g h / I), M g (b^2/a - a) / (I33 + M a^2)
+    # (or / I33); the amplitude correction is O(th0^2) (measured 1.7e-9 .. 6e-8)
+    c1 = cf.eccentric_sphere_rocking(WB["M"], WB["r"], WB["h"], WB["I"], 1e-4, G, rolling)
+    EL_I33 = EL["M"] * (EL["a"] ** 2 + EL["b"] ** 2) / 5
+    c2 = cf.ellipsoid_rocking(EL["M"], EL["a"], EL["b"], EL_I33, 1e-4, G, rolling)
+    for c in (c1, c2):
+        assert c["period"] == pytest.approx(c["period_small"], rel=2e-7)
+
+
+
+
 @pytest.mark.parametrize("engine, rolling", [("contact", True), ("contact", False),
                                              ("paper", True), ("paper", False)])
 def test_ellipsoid_rocks_with_the_exact_large_amplitude_period(engine, rolling):
