@@ -30,8 +30,11 @@ motions with constant accelerations are polynomials that DOP853 integrates to ro
 so 1e-9 relative leaves ~6 digits of margin over the measured 1e-16..1e-12; periods and
 precession rates come from event-like root searches on dense output over ~2 periods of a
 nonlinear motion, where the global integration error (measured 1e-12..1e-10) is the limit
-and 1e-8 relative is asserted.  Two tests are ``xfail(strict=True)``: real disagreements
-with the closed form, diagnosed in their docstrings.
+and 1e-8 relative is asserted.  Two tests found real disagreements with the closed form,
+diagnosed in their docstrings and since fixed: the rolling ball into a rough cushion
+(``impacts/_body.py``: one striking contact takes the law's one-contact impulse) and the
+bouncing ball without the Zeno guard (``engine._event_at``: a contact closing with a
+normal speed below ``Tolerances.v`` has it removed).
 """
 
 import math
@@ -592,12 +595,6 @@ def test_ball_in_flight_into_a_rough_wall_takes_stronges_sticking_impulse(e):
     assert math.hypot(P[1], P[2]) == pytest.approx(c["P_t"], rel=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "a ball ROLLING into a rough cushion takes (1 + e) times Stronge's sticking impulse: "
-    "the idle floor contact makes it a 'several contacts' impact, whose Poisson restitution "
-    "scales the friction impulse too (impacts/_body.py resolve_body); measured P_t = "
-    "0.114286 N s (e = 1) and 0.085714 (e = 0.5) vs 2/7 M v0 = 0.057143, flight 0.1165 s vs "
-    "0.0582 s"))
 @pytest.mark.parametrize("e", [1.0, 0.5])
 def test_ball_rolling_into_a_rough_cushion_takes_stronges_sticking_impulse(e):
     """Rolling at v0 into a wall with mu = 0.3 at the centre's height (a billiard cushion).
@@ -608,8 +605,9 @@ def test_ball_rolling_into_a_rough_cushion_takes_stronges_sticking_impulse(e):
     compression (after 0.19 of the 0.2 N s compression impulse) and the contact stays stuck
     (``K_tn = 0``): upward impulse ``v0 / K_t = 2/7 M v0``; the ball leaves the floor at 2/7
     v0 and lands ``2 P_t / (M g)`` later.  The same ball in flight gets exactly that (test
-    above).  On the floor the candidates are two, and ``impacts/_body.py::resolve_body``
-    takes the "several contacts" branch: compression = the inelastic Coulomb impact (right:
+    above).  On the floor the candidates are two; ``impacts/_body.py::resolve_body`` took
+    the "several contacts" branch (fixed: one striking contact that drives no touching one
+    in takes the law's one-contact impulse): compression = the inelastic Coulomb impact (right:
     2/7 M v0), restitution = ``e_n`` times every compression impulse *including the
     friction part*, so a contact that stuck gets ``(1 + e_n)`` times its sticking impulse
     and leaves the wall slipping upward at ``e_n v0``: a tangential restitution ``e_t =
@@ -659,10 +657,6 @@ def test_bouncing_ball_without_the_zeno_guard_passes_the_accumulation_point():
     assert res.E_diss[-1] == pytest.approx(sc.params["M"] * G * sc.params["h0"], rel=1e-8)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "v_rest = 0: the contact closes with the last rebound's separating speed 7.9e-9 m/s "
-    "(below Tolerances.v) left in; the 'closed' ball floats off at that speed carrying M g: "
-    "gap 1.47e-7 m after 20 s (Tolerances.gap 1e-9), E_diss falls by 1.4e-6 J"))
 def test_bouncing_ball_without_the_zeno_guard_rests_on_the_ground():
     """Closed form: after t_inf the ball rests, gap 0, speed 0, E_diss = M g h0 for ever.
 
@@ -672,7 +666,9 @@ def test_bouncing_ball_without_the_zeno_guard_rests_on_the_ground():
     (``_zero_slip_body`` removes only the tangential slip of a contact entering stick; the
     Zeno guard's inelastic impact would have zeroed it).  Sticking holds the normal
     *acceleration* at 0, so the ball moves up at 7.9e-9 m/s with the contact closed and
-    ``tau1 = M g``; the gap grows linearly and nothing ever reopens or re-closes it.
+    ``tau1 = M g``; the gap grew linearly and nothing ever reopened or re-closed it
+    (fixed: a contact closing with a normal speed has it removed by the least-energy
+    impulse of ``engine._zero_slip_body``, its energy to E_diss).
     """
     sc, res = _zeno_off(20.0)
     assert res.status == "completed"

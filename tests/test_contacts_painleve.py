@@ -138,3 +138,77 @@ def test_a_run_stopped_at_its_start_reports_cleanly():
     assert res.y.shape == (0, 14) and res.E.shape == (0,)
     assert "no samples" in res.report()
     assert res.summary()["E_diss"] == 0.0 and res.energy_drift == 0.0
+
+
+# ---- an island: a heavy ball slipping on a light ellipsoid that slips on the ground -----
+# Draw 149 of `benchmarks/ground_pair_search.py --kinds heavy-ball` (the state as its
+# `start` builds it): at t = 0.0206 s B's ground contact reaches zero force while it and
+# the pair both slip, and none of the four open / slip assignments is consistent; the run
+# used to stop there with "no consistent mode".
+
+def _draw149():
+    from multifric.contact import SpherePart
+    from multifric.contact.bodycontact import add_body_contact
+    from multifric.contact.geometry import EllipsoidPart
+    sc = ContactScene(gravity=(0.0, 0.0, -9.81))
+    sc.add_plane("ground", point=(0, 0, 0), normal=(0, 0, 1))
+    mb, ma, ra = 0.08639050518736542, 4.757303574387732, 0.0706930732445943
+    B = EllipsoidPart(np.array([0.07841748209412046, 0.06105792513486795,
+                                0.0384006335034837]), name="pb", mass=mb)
+    A = SpherePart(ra, name="pa", mass=ma)
+    mu_g, mu = 0.3761645729391696, 0.9328549965487418
+    sc.add(CompositeBody([B], mass=mb, inertia=np.diag(B.central_inertia()).copy(), name="B"),
+           position=(0.0, 0.0, 0.06353835019621012), law=Coulomb(mu_g),
+           orientation=(-0.23480172919185835, 0.8541064742021721, -0.195020491109557,
+                        0.42111433927359304))
+    sc.add(CompositeBody([A], mass=ma, inertia=np.diag(A.central_inertia()).copy(), name="A"),
+           position=(0.00774659288561944, 0.027123301639579673, 0.19608246023026482),
+           orientation=(-0.7248683701428232, -0.6193866935006407, 0.24873833356372163,
+                        0.1704558925258182),
+           velocity=(0, 0, -1.775690582863127),
+           omega=(-1.218260845641811, -0.705943913909636, 2.3374953833306646),
+           law=Coulomb(mu_g))
+    add_body_contact(sc, "A", "B", law=Coulomb(mu), impact="newton:0.0")
+    return sc, {"B/pb@ground": mu_g, "A/pa~B/pb": mu}
+
+
+@pytest.mark.parametrize("resolve", [True, False])
+def test_an_island_without_a_consistent_mode_takes_a_tangential_impact(resolve, monkeypatch):
+    from multifric.contact import engine
+    if not resolve:
+        monkeypatch.setattr(engine, "JAM_STATUSES", ())
+    sc, mus = _draw149()
+    res = mf.contact.simulate(sc, 0.05)
+    if not resolve:     # the run as it was: stopped at the inconsistent instant
+        assert res.status == "no consistent mode"
+        assert abs(res.t_final - 0.02065) < 1e-5
+        return
+    assert res.status == "completed", res.message
+    ti = res.events_of("tangential impact")
+    assert {e.contact for e in ti} <= set(mus) and ti
+    t_ev = ti[0].t
+    assert all(e.t == t_ev for e in ti) and abs(t_ev - 0.02065) < 1e-5
+    assert "no consistent contact mode" in ti[0].info["resolves"]
+    for e in ti:        # each impulse pushes and lies in its cone (on it when slipping)
+        P = np.array(e.info["impulse"])
+        mu_k = mus[e.contact]
+        assert P[0] > 0
+        # 1e-9: the velocity-level solve's round-off on the cone (impulses ~1e-6 N s)
+        assert np.hypot(P[1], P[2]) <= mu_k * P[0] * (1 + 1e-9)
+        if e.info["through"] == "slip":
+            assert math.isclose(np.hypot(P[1], P[2]), mu_k * P[0], rel_tol=1e-9)
+    # momentum: the two bodies' linear momentum jumps by the ground's impulse alone (the
+    # pair's impulses are internal), to round-off of the speeds (1e-12 of M |v|)
+    at = np.flatnonzero(res.t == t_ev)
+    i0, i1 = at[0], at[-1]
+    mB, mA = sc.bodies[0].mass, sc.bodies[1].mass
+    p = [mB * res.y[i, 7:10] + mA * res.y[i, 20:23] for i in (i0, i1)]
+    ground = [e for e in ti if e.contact == "B/pb@ground"]
+    Pg = sc.planes[0].B @ np.array(ground[0].info["impulse"]) if ground else np.zeros(3)
+    assert np.linalg.norm(p[1] - p[0] - Pg) <= 1e-12 * mA * 1.8 + 1e-9 * np.linalg.norm(Pg)
+    # the books: the loss went to E_diss, which never falls; E + E_diss is conserved
+    assert ti[0].info["energy_lost"] >= 0.0
+    # (E_diss is integrated with the state: a fall of 1e-10 of its scale is the
+    # integration's own error at rtol 1e-10, the ground search's DIP flag; measured 7e-13)
+    assert np.min(np.diff(res.E_diss)) >= -1e-10 * res.E_diss[-1]
+    assert res.energy_drift <= 1e-9                        # measured 2.4e-12

@@ -721,8 +721,14 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
             and 0.0 < float(np.linalg.norm(cks[k].w)) <= model.v_dir]
     if rest is not None and model.phase[rest] == SLIP:    # slips again, from rest along e
         zero.append(rest)
-    if zero:
-        y = _zero_slip_body(model, b, zero, y)
+    # ---- contacts that close with a normal speed left (below Tolerances.v, so they count
+    # as touching): the closed rows hold a_n = 0, and that speed would stay as a drift off
+    # (or into) the plane with the normal force working on it (a bounce with v_rest = 0
+    # ending at 7.9e-9 m/s: the gap grew to 1.5e-7 m in 20 s, E_diss fell 1.4e-6 J)
+    closing = [k for k in model.body_pairs[b] if model.phase[k] != OPEN and old[k] == OPEN
+               and float(cks[k].n @ cks[k].vc) != 0.0]
+    if zero or closing:
+        y = _zero_slip_body(model, b, zero, y, closing)
     # ---- named events
     for k in model.body_pairs[b]:
         a, n = old[k], int(model.phase[k])
@@ -805,7 +811,7 @@ def tangential_impact(model, b, bk, cks, cand, y, t, res, err):
     return y
 
 
-def _zero_slip_body(model, b, zero, y):
+def _zero_slip_body(model, b, zero, y, closing=()):
     """``y`` with the residual slip of body ``b``'s contacts ``zero`` removed, in one
     least-energy impulse on the body (:func:`island.least_energy_impulse`) that leaves
     their normal speeds and the other closed contacts' held velocities as they are; the
@@ -822,7 +828,9 @@ def _zero_slip_body(model, b, zero, y):
     the slip of every other sticking contact; the angular rates of sticking rolling and
     spin elements (issue 11).  Rows zeroed: the slip ``v_t`` (m/s) of each contact in
     ``zero`` (and, for a Contensou law, its spin ``omega . n``, rad/s, part of its
-    generalised slip ``w``).  Rows act on ``u = (v, omega)`` (world, m/s, rad/s)."""
+    generalised slip ``w``), and the normal speed of each contact in ``closing`` (one that
+    closes while still moving along its normal by less than ``Tolerances.v``).  Rows act
+    on ``u = (v, omega)`` (world, m/s, rad/s)."""
     scene = model.scene
     ik = _isl.IslandKin(model, (b,), y, keys=set(model.body_pairs[b]))
     zeros3 = np.zeros(3)
@@ -837,7 +845,7 @@ def _zero_slip_body(model, b, zero, y):
             continue
         r = ik.rows[k]
         rows.append(r.n @ r.J)
-        target.append(0.0)
+        target.append(-float(r.n @ r.vc) if k in closing else 0.0)
         rc = getattr(r.law, "r_c", 0.0)
         if k in zero:
             rows += [r.t1 @ r.J, r.t2 @ r.J]

@@ -447,6 +447,56 @@ def island_impulse(model, ik: IslandKin, u, cand):
     return sol.udot, {k: sol.tau[k] for k, _, _ in sol.closed}
 
 
+def island_tangential_impact(model, ik, cand, y, t, res, err, isl):
+    """``y`` after a tangential impact of the island's closed contacts, or None.
+
+    :func:`engine.tangential_impact` for an island: the perfectly inelastic Coulomb
+    impulse of :func:`island_impulse` from the current speeds, every candidate started
+    sticking (:func:`impulse_phase`; no contact approaches, so the impulse-free answer,
+    every slip going on, is also a velocity-level solution, and the search must start
+    where the impulse is).  None when no contact slips with friction or when no normal
+    impulse results.  Logs ``tangential impact`` events (impulse N s on (n, t1, t2),
+    energy lost J, the failure resolved); the loss goes to E_diss.
+    """
+    from .bodycontact import _impact_loss, _set_speeds
+    scene, tol = model.scene, model.tol
+    nc = _nc(model)
+    bbs = _bbs(scene)
+    slipping = [k for k in cand if ik.rows[k].law.mu_k > 0
+                and float(np.linalg.norm(ik.rows[k].vt)) > tol.v]
+    if not slipping:
+        return None
+    vk = velocity_view(ik, ik.u)
+    phases = {k: impulse_phase(vk.rows[k]) for k in cand}
+    try:
+        _, sol = find_island_mode(model, vk, cand, phases, level="vel")
+    except SimulationError:
+        return None
+    imp = {k: sol.tau[k] for k, _, _ in sol.closed}
+    vmax = max(float(np.linalg.norm(ik.rows[k].vc)) for k in cand)
+    pmin = 1e-9 * ik.M * max(vmax, tol.v)          # N s: below it, no impulse at all
+    hit = [k for k in sorted(imp) if float(imp[k][0]) > pmin]
+    if not hit:
+        return None
+    y0, y = y, _set_speeds(y, ik, sol.udot)
+    dE = _impact_loss(scene, y0, y, "tangential impact")
+    y[-1] += dE
+    ends = {k: ph for k, ph, _ in sol.closed}
+    for k in hit:
+        if k < nc:
+            pr = scene.pairs[k]
+            nm, bd, sf = pr.name, scene.bodies[pr.body].name, pr.plane.name
+        else:
+            bp = bbs[k - nc]
+            nm, bd, sf = bp.name, scene.bodies[bp.a].name, scene.bodies[bp.b].name
+        res.events.append(ContactEvent(
+            t, "tangential impact", nm, bd, sf,
+            {"impulse": [float(x) for x in imp[k]], "through": PHASE_NAMES[ends[k]],
+             "slip_speed": float(np.linalg.norm(ik.rows[k].vt)), "energy_lost": dE,
+             "island": [scene.bodies[b].name for b in isl], "resolves": str(err)}))
+    return y
+
+
 def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
     """The consistent mode by enumeration (the active-set search cycled).
 
@@ -1189,7 +1239,20 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
             # the contact, else the search's slip opposite to the sticking force
             phases[k] = (STICK, None)
             rest = k
-    new, sol = find_island_mode(model, ik, cand, phases, prefer_open)
+    try:
+        new, sol = find_island_mode(model, ik, cand, phases, prefer_open)
+    except SimulationError as err:
+        # the Painleve paradox in an island: as engine.tangential_impact for one body
+        from .engine import JAM_STATUSES
+        if err.status not in JAM_STATUSES or (cause and cause[0] == "tangential"):
+            raise
+        y2 = island_tangential_impact(model, ik, cand, y, t, res, err, isl)
+        if y2 is None:
+            raise
+        if initial:
+            model._isl_initial -= set(isl)      # let the island's start be resolved again
+        return island_event(model, law, y2, t, res, ("tangential", -1), bodies, initial,
+                            event_at)
     # contacts that start sticking (or slip again from rest): start them at rest
     zero = [k for k in ik.rows if k in new and new[k][0] == STICK and old[k] != STICK
             and ik.rows[k].law.mu_s > 0.0

@@ -233,7 +233,8 @@ def log_contact_result(rec, res, root: str = "", rate: float = 240.0) -> dict:
                 origins=P.astype(np.float32), vectors=(F * fs_k).astype(np.float32)
             ).partition(lengths))
     # impacts: short-lived impulse arrows ---------------------------------
-    imps = [e for e in res.events if e.kind in ("impact", "touch-down") and e.info.get("impulse")]
+    imps = [e for e in res.events if e.kind in ("impact", "touch-down", "tangential impact")
+            and e.info.get("impulse")]
     pmax = max([float(np.linalg.norm(e.info["impulse"])) for e in imps] or [0.0])
     ps = ARROW_REACH * L / pmax if pmax > 0 else 0.0
     names = {p.name: p for p in sc.pairs}

@@ -64,8 +64,8 @@ def resolve_body(law, scene, b, bk, cks, cand, tol, single):
                            "v_rest": law.v_rest}
         return u, ph, imp
     Wi = body_Winv(bk)
-    if len(cand) == 1:
-        k = cand[0]
+
+    def one_contact(k):
         G = contact_G(cks[k])
         K = G @ Wi @ G.T
         v = G @ bk.u
@@ -76,6 +76,19 @@ def resolve_body(law, scene, b, bk, cks, cand, tol, single):
         law.info[k] = {"law": law.spec, "through_detail": inf.get("through"),
                        "energy_check_J": delta_T(P, v, G @ u)}
         return u, {k: (ph, None)}, {k: P}
+    if len(cand) == 1:
+        return one_contact(cand[0])
+    hitting = [k for k in cand if approach[k] < -tol.v]
+    if len(hitting) == 1:
+        # one contact strikes while the others only touch (a ball rolling on the floor into
+        # a wall): the law's own one-contact impulse if it drives no touching contact in.
+        # The simultaneous branch below would scale the friction impulse by 1 + e_n too
+        # (a tangential restitution no law states: twice the Stronge impulse at e_n = 1)
+        u1, ph1, imp1 = one_contact(hitting[0])
+        _, c1 = with_u(bk, cks, u1)
+        if all(float(c1[j].n @ c1[j].vc) >= -tol.v for j in cand if j != hitting[0]):
+            return u1, ph1, imp1
+        law.info = {}
     # several candidates of one body: compression = the inelastic Coulomb impact,
     # restitution = e_n times its impulses (Poisson), then inelastic passes if needed
     u_c, ph, imp_c = InelasticCoulomb().resolve(scene, b, bk, cks, cand, tol)
