@@ -41,7 +41,9 @@ switches too; scenes without body pairs never do.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import numbers
 import time
 
 import numpy as np
@@ -59,6 +61,9 @@ from .system import (cross, OPEN, PHASE_NAMES, SLIP, STICK, BodyKin, ContactKin,
 from .world import BODY_STATES, ContactScene
 
 __all__ = ["simulate"]
+
+#: the scipy methods a smooth segment may use (``simulate(method=...)``)
+SEGMENT_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
 
 
 def _quat_rate(q, wB):
@@ -203,8 +208,8 @@ def energy(scene: ContactScene, y: np.ndarray) -> float:
 
 def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float = 1e-12,
              impact_law=None, tol: Tolerances = None, max_events: int = 10_000,
-             max_events_at_instant: int = 20, method: str = "DOP853", max_step: float = math.inf,
-             samples_per_segment: int = 0) -> ContactResult:
+             max_events_at_instant: int = 20, method: str = "DOP853",
+             max_step: float = math.inf) -> ContactResult:
     """Integrate a :class:`ContactScene` from 0 to ``t_end`` (s) with unilateral contacts.
 
     Parameters
@@ -221,7 +226,13 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
     tol : Tolerances, optional
         Event thresholds (gap, speeds, forces, impact speed).
     max_events, max_events_at_instant : int
-        Bounds on the event count (in all, and at one instant).
+        Bounds on the event count (in all, and at one instant), >= 1.
+    method : str
+        scipy's ``solve_ivp`` method of the smooth segments: ``"DOP853"`` (default;
+        an island's slow slip switches to LSODA and BDF by itself), ``"RK45"``,
+        ``"RK23"``, ``"Radau"``, ``"BDF"`` or ``"LSODA"``.
+    max_step : float
+        Largest step, s (> 0; default no bound).
 
     Returns
     -------
@@ -235,8 +246,24 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                                  " (a multifric.Scene runs with multifric.simulate)"
                                  if type(scene).__name__ == "Scene"
                                  else f", not {type(scene).__name__}"))
-    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
+    if not (isinstance(t_end, numbers.Real) and not isinstance(t_end, bool)
+            and math.isfinite(t_end) and t_end > 0):
         raise ParameterError("t_end", t_end, "must be a finite number > 0")
+    t_end = float(t_end)
+    if method not in SEGMENT_METHODS:
+        raise ParameterError("method", method, "must be one of " + ", ".join(SEGMENT_METHODS))
+    if not (isinstance(max_step, numbers.Real) and max_step > 0):   # (NaN fails > 0)
+        raise ParameterError("max_step", max_step, "must be a number > 0 (s; inf: no bound)")
+    for nm, v in (("max_events", max_events), ("max_events_at_instant", max_events_at_instant)):
+        if not (isinstance(v, numbers.Integral) and not isinstance(v, bool) and v >= 1):
+            raise ParameterError(nm, v, "must be an integer >= 1")
+    if tol is not None:
+        if not isinstance(tol, Tolerances):
+            raise ParameterError("tol", tol, "must be a multifric.contact.system.Tolerances")
+        for f in dataclasses.fields(tol):
+            v = getattr(tol, f.name)
+            if not (isinstance(v, numbers.Real) and math.isfinite(v) and v > 0):
+                raise ParameterError(f"tol.{f.name}", v, "must be a finite number > 0")
     rtol = check_rtol("rtol", rtol)
     atol = check_positive("atol", atol)
     if scene.nb == 0:

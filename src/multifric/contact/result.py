@@ -134,14 +134,25 @@ class ContactResult:
 
     def body_state(self, body: int | str = 0):
         """(x (N,3), q (N,4), v (N,3), omega_B (N,3)) of one body."""
+        names = [b.name for b in self.scene.bodies]
+        from ..errors import ParameterError
         if isinstance(body, str):
-            body = [b.name for b in self.scene.bodies].index(body)
+            if body not in names:
+                raise ParameterError("body", body, "no such body; bodies: " + ", ".join(names))
+            body = names.index(body)
+        if not (isinstance(body, (int, np.integer)) and 0 <= body < len(names)):
+            raise ParameterError("body", body, f"must be a body name or an index in "
+                                               f"[0, {len(names) - 1}]")
         o = BODY_STATES * body
         Y = self.y
         return Y[:, o:o + 3], Y[:, o + 3:o + 7], Y[:, o + 7:o + 10], Y[:, o + 10:o + 13]
 
     def k(self, contact: str) -> int:
         """Index of a contact by its name ``body/part@plane``."""
+        if contact not in self.contacts:
+            from ..errors import ParameterError
+            raise ParameterError("contact", contact,
+                                 "no such contact; contacts: " + ", ".join(self.contacts))
         return self.contacts.index(contact)
 
     def events_of(self, kind: str, contact: str = None):

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError, check_finite
+from ..errors import ParameterError, check_finite, check_nonnegative
 from ..rotation import quat_to_C
 from .body import CompositeBody
 from .friction import Coulomb, Regularised
@@ -73,6 +73,8 @@ class ContactScene:
 
     def __init__(self, gravity=None, g: float = 9.81, name: str = "contact-scene", planes=None):
         self.name = name
+        if gravity is None:
+            g = check_nonnegative("g", g)       # the default gravity -g n1: g >= 0, finite
         self.gravity = (np.array([-float(g), 0.0, 0.0]) if gravity is None
                         else check_finite("gravity", gravity).astype(float))
         if self.gravity.shape != (3,):
@@ -80,6 +82,7 @@ class ContactScene:
         self.planes: list[Plane] = []
         self.bodies: list[CompositeBody] = []
         self._init: list[np.ndarray] = []
+        self._laws: list = []           # the law given to add() for each body (or None)
         self.pairs: list[Pair] = []
         for pl in planes or ():
             if isinstance(pl, Plane):
@@ -94,7 +97,8 @@ class ContactScene:
 
     def __repr__(self):
         def n(k, what):
-            return f"{k} {what}" + ("" if k == 1 else "s")
+            return f"{k} {what}" if k == 1 else f"{k} " + ("bodies" if what == "body"
+                                                           else what + "s")
         g = ", ".join(f"{x:g}" for x in self.gravity)
         nbb = len(getattr(self, "body_pairs", ()))
         lines = [f"ContactScene({self.name!r}, gravity=({g}) m/s^2, {n(self.nb, 'body')}, "
@@ -111,6 +115,15 @@ class ContactScene:
         if any(p.name == pname for p in self.planes):
             raise ParameterError("plane", pname, "a plane of this name already exists")
         pl = name if isinstance(name, Plane) else Plane(str(name), point, normal)
+        for b, body in enumerate(self.bodies):     # a plane through a body already placed
+            x, q = self._init[b][:3], self._init[b][3:7]
+            C = quat_to_C(q)
+            gmin, fname = min((pl.gap(x + C @ f.support(C.T @ pl.normal)[0]), f.name)
+                              for f in body.features)
+            if gmin < -1e-12:
+                raise ParameterError(f"plane {pl.name!r}", f"point={pl.point.tolist()}",
+                                     f"puts part {fname!r} of body {body.name!r} inside it by "
+                                     f"depth {-gmin:.6g} m (move the plane or the body)")
         self.planes.append(pl)
         self._rebuild_pairs()
         return pl
@@ -146,6 +159,10 @@ class ContactScene:
             body = from_paper_body(body, f"body{len(self.bodies)}")
         if any(b.name == body.name for b in self.bodies):
             raise ParameterError("body", body.name, "a body of this name already exists")
+        if law is not None and not isinstance(law, (Coulomb, Regularised)):
+            raise ParameterError(f"body {body.name!r} law", law,
+                                 "must be a contact.Coulomb or contact.Regularised (the paper "
+                                 "engine's laws, e.g. mf.laws.TwoPhase, run with mf.simulate)")
         if orientation is None:
             q = np.array([1.0, 0.0, 0.0, 0.0])
         else:
@@ -189,6 +206,7 @@ class ContactScene:
                 x = x - gmin * pl.normal
         self.bodies.append(body)
         self._init.append(np.concatenate([x, q, v, w]))
+        self._laws.append(law)
         self._rebuild_pairs(law, len(self.bodies) - 1)
         return body
 
@@ -208,8 +226,9 @@ class ContactScene:
                 for pl in self.planes:
                     key = (b, f.name, pl.name)
                     lw = old.get(key)
-                    if lw is None:
-                        lw = law if (law is not None and b == body_index) else self.default_law
+                    if lw is None:      # a new pair: the body's own law from add(), if any
+                        own = self._laws[b] if b < len(self._laws) else None
+                        lw = own if own is not None else self.default_law
                     pairs.append(Pair(len(pairs), b, f, pl, lw, f"{body.name}/{f.name}@{pl.name}"))
         self.pairs = pairs
 

@@ -1,0 +1,111 @@
+"""The contact engine's Python API: bad input is refused in one line naming the parameter,
+its value and the rule; good input it used to mishandle works (a new-user review)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import multifric as mf
+from multifric.contact import CompositeBody, ContactScene, Coulomb, SpherePart
+from multifric.contact.system import Tolerances
+from multifric.errors import ParameterError
+
+
+def ball_scene(**kw):
+    sc = ContactScene(**kw)
+    sc.add_plane("ground")
+    sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="s")], name="b"),
+           position=(0.1, 0, 0), velocity=(0, 0.5, 0), law=Coulomb(0.3))
+    return sc
+
+
+def refused(fn, *words):
+    with pytest.raises(ParameterError) as e:
+        fn()
+    msg = str(e.value)
+    assert "\n" not in msg
+    for w in words:
+        assert w in msg, msg
+    return msg
+
+
+def test_a_plane_added_through_a_placed_body_is_refused():
+    sc = ball_scene()
+    # the wall at y = 0.05 cuts the ball of radius 0.1 centred at y = 0 by 0.05 m
+    refused(lambda: sc.add_plane("wall", point=(0, 0.05, 0), normal=(0, -1, 0)),
+            "plane 'wall'", "part 's' of body 'b'", "depth 0.05 m")
+    assert [p.name for p in sc.planes] == ["ground"]
+    sc.add_plane("wall", point=(0, 0.3, 0), normal=(0, -1, 0))     # clear of it: accepted
+
+
+def test_the_law_given_to_add_covers_planes_added_later():
+    sc = ball_scene()
+    sc.add_plane("wall", point=(0, 0.3, 0), normal=(0, -1, 0))
+    assert all(p.law.mu_s == 0.3 for p in sc.pairs)            # not the default 0.5
+    res = mf.contact.simulate(sc, 0.8)                         # rolls into the wall
+    assert res.status == "completed" and res.events_of("impact", "b/s@wall")
+
+
+def test_a_paper_law_or_a_string_is_refused_by_add():
+    sc = ContactScene()
+    sc.add_plane("ground")
+    body = CompositeBody([SpherePart(0.1, mass=1.0, name="s")], name="b")
+    for law in (mf.laws.TwoPhase(mu_s=0.3, mu_k=0.2, eps_v=1e-5), "coulomb"):
+        refused(lambda: sc.add(body, position=(0.1, 0, 0), law=law),
+                "body 'b' law", "contact.Coulomb")
+
+
+@pytest.mark.parametrize("g", [math.nan, math.inf, -9.81])
+def test_gravity_g_must_be_finite_and_not_negative(g):
+    refused(lambda: ContactScene(g=g), "g=")
+
+
+@pytest.mark.parametrize("tol,words", [
+    (Tolerances(gap=-1.0), ("tol.gap", "> 0")),
+    (Tolerances(v=math.nan), ("tol.v", "finite")),
+    ("x", ("tol=", "Tolerances")),
+])
+def test_tolerances_are_checked(tol, words):
+    refused(lambda: mf.contact.simulate(ball_scene(), 0.1, tol=tol), *words)
+
+
+@pytest.mark.parametrize("kw,words", [
+    ({"method": "RK99"}, ("method='RK99'", "DOP853, RK45")),
+    ({"method": "DOP853c"}, ("method='DOP853c'",)),
+    ({"max_step": 0.0}, ("max_step=0", "> 0")),
+    ({"max_step": math.nan}, ("max_step=nan",)),
+    ({"max_events": 0}, ("max_events=0", "integer >= 1")),
+    ({"max_events": 2.5}, ("max_events=2.5",)),
+    ({"max_events_at_instant": -1}, ("max_events_at_instant=-1",)),
+])
+def test_solver_options_are_checked(kw, words):
+    refused(lambda: mf.contact.simulate(ball_scene(), 0.1, **kw), *words)
+
+
+def test_numpy_scalars_are_times():
+    a = mf.contact.simulate(ball_scene(), np.float32(0.5))
+    b = mf.contact.simulate(ball_scene(), 0.5)
+    assert a.t_final == b.t_final == 0.5 and a.nfev == b.nfev
+    assert mf.contact.simulate(ball_scene(), np.int64(1)).t_final == 1.0
+    refused(lambda: mf.contact.simulate(ball_scene(), True), "t_end=True")
+
+
+def test_result_look_ups_name_what_exists():
+    res = mf.contact.simulate(ball_scene(), 0.1)
+    refused(lambda: res.k("nope"), "contact='nope'", "b/s@ground")
+    refused(lambda: res.body_state("nope"), "body='nope'", "bodies: b")
+    for i in (-1, 5):
+        refused(lambda: res.body_state(i), f"body={i}", "[0, 0]")
+    x, q, v, w = res.body_state(0)
+    assert np.allclose(x[0], (0.1, 0, 0))
+
+
+def test_the_scene_repr_counts_bodies():
+    sc = ball_scene()
+    assert "1 body," in repr(sc)
+    sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="s")], name="c"), position=(0.1, 1, 0))
+    assert "2 bodies," in repr(sc) and "bodys" not in repr(sc)
+    assert "0 bodies," in repr(ContactScene())
