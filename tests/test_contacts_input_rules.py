@@ -109,3 +109,15 @@ def test_the_scene_repr_counts_bodies():
     sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="s")], name="c"), position=(0.1, 1, 0))
     assert "2 bodies," in repr(sc) and "bodys" not in repr(sc)
     assert "0 bodies," in repr(ContactScene())
+
+
+def test_recording_from_python_checks_its_inputs_first(tmp_path):
+    from multifric.contact.recording import record_contact, record_contact_results
+    res = mf.contact.simulate(ball_scene(), 0.1)
+    refused(lambda: record_contact(res, "/proc/x.rrd"), "path=")
+    refused(lambda: record_contact(res, tmp_path), "path=")               # a directory
+    refused(lambda: record_contact(res, tmp_path / "a.rrd", rate=1e7), "rate=1e+07", "<= 10000")
+    refused(lambda: record_contact_results([res], tmp_path / "a.rrd"), "results='list'", "dict")
+    assert not list(tmp_path.iterdir())                                  # nothing half-written
+    out = record_contact(res, tmp_path / "a.rrd")
+    assert (tmp_path / "a.rrd").stat().st_size > 0 and out.endswith("a.rrd")

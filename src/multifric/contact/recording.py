@@ -343,13 +343,22 @@ def _blueprint(roots, names, samples):
     return rrb.Blueprint(rrb.Horizontal(left, right, column_shares=[3, 2]), collapse_panels=True)
 
 
+#: samples per second of a recording at most (the viewer's frames; 1e7 ran for minutes)
+MAX_RATE = 1e4
+
+
 def record_contact_results(results, path, rate: float = 240.0, *, blueprint: bool = True):
     """Record ``{label: ContactResult}`` into one ``.rrd``, each under ``/law/<label>``."""
     import rerun as rr
     from ..recording import entity_root
-    if not results:
-        raise ParameterError("results", results, "is empty: nothing to record")
+    if not isinstance(results, dict) or not results:
+        raise ParameterError("results", type(results).__name__,
+                             "must be a non-empty dict {label: ContactResult}")
     rate = check_positive("rate", rate)
+    if rate > MAX_RATE:
+        raise ParameterError("rate", rate, f"must be <= {MAX_RATE:g} samples per second")
+    from ..io import check_output_file
+    check_output_file(path, "path")
     single = list(results) == [""]
     names = list(results)
     roots = [""] if single else [entity_root(n) for n in names]
