@@ -130,3 +130,22 @@ def test_impact_law_interface_custom_law_and_energy_accounting():
     assert res.energy_drift <= 1e-8
     # then it slides (friction -mu_k g) until it rolls: the Coulomb law still acts
     assert [e.kind for e in res.events][-1] == "stick"
+
+
+def test_n_hops_counts_the_flights():
+    """``n_hops``: one flight per lift-off and per rebound (it counted lift-offs only:
+    1 for 12 flights).  Counted here from the event order alone: a flight is a lift-off,
+    or an impact whose contact's next event at a later time is another landing."""
+    from multifric.contact import scenes
+    sc = scenes.build("hopping-sphere")
+    for law, expected in ((None, 1), ("newton:0.5", 12)):
+        res = mf.contact.simulate(sc, 1.0, impact_law=law)
+        ev = res.events
+        flights = 0
+        for i, e in enumerate(ev):
+            if e.kind == "lift-off":
+                flights += 1
+            elif e.kind in ("impact", "touch-down"):
+                later = [x for x in ev[i + 1:] if x.t > e.t]
+                flights += bool(later) and later[0].kind in ("impact", "touch-down")
+        assert sc.outputs(res)["n_hops"] == flights == expected, law

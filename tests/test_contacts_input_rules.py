@@ -121,3 +121,32 @@ def test_recording_from_python_checks_its_inputs_first(tmp_path):
     assert not list(tmp_path.iterdir())                                  # nothing half-written
     out = record_contact(res, tmp_path / "a.rrd")
     assert (tmp_path / "a.rrd").stat().st_size > 0 and out.endswith("a.rrd")
+
+
+def test_parts_composites_planes_and_pairs_are_checked():
+    from multifric.contact import Plane, add_body_contact
+    refused(lambda: SpherePart([0.1, 0.2]), "radius=[0.1, 0.2]", "single length")
+    refused(lambda: CompositeBody(SpherePart(0.1, mass=1.0)), "parts='SpherePart'", "a list")
+    refused(lambda: CompositeBody([1, 2]), "parts=['int', 'int']", "must be parts")
+    refused(lambda: CompositeBody([SpherePart(0.1, name="s")], mass=1.0, inertia=(1, 1, 1),
+                                  com=(0, 0)), "com=(0, 0)", "3-vector")
+    n = Plane("p", (0, 0, 0), (1e300, 1e300, 0)).normal      # overflowed to 0 before
+    assert np.allclose(n, [2 ** -0.5, 2 ** -0.5, 0]) and np.isclose(np.linalg.norm(n), 1)
+    sc = ContactScene()
+    sc.add_plane("ground")
+    sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="s")], name="A"), position=(0.1, 0, 0))
+    sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="s"),
+                          SpherePart(0.1, mass=1.0, name="t", centre=(0, 0.3, 0))], name="B"),
+           position=(0.1, 0.5, 0))
+    add_body_contact(sc, "A", "B", part_b="s")
+    refused(lambda: add_body_contact(sc, "A", "B", part_b="s"), "declared already")
+    refused(lambda: add_body_contact(sc, "B", "A", part_a="s"), "declared already")
+    refused(lambda: add_body_contact(sc, "A", "B"), "its parts: s (SpherePart), t (SpherePart)")
+    assert len(sc.body_pairs) == 1
+
+
+def test_reprs_give_units_and_cost():
+    res = mf.contact.simulate(ball_scene(), 0.1)
+    r = repr(res)
+    assert "t=0.1 s" in r and "steps=" in r and "wall=" in r and "nfev=" in r
+    assert "np.float64" not in repr(res.events[0]) and isinstance(res.events[0].t, float)

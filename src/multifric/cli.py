@@ -177,10 +177,13 @@ def _run(args) -> int:
 
 def _contact_overrides(args) -> dict:
     """A contact scene's parameter overrides from ``--set``, ``--mu-s``, ``--mu-k``,
-    after checking ``--method`` (the contact engine integrates with DOP853 only)."""
+    after checking ``--method`` (the command line runs contact scenes with DOP853, their
+    default and the method every quoted figure uses; ``multifric.contact.simulate(...,
+    method=...)`` takes scipy's others)."""
     if args.method not in ("auto", "DOP853"):
         raise ParameterError("--method", args.method,
-                             f"contact scene {args.scene!r} integrates with DOP853 only")
+                             f"contact scene {args.scene!r} runs with DOP853 on the command "
+                             "line (multifric.contact.simulate takes method=)")
     ov = parse_sets(args.set)
     for opt in ("mu_s", "mu_k"):
         _option_into(ov, args, opt)

@@ -15,6 +15,7 @@ and closing, redundant contacts, impacts.
 """
 
 from .body import CompositeBody
+from .bodycontact import add_body_contact
 from .engine import energy, simulate
 from .friction import Coulomb, Regularised, frictionless, RollingSpin  # noqa: F401  (RollingSpin: issue 11)
 from .geometry import CapsulePart, EllipsoidPart, Plane, SpherePart, TorusPart  # noqa: F401  (TorusPart: issue 11)
@@ -24,7 +25,7 @@ from .system import Tolerances
 from .world import ContactScene
 from . import scenes  # noqa: E402
 
-__all__ = ["CompositeBody", "simulate", "energy", "Coulomb", "Regularised", "frictionless",
+__all__ = ["CompositeBody", "add_body_contact", "simulate", "energy", "Coulomb", "Regularised", "frictionless",
            "CapsulePart", "EllipsoidPart", "Plane", "SpherePart", "ImpactLaw",
            "InelasticCoulomb", "ContactEvent", "ContactResult", "Tolerances", "ContactScene",
            "scenes"]

@@ -44,9 +44,20 @@ class CompositeBody:
 
     def __init__(self, parts, mass=None, inertia=None, com=None, name="body"):
         self.name = str(name)
+        def is_part(p):     # the parts' interface: name, mass, centre, central_inertia, features
+            return all(hasattr(p, a) for a in ("name", "mass", "centre", "central_inertia",
+                                                "features"))
+        if is_part(parts):
+            raise ParameterError(f"body {self.name!r} parts", type(parts).__name__,
+                                 "must be a list of parts (e.g. [SpherePart(...)])")
         parts = list(parts or [])
         if not parts:
             raise ParameterError(f"body {self.name!r} parts", parts, "must list at least one part")
+        bad = [type(p).__name__ for p in parts if not is_part(p)]
+        if bad:
+            raise ParameterError(f"body {self.name!r} parts", bad,
+                                 "must be parts (SpherePart, EllipsoidPart, CapsulePart, "
+                                 "TorusPart)")
         names = [p.name for p in parts]
         if len(set(names)) != len(names):
             raise ParameterError(f"body {self.name!r} parts", names, "part names must be unique")
@@ -88,6 +99,9 @@ class CompositeBody:
             self.mass = mv
             self.inertia = I.astype(float)
             self.com = np.zeros(3) if com is None else check_finite(f"body {self.name!r} com", com)
+            if self.com.shape != (3,):
+                raise ParameterError(f"body {self.name!r} com", com,
+                                     "must be a 3-vector (m, design frame)")
         self.inertia_inv = np.linalg.inv(self.inertia)
         self.features = [f.shifted(self.com) for p in parts for f in p.features()]
 

@@ -546,8 +546,10 @@ def _feature(scene, body, part):
     bd = scene.bodies[bi]
     parts = [p for p in bd.parts if part is None or p.name == part]
     if len(parts) != 1 or not isinstance(parts[0], (SpherePart, CapsulePart, EllipsoidPart)):
+        kinds = ", ".join(f"{p.name} ({type(p).__name__})" for p in bd.parts)
         raise ParameterError(f"body {body!r} part", part,
-                             "must name one sphere or capsule part, or an ellipsoid part")
+                             "must name one sphere, capsule or ellipsoid part of the body "
+                             f"(its parts: {kinds})")
     pt = parts[0]
     if isinstance(pt, EllipsoidPart):
         c = pt.centre - bd.com
@@ -645,6 +647,9 @@ def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b
     e = float(getattr(il, "e_n", 0.0))
     pairs = scene.__dict__.setdefault("body_pairs", [])
     name = f"{body_a}/{fa.name}~{body_b}/{fb.name}"
+    same = {f"{body_a}/{fa.name}~{body_b}/{fb.name}", f"{body_b}/{fb.name}~{body_a}/{fa.name}"}
+    if any((p.group or p.name) in same for p in pairs):
+        raise ParameterError("body pair", name, "is declared already (each pair once)")
     if split is None:
         split = SPLIT_CAPSULES
     if (split and fa.kind == fb.kind == "capsule" and float(np.ptp(fa.q - fa.p)) > 0.0

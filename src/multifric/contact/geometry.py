@@ -34,7 +34,10 @@ _SIZE_MIN, _SIZE_MAX = 1e-6, 1e3  # m: "a part outside any sensible size"
 
 
 def _check_size(name: str, value) -> float:
-    v = float(check_finite(name, value))
+    a = check_finite(name, value)
+    if a.shape != ():
+        raise ParameterError(name, value, "must be a single length (m), not an array")
+    v = float(a)
     if not (_SIZE_MIN <= v <= _SIZE_MAX):
         raise ParameterError(name, v, f"must be a length in [{_SIZE_MIN:g}, {_SIZE_MAX:g}] m")
     return v
@@ -84,7 +87,11 @@ class Plane:
     def __post_init__(self):
         p = _vec3(f"plane {self.name!r} point", self.point)
         n = _vec3(f"plane {self.name!r} normal", self.normal)
-        nn = float(np.linalg.norm(n))
+        with np.errstate(over="ignore"):
+            nn = float(np.linalg.norm(n))
+        if nn == math.inf:                  # |n| of 1e300 overflows: scale it first
+            n = n / float(abs(n).max())
+            nn = float(np.linalg.norm(n))
         if not nn > 1e-12:
             raise ParameterError(f"plane {self.name!r} normal", n, "must be a non-zero vector")
         n = n / nn

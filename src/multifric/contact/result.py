@@ -28,6 +28,9 @@ class ContactEvent:
     surface: str
     info: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        self.t = float(self.t)          # a plain float (reprs showed np.float64(...))
+
     def to_dict(self):
         """The event as a JSON-ready dict: ``t`` (s), ``kind``, ``contact``, ``body``,
         ``surface`` and the entries of ``info``."""
@@ -50,8 +53,21 @@ class ContactResult:
     torque : ndarray (N, nc, 3)          N m, world couple of the rolling-resistance, spin and
                                          Contensou torques at each contact (issue 11; 0 if none)
     E, E_diss : ndarray (N,)             J: mechanical energy and energy dissipated
-    events : list of ContactEvent
-    nfev, steps, n_events, wall_s, status, message, t_final
+    bb_pairs : list of str               body pairs' names ``A/part~B/part`` (issue 10)
+    bb_tau : ndarray (N, nbb, 3)         N, body pairs' forces on body A, on the pair's own
+                                         (n, t1, t2): n from B to A, t1, t2 from
+                                         ``geometry.tangent_basis(n)``; 0 when open
+    bb_phase : ndarray (N, nbb) of str   "open" | "stick" | "slip"
+    contacts : list of str               plane contacts' names ``body/part@plane`` (the
+                                         columns of gap, tau, phase; :meth:`k`)
+    scene : ContactScene                 the scene run (outputs: ``scene.outputs(res)``)
+    events : list of ContactEvent        kinds: lift-off, touch-down, impact, tangential
+                                         impact, rest, stick, slip, hand-over, and the
+                                         rolling / spin elements' roll-*, spin-* (issue 11)
+    nfev, steps, n_events : int          RHS evaluations, accepted steps, events
+    wall_s : float                       s, the whole run
+    status, message : str                how it ended ("completed", ...) and why
+    t_final : float                      s, the last time reached
     """
 
     def __init__(self, scene):
@@ -215,5 +231,6 @@ class ContactResult:
         return s
 
     def __repr__(self):
-        return (f"ContactResult({self.scene.name!r}, status={self.status!r}, t_final="
-                f"{self.t_final:.6g}, events={self.n_events}, nfev={self.nfev})")
+        return (f"<ContactResult {self.scene.name!r} status={self.status!r} t={self.t_final:.6g} s "
+                f"events={self.n_events} nfev={self.nfev} steps={self.steps} "
+                f"wall={self.wall_s:.3g} s>")

@@ -141,7 +141,8 @@ class ContactScene:
             along that plane's normal is replaced so that the body's lowest
             feature just touches the plane.
         orientation : array_like (4,) quaternion (w, x, y, z) or (3, 3) matrix C
-            Body -> world; default identity.
+            Body -> world; default identity.  A quaternion is normalised (any non-zero
+            length is accepted: ``(2, 0, 0, 0)`` is the identity).
         velocity : array_like (3,)
             Mass-centre velocity, world, m/s.
         omega : array_like (3,)
@@ -152,7 +153,9 @@ class ContactScene:
             Lift a body that penetrates a plane out along that plane's normal
             instead of raising :class:`ParameterError`.
         law : Coulomb | Regularised, optional
-            Law of every pair of this body (default: the scene's default law).
+            Law of every pair of this body, with the planes added later too (default:
+            the scene's ``default_law``, ``Coulomb(0.5, 0.5)``; :meth:`set_law` changes
+            single pairs).
         """
         if not isinstance(body, CompositeBody):
             from .body import from_paper_body

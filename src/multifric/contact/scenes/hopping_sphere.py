@@ -87,6 +87,11 @@ def outputs(res) -> dict:
         out["t_touch_down"] = im[0].t
         out["impact_energy_lost"] = im[0].info.get("energy_lost")
         out["approach_speed"] = im[0].info.get("approach_speed")
-    out["n_hops"] = len(lo)
+    # flights: each lift-off starts one, and so does each impact the ball rebounds from
+    # (its contact open in the sample just after the impact)
+    def rebounds(e):
+        at = np.flatnonzero(res.t == e.t)
+        return bool(at.size) and res.phase[at[-1], res.k(e.contact)] == "open"
+    out["n_hops"] = len(lo) + sum(rebounds(e) for e in im)
     out["E_diss"] = float(res.E_diss[-1])
     return out
