@@ -150,3 +150,18 @@ def test_reprs_give_units_and_cost():
     r = repr(res)
     assert "t=0.1 s" in r and "steps=" in r and "wall=" in r and "nfev=" in r
     assert "np.float64" not in repr(res.events[0]) and isinstance(res.events[0].t, float)
+
+
+def test_simulate_records_and_reports_progress(tmp_path, capsys):
+    """contact.simulate takes record= (checked before the run, written after) and
+    progress= as mf.simulate does."""
+    refused(lambda: mf.contact.simulate(ball_scene(), 0.1, record="/proc/x.rrd"), "record=")
+    refused(lambda: mf.contact.simulate(ball_scene(), 0.1, record=tmp_path / "a.rrd",
+                                        record_rate=1e7), "record_rate=")
+    assert not list(tmp_path.iterdir())
+    res = mf.contact.simulate(ball_scene(), 0.3, record=tmp_path / "a.rrd", progress=True)
+    assert res.status == "completed" and (tmp_path / "a.rrd").stat().st_size > 0
+    err = capsys.readouterr().err
+    assert "done: completed at t=0.3 s" in err and f"nfev={res.nfev}" in err
+    plain = mf.contact.simulate(ball_scene(), 0.3)
+    assert plain.nfev == res.nfev and np.array_equal(plain.y, res.y)   # same run

@@ -208,7 +208,8 @@ def _run_contact(args) -> int:
                              f"from its parameters (its closed form uses them): use --set e_n=...")
     t_end = args.t_end if args.t_end is not None else sc.t_end
     res = csimulate(sc, t_end, rtol=args.rtol, atol=args.atol,
-                    impact_law=getattr(args, "impact", None))   # issue 10: --impact SPEC
+                    impact_law=getattr(args, "impact", None),   # issue 10: --impact SPEC
+                    progress=bool(getattr(args, "progress", False)))
     print(res.report())
     out = sc.outputs(res)
     for k, v in out.items():

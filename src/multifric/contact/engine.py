@@ -44,6 +44,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import sys
 import time
 
 import numpy as np
@@ -209,7 +210,8 @@ def energy(scene: ContactScene, y: np.ndarray) -> float:
 def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float = 1e-12,
              impact_law=None, tol: Tolerances = None, max_events: int = 10_000,
              max_events_at_instant: int = 20, method: str = "DOP853",
-             max_step: float = math.inf) -> ContactResult:
+             max_step: float = math.inf, progress: bool = False, record=None,
+             record_rate: float = 240.0) -> ContactResult:
     """Integrate a :class:`ContactScene` from 0 to ``t_end`` (s) with unilateral contacts.
 
     Parameters
@@ -233,6 +235,12 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
         ``"RK23"``, ``"Radau"``, ``"BDF"`` or ``"LSODA"``.
     max_step : float
         Largest step, s (> 0; default no bound).
+    progress : bool
+        Print ``t``, RHS evaluations and events to stderr every ~2 s of wall time.
+    record : str or path, optional
+        Write a rerun ``.rrd`` recording of the result there after the run
+        (:func:`contact.recording.record_contact`, sampled at ``record_rate`` Hz); the
+        path is checked writable before the run (a mistyped path must not cost it).
 
     Returns
     -------
@@ -257,6 +265,14 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
     for nm, v in (("max_events", max_events), ("max_events_at_instant", max_events_at_instant)):
         if not (isinstance(v, numbers.Integral) and not isinstance(v, bool) and v >= 1):
             raise ParameterError(nm, v, "must be an integer >= 1")
+    if record is not None:
+        from ..io import check_output_file
+        from .recording import MAX_RATE
+        check_output_file(record, "record")
+        record_rate = check_positive("record_rate", record_rate)
+        if record_rate > MAX_RATE:
+            raise ParameterError("record_rate", record_rate,
+                                 f"must be <= {MAX_RATE:g} samples per second")
     if tol is not None:
         if not isinstance(tol, Tolerances):
             raise ParameterError("tol", tol, "must be a multifric.contact.system.Tolerances")
@@ -306,16 +322,18 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                     meta.append(("stiffbudget", -1))
                 model.go_implicit = False
             fun, calls = model.rhs, None
+            if progress:
+                fun = _Progress(model.rhs, res, nfev, t_end)
             if meth != method:      # every RHS call counted (Jacobians' too; sol.nfev omits
                 calls = [0]         # Radau's and BDF's finite-difference ones)
 
                 budget = [STIFF_FALLBACK_CALLS if meth == STIFF_METHOD else math.inf]
 
-                def fun(t, yy, calls=calls, budget=budget):
+                def fun(t, yy, calls=calls, budget=budget, inner=fun):
                     calls[0] += 1
                     if calls[0] > budget[0]:
                         raise _Fallback()
-                    return model.rhs(t, yy)
+                    return inner(t, yy)
             try:
                 sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
                                 events=events or None, dense_output=True, max_step=max_step)
@@ -413,7 +431,29 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
     except SimulationError as e:
         status, message = e.status, str(e)
     res._finish(status, message, nfev, steps, time.perf_counter() - wall0, t)
+    if progress:
+        print(f"  done: {status} at t={res.t_final:.6g} s  nfev={nfev}  "
+              f"events={len(res.events)}  wall={res.wall_s:.3g} s", file=sys.stderr, flush=True)
+    if record is not None:
+        from .recording import record_contact
+        record_contact(res, record, rate=record_rate)
     return res
+
+
+class _Progress:
+    """A right-hand side that prints the run's progress to stderr every ~2 s of wall time."""
+
+    def __init__(self, f, res, nfev0, t_end):
+        self.f, self.res, self.n, self.t_end = f, res, nfev0, t_end
+        self.last = time.perf_counter()
+
+    def __call__(self, t, y):
+        self.n += 1
+        if self.n % 64 == 0 and time.perf_counter() - self.last > 2.0:
+            self.last = time.perf_counter()
+            print(f"  t={t:.6g}/{self.t_end:g} s  nfev~{self.n}  events={len(self.res.events)}",
+                  file=sys.stderr, flush=True)
+        return self.f(t, y)
 
 
 # issue 10: a segment whose island slips slowly (island.stiff_slips) runs STIFF_STEPS DOP853
