@@ -18,7 +18,8 @@ from .body import CompositeBody
 from .bodycontact import add_body_contact
 from .engine import energy, simulate
 from .friction import Coulomb, Regularised, frictionless, RollingSpin  # noqa: F401  (RollingSpin: issue 11)
-from .geometry import CapsulePart, EllipsoidPart, Plane, SpherePart, TorusPart  # noqa: F401  (TorusPart: issue 11)
+from .geometry import (CapsulePart, ConvexPart, EllipsoidPart, Plane, SpherePart,  # noqa: F401
+                       TorusPart)  # (TorusPart: issue 11)
 from .impact import ImpactLaw, InelasticCoulomb
 from .result import ContactEvent, ContactResult
 from .system import Tolerances
@@ -26,6 +27,6 @@ from .world import ContactScene
 from . import scenes  # noqa: E402
 
 __all__ = ["CompositeBody", "add_body_contact", "simulate", "energy", "Coulomb", "Regularised", "frictionless",
-           "CapsulePart", "EllipsoidPart", "Plane", "SpherePart", "ImpactLaw",
+           "CapsulePart", "ConvexPart", "EllipsoidPart", "Plane", "SpherePart", "ImpactLaw",
            "InelasticCoulomb", "ContactEvent", "ContactResult", "Tolerances", "ContactScene",
            "scenes"]

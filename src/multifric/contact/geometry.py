@@ -28,7 +28,8 @@ import numpy as np
 
 from ..errors import ParameterError, check_finite
 
-__all__ = ["Plane", "SpherePart", "EllipsoidPart", "CapsulePart", "Feature", "TorusPart"]
+__all__ = ["Plane", "SpherePart", "EllipsoidPart", "CapsulePart", "Feature", "TorusPart",
+           "ConvexPart"]
 
 _SIZE_MIN, _SIZE_MAX = 1e-6, 1e3  # m: "a part outside any sensible size"
 
@@ -132,9 +133,14 @@ class Feature:
     radius: float = 0.0
     axes: np.ndarray = None
     R: np.ndarray = None
+    #: kind "support" (a :class:`ConvexPart`): its ``support_local(n) -> (p, D)`` in the
+    #: part frame R, relative to the centre; ``extent``: its largest radius, m
+    fn: object = field(default=None, compare=False, repr=False)
+    extent: float = 0.0
 
     def shifted(self, d: np.ndarray, prefix: str = "") -> "Feature":
-        return Feature(prefix + self.name, self.kind, self.centre - d, self.radius, self.axes, self.R)
+        return Feature(prefix + self.name, self.kind, self.centre - d, self.radius, self.axes,
+                       self.R, self.fn, self.extent)
 
     def support(self, n_b: np.ndarray):
         """Body-frame lowest point seen from a plane of body-frame normal ``n_b``.
@@ -150,6 +156,9 @@ class Feature:
             return self.centre - self.radius * n_b, -self.radius * np.eye(3)
         if self.kind == "torus":
             return _torus_support(self, n_b)
+        if self.kind == "support":      # a user's convex part, in its own frame R
+            p, D = self.fn(self.R.T @ n_b)
+            return self.centre + self.R @ p, self.R @ D @ self.R.T
         # ellipsoid x^T A^-2 x = 1 in the part frame; A2 = R diag(a^2) R^T
         A2 = (self.R * self.axes**2) @ self.R.T
         m = A2 @ n_b
@@ -218,6 +227,86 @@ class TorusPart:
         ia, idm = m * (R * R + 0.75 * r * r), m * (0.5 * R * R + 0.625 * r * r)
         a = self.rot[:, 0]
         return idm * np.eye(3) + (ia - idm) * np.outer(a, a)
+
+
+class ConvexPart:
+    """Interface of a user's own smooth convex part (plane contacts): one new class.
+
+    Subclass it and implement :meth:`support_local`; set :attr:`extent`.  The engine
+    calls nothing else: the contact point of a plane with (part-frame) normal ``n`` is the
+    surface point furthest along ``-n``, and its rate follows from ``D = dp/dn`` (the
+    contact kinematics of ``system.ContactKin``, as for the built-in ellipsoid and torus).
+
+    Parameters
+    ----------
+    centre : array_like (3,)
+        The part's reference point in the body (design) frame, m.
+    R : array_like (3, 3), optional
+        The part frame's axes (columns) in the design frame; default identity.
+    mass : float, optional
+        kg, only when the body's mass and inertia are combined from its parts (then
+        :meth:`central_inertia` must be given too); else give ``CompositeBody(mass=,
+        inertia=)``.
+    name : str
+
+    Body-body contact needs a closed form per pair of kinds and is not offered for these
+    parts (``add_body_contact`` refuses them); drawing in a recording uses the convex hull
+    of support points.
+    """
+
+    #: largest distance of the surface from ``centre``, m (views and drawing); set it
+    extent: float = 0.0
+
+    def __init__(self, centre=(0.0, 0.0, 0.0), R=None, mass=None, name="convex"):
+        self.name = str(name)
+        self.centre = _vec3(f"part {name!r} centre", centre)
+        self.R = _rot(f"part {name!r} R", R)
+        self.mass = None if mass is None else _mass(name, mass)
+        ext = float(self.extent)
+        if not (math.isfinite(ext) and _SIZE_MIN <= ext <= _SIZE_MAX):
+            raise ParameterError(f"part {name!r} extent", self.extent,
+                                 f"must be a length in [{_SIZE_MIN:g}, {_SIZE_MAX:g}] m "
+                                 "(set the class or instance attribute)")
+        n = np.array([0.6, 0.0, 0.8])          # the interface's shapes, checked once
+        try:
+            p, D = self.support_local(n)
+            p, D = np.asarray(p, float), np.asarray(D, float)
+        except Exception as e:          # noqa: BLE001 (any failure of the user's code)
+            raise ParameterError(f"part {name!r} support_local", type(self).__name__,
+                                 f"must return (p (3,), D (3, 3)); it raised {e!r}") from None
+        if p.shape != (3,) or D.shape != (3, 3) or not (np.all(np.isfinite(p))
+                                                      and np.all(np.isfinite(D))):
+            raise ParameterError(f"part {name!r} support_local", type(self).__name__,
+                                 f"must return finite (p (3,), D (3, 3)); gave shapes "
+                                 f"{p.shape}, {D.shape}")
+
+    def support_local(self, n):
+        """The surface point furthest along ``-n`` and its derivative, part frame.
+
+        Parameters
+        ----------
+        n : ndarray (3,)
+            Unit plane normal in the part frame.
+
+        Returns
+        -------
+        p : ndarray (3,)
+            The point, relative to ``centre``, m.
+        D : ndarray (3, 3)
+            ``dp/dn``, m (symmetric negative semi-definite for a convex part: ``-r I``
+            for a sphere of radius r).
+        """
+        raise NotImplementedError
+
+    def features(self):
+        return [Feature(self.name, "support", self.centre, 0.0, None, self.R,
+                        self.support_local, float(self.extent))]
+
+    def central_inertia(self) -> np.ndarray:
+        """Central inertia (kg m^2, design axes) when the body is combined from parts."""
+        raise ParameterError(f"part {self.name!r}", type(self).__name__,
+                             "gives no central_inertia(): pass mass= and inertia= to "
+                             "CompositeBody, or implement central_inertia")
 
 
 def _rot(name, R):

@@ -122,7 +122,8 @@ def sample(res, ts):
 def _reach(body) -> float:
     out = 0.0
     for f in body.features:
-        ext = f.radius if f.kind == "sphere" else float(np.max(f.axes))
+        ext = (f.radius if f.kind == "sphere" else f.extent if f.kind == "support"
+               else float(np.max(f.axes)) + f.radius)   # (a torus: circle R + tube rho)
         out = max(out, float(np.linalg.norm(f.centre)) + ext)
     return out
 
@@ -152,16 +153,45 @@ def _draw_body(rec, path, body, color):
             rec.log(pp, rr.Ellipsoids3D(half_sizes=[part.axes], centers=[part.centre - body.com],
                                         quaternions=[_xyzw(part.R)], colors=[color],
                                         fill_mode="solid"), static=True)
-        else:
+        elif kind in ("EllipsoidPart", "SpherePart"):
             hs = part.axes if kind == "EllipsoidPart" else np.full(3, part.radius)
             pos, nrm, cols, tri = ellipsoid_mesh(hs, part.centre - body.com, color)
             rec.log(pp, rr.Mesh3D(vertex_positions=pos, vertex_normals=nrm, vertex_colors=cols,
+                                  triangle_indices=tri), static=True)
+        else:               # a torus, or any part with features: the hull of support points
+            pos, nrm, tri = _support_mesh(part, body.com)
+            rec.log(pp, rr.Mesh3D(vertex_positions=pos, vertex_normals=nrm,
+                                  vertex_colors=np.tile(np.asarray(color, np.uint8),
+                                                        (len(pos), 1)),
                                   triangle_indices=tri), static=True)
     L = _reach(body)
     rec.log(f"{path}/axes", rr.Arrows3D(origins=np.zeros((3, 3)), vectors=np.eye(3) * 0.3 * L,
                                         radii=[0.01 * L] * 3, colors=[(220, 40, 40), (40, 180, 40),
                                                                       (40, 80, 230)],
                                         labels=["b1", "b2", "b3"]), static=True)
+
+
+def _support_mesh(part, com, n=642):
+    """(vertices (n, 3) m, normals (n, 3), triangles (m, 3)) of a part drawn as the convex
+    hull of its features' support points over ``n`` directions (a Fibonacci sphere), body
+    frame relative to the mass centre ``com``."""
+    from scipy.spatial import ConvexHull
+    k = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * k / n
+    ph = np.pi * (1.0 + 5.0 ** 0.5) * k
+    d = np.column_stack([np.sqrt(1.0 - z * z) * np.cos(ph), np.sqrt(1.0 - z * z) * np.sin(ph), z])
+    pts, nrm = [], []
+    for f in part.features():
+        for u in d:
+            try:
+                p, _ = f.support(-u)            # the point furthest along u
+            except Exception:                   # noqa: BLE001 (a degenerate direction)
+                continue
+            pts.append(p - com)
+            nrm.append(u)
+    pts, nrm = np.array(pts), np.array(nrm)
+    hull = ConvexHull(pts)
+    return pts.astype(np.float32), nrm.astype(np.float32), hull.simplices.astype(np.uint32)
 
 
 def _tcol(ts):
