@@ -103,3 +103,15 @@ def test_eulers_disk_fitted_exponent_and_flat_stop():
     assert out["n_fit"] == pytest.approx(2.0, abs=0.15)
     assert out["c_fit"] == pytest.approx(out["c_predicted"], rel=0.25)
     assert res.energy_drift <= 2e-7                          # rtol 1e-8: measured 6.2e-8
+
+
+def test_eulers_disk_records(tmp_path):
+    """``multifric run eulers-disk --rrd`` (its torus part raised AttributeError when drawn)."""
+    import subprocess
+    import sys
+    out = tmp_path / "disk.rrd"
+    p = subprocess.run([sys.executable, "-m", "multifric.cli", "run", "eulers-disk",
+                        "--t-end", "0.2", "--rrd", str(out)],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert out.stat().st_size > 10_000 and f"wrote {out}" in p.stdout
