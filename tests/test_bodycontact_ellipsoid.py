@@ -120,7 +120,7 @@ def test_ellipsoid_pairs_touch_or_overlap_and_a_torus_part_cannot_touch():
            position=(0, 0, -2.0))
     p = add_body_contact(sc, "A", "B")
     assert bb_kin(sc, p, sc.initial_state())[0] == pytest.approx(2.0 - 0.6, abs=1e-15)
-    with pytest.raises(ParameterError, match="must name one sphere or capsule part") as ei:
+    with pytest.raises(ParameterError, match="must name one sphere, capsule or ellipsoid part") as ei:
         add_body_contact(sc, "A", "T")
     assert "\n" not in str(ei.value)
     with pytest.raises(ParameterError, match=r"'A' and 'C' start overlapping by depth 0.03 m"):

@@ -165,3 +165,10 @@ def test_simulate_records_and_reports_progress(tmp_path, capsys):
     assert "done: completed at t=0.3 s" in err and f"nfev={res.nfev}" in err
     plain = mf.contact.simulate(ball_scene(), 0.3)
     assert plain.nfev == res.nfev and np.array_equal(plain.y, res.y)   # same run
+
+
+def test_events_of_refuses_a_kind_or_contact_that_cannot_occur():
+    res = mf.contact.simulate(ball_scene(), 0.1)
+    refused(lambda: res.events_of("liftoff"), "kind='liftoff'", "lift-off")
+    refused(lambda: res.events_of("stick", "b/s@wall"), "contact='b/s@wall'", "b/s@ground")
+    assert res.events_of("lift-off") == [] and res.events_of("slip", "b/s@ground")

@@ -80,7 +80,7 @@ def test_overlapping_bodies_named_with_depth():
 
 
 @pytest.mark.parametrize("args, word", [(("a", "a"), "different"), (("a", "zz"), "no such body"),
-                                        (("a", "b", "s", "nope"), "sphere or capsule part")])
+                                        (("a", "b", "s", "nope"), "sphere, capsule or ellipsoid part")])
 def test_bad_body_pairs(args, word):
     with pytest.raises(ParameterError, match=word):
         add_body_contact(_two_balls(0.5), *args)

@@ -13,6 +13,11 @@ from .world import BODY_STATES
 __all__ = ["ContactEvent", "ContactResult"]
 
 
+#: every kind of ContactEvent the engine logs (:meth:`ContactResult.events_of`)
+EVENT_KINDS = ("lift-off", "touch-down", "impact", "tangential impact", "rest", "stick",
+               "slip", "hand-over", "roll-stick", "roll-slip", "spin-stick", "spin-slip")
+
+
 @dataclass
 class ContactEvent:
     """A named event: ``kind`` in lift-off, touch-down, impact, stick, slip.
@@ -172,9 +177,20 @@ class ContactResult:
         return self.contacts.index(contact)
 
     def events_of(self, kind: str, contact: str = None):
-        """The events of one ``kind`` (``lift-off``, ``touch-down``, ``impact``, ``stick``,
-        ``slip``, ...), in time order; only those of ``contact`` (``body/part@plane``) when
-        given."""
+        """The events of one ``kind`` (one of :data:`EVENT_KINDS`), in time order; only
+        those of ``contact`` (``body/part@plane`` or a body pair's name) when given.
+
+        A kind or contact that cannot occur (a typo) raises ParameterError instead of
+        returning ``[]``."""
+        if kind not in EVENT_KINDS:
+            from ..errors import ParameterError
+            raise ParameterError("kind", kind, "no such event kind; kinds: "
+                                 + ", ".join(EVENT_KINDS))
+        if contact is not None and contact not in self.contacts + list(
+                getattr(self, "bb_pairs", None) or []):
+            from ..errors import ParameterError
+            raise ParameterError("contact", contact, "no such contact; contacts: "
+                                 + ", ".join(self.contacts + list(self.bb_pairs or [])))
         return [e for e in self.events if e.kind == kind and (contact is None or e.contact == contact)]
 
     @property
