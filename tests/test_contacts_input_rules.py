@@ -172,3 +172,18 @@ def test_events_of_refuses_a_kind_or_contact_that_cannot_occur():
     refused(lambda: res.events_of("liftoff"), "kind='liftoff'", "lift-off")
     refused(lambda: res.events_of("stick", "b/s@wall"), "contact='b/s@wall'", "b/s@ground")
     assert res.events_of("lift-off") == [] and res.events_of("slip", "b/s@ground")
+
+
+def test_the_two_engines_share_resting_on_and_energy():
+    """resting_on="ground" with a full position sets its height in the paper engine's
+    Scene.add too (it raised "inside surface 'ground'"); ContactResult.energy is E."""
+    s = mf.Scene()
+    s.add(mf.bodies.Sphere(radius=0.1, mass=1.0), mf.laws.Rolling(), position=(0, 0.2, 0),
+          resting_on="ground")
+    res = mf.simulate(s, 0.1)
+    assert res.status == "completed"
+    s2 = mf.Scene()
+    refused(lambda: s2.add(mf.bodies.Sphere(radius=0.1, mass=1.0), mf.laws.Rolling(),
+                           position=(0, 0.2, 0)), "inside surface 'ground' by depth 0.1 m")
+    r = mf.contact.simulate(ball_scene(), 0.1)
+    assert r.energy is r.E

@@ -109,7 +109,9 @@ class Scene:
         quaternion : 4 floats, optional
             Orientation (w, x, y, z) instead of ``q123_deg``.
         resting_on : str, optional
-            ``"ground"`` (the only plane of this scene, and the default).
+            ``"ground"`` (the only plane of this scene, and the default).  Given
+            explicitly with a 3-vector position, the position's height n1 is replaced by
+            the resting height (as ``ContactScene.add`` does).
         project : bool
             With a 3-vector position inside the ground: lift the body onto it
             instead of raising :class:`ParameterError`.
@@ -147,6 +149,9 @@ class Scene:
         if pos.shape == (3,):   # issue 9: a full position; its height must rest on the ground
             bname = name or f"body{len(self.placements)}"
             h = float(contact_kinematics(body, C, w, np.zeros(3)).height)
+            if resting_on == "ground":      # as the contact engine's: the height is set
+                pos = pos.astype(float).copy()
+                pos[0] = h
             tol = 1e-9 * max(1.0, body.support_extent())
             if pos[0] < h - tol and not project:
                 raise ParameterError(f"body {bname!r} position", pos.tolist(),

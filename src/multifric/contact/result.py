@@ -194,6 +194,11 @@ class ContactResult:
         return [e for e in self.events if e.kind == kind and (contact is None or e.contact == contact)]
 
     @property
+    def energy(self) -> np.ndarray:
+        """``E`` (J, per sample) under the paper engine's name (``Result.energy``)."""
+        return self.E
+
+    @property
     def energy_drift(self) -> float:
         """max |E + E_diss - (E + E_diss)(0)| / max(|E(0)|, max |E|, max kinetic energy), -."""
         tot = self.E + self.E_diss
