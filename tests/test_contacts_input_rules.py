@@ -187,3 +187,30 @@ def test_the_two_engines_share_resting_on_and_energy():
                            position=(0, 0.2, 0)), "inside surface 'ground' by depth 0.1 m")
     r = mf.contact.simulate(ball_scene(), 0.1)
     assert r.energy is r.E
+
+
+def test_rolling_start_sets_the_velocity_of_no_slip():
+    """add(resting_on=, rolling=True): the contact point starts at rest, so a spinning
+    ellipsoid set down starts rolling (sticking at t = 0, no impact, no energy lost at
+    the start) instead of with an impact; checked against v = -omega x r by hand."""
+    from multifric.contact import EllipsoidPart
+
+    def egg(rolling):
+        sc = ContactScene()
+        sc.add_plane("ground")
+        th = np.radians(20.0)
+        C = np.array([[np.cos(th), -np.sin(th), 0], [np.sin(th), np.cos(th), 0], [0, 0, 1]])
+        body = CompositeBody([EllipsoidPart((0.06, 0.04, 0.03), name="e", mass=0.5)], name="egg")
+        sc.add(body, orientation=C, resting_on="ground", omega=(0.0, 0.0, 3.0),
+               law=Coulomb(0.8), rolling=rolling)
+        return sc
+    sc = egg(True)
+    res = mf.contact.simulate(sc, 0.2)
+    assert res.status == "completed"
+    assert not res.events_of("impact") and res.events[0].kind == "stick"
+    assert res.events[0].t == 0.0 and res.slip_speed[0, 0] <= 1e-12
+    assert res.E_diss[-1] <= 1e-9 and res.energy_drift <= 1e-9   # rolling: no dissipation
+    plain = mf.contact.simulate(egg(False), 0.2)
+    assert plain.events_of("impact") or plain.events[0].kind == "slip"
+    refused(lambda: ContactScene().add(CompositeBody([SpherePart(0.1, mass=1.0, name="s")]),
+                                       rolling=True), "rolling=True", "resting_on")

@@ -129,7 +129,8 @@ class ContactScene:
         return pl
 
     def add(self, body: CompositeBody, position=None, orientation=None, velocity=(0.0, 0.0, 0.0),
-            omega=(0.0, 0.0, 0.0), resting_on: str = None, project: bool = False, law=None):
+            omega=(0.0, 0.0, 0.0), resting_on: str = None, project: bool = False, law=None,
+            rolling: bool = False):
         """Add a body with its initial pose and speeds.
 
         Parameters
@@ -149,6 +150,12 @@ class ContactScene:
             Angular velocity, body-frame measure numbers (paper's u1..u3), rad/s.
         resting_on : str, optional
             Name of a plane to rest the body on.
+        rolling : bool
+            With ``resting_on``: set the mass-centre velocity so that the resting contact
+            point does not move, ``v = -omega x r`` (r from the mass centre to that point,
+            world), as the paper engine's rolling constraint does; ``velocity`` must then
+            be left at zero.  Without it a spinning body set down moves its contact point
+            and starts with an impact or a slip.
         project : bool
             Lift a body that penetrates a plane out along that plane's normal
             instead of raising :class:`ParameterError`.
@@ -190,10 +197,20 @@ class ContactScene:
             raise ParameterError(f"body {body.name!r} velocity/omega", (velocity, omega),
                                  "must be 3-vectors")
         C = quat_to_C(q)
+        if rolling and resting_on is None:
+            raise ParameterError(f"body {body.name!r} rolling", rolling,
+                                 "needs resting_on= (the plane it rolls on)")
+        if rolling and np.any(v != 0.0):
+            raise ParameterError(f"body {body.name!r} velocity", velocity,
+                                 "is set by rolling=True (leave it at zero)")
         if resting_on is not None:
             pl = self.plane(resting_on)
             gmin = min(pl.gap(x + C @ f.support(C.T @ pl.normal)[0]) for f in body.features)
             x = x - gmin * pl.normal
+            if rolling:         # the lowest feature's point stays put: v = -(C w) x r
+                r = min((C @ f.support(C.T @ pl.normal)[0] for f in body.features),
+                        key=lambda rr: pl.gap(x + rr))
+                v = -np.cross(C @ w, r)
         for pl in self.planes:  # a body inside a surface
             for _ in range(3):
                 gaps = [(pl.gap(x + C @ f.support(C.T @ pl.normal)[0]), f.name)
