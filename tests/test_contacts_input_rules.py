@@ -214,3 +214,18 @@ def test_rolling_start_sets_the_velocity_of_no_slip():
     assert plain.events_of("impact") or plain.events[0].kind == "slip"
     refused(lambda: ContactScene().add(CompositeBody([SpherePart(0.1, mass=1.0, name="s")]),
                                        rolling=True), "rolling=True", "resting_on")
+
+
+def test_max_nfev_bounds_a_run_and_keeps_what_was_finished():
+    from multifric.contact import scenes
+    sc = scenes.build("hopping-sphere")
+    full = mf.contact.simulate(sc, 1.0)
+    res = mf.contact.simulate(sc, 1.0, max_nfev=600)
+    assert full.status == "completed" and full.nfev > 600
+    assert res.status == "max nfev" and res.nfev == 600
+    assert "max_nfev=600" in res.message and "\n" not in res.message
+    assert 0.0 < res.t_final < 1.0
+    # what it kept is the full run's, sample for sample
+    n = len(res.t)
+    assert n > 0 and np.array_equal(res.t, full.t[:n]) and np.array_equal(res.y, full.y[:n])
+    refused(lambda: mf.contact.simulate(sc, 1.0, max_nfev=0), "max_nfev=0")

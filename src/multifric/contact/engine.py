@@ -211,7 +211,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
              impact_law=None, tol: Tolerances = None, max_events: int = 10_000,
              max_events_at_instant: int = 20, method: str = "DOP853",
              max_step: float = math.inf, progress: bool = False, record=None,
-             record_rate: float = 240.0) -> ContactResult:
+             record_rate: float = 240.0, max_nfev: int = None) -> ContactResult:
     """Integrate a :class:`ContactScene` from 0 to ``t_end`` (s) with unilateral contacts.
 
     Parameters
@@ -237,6 +237,9 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
         Largest step, s (> 0; default no bound).
     progress : bool
         Print ``t``, RHS evaluations and events to stderr every ~2 s of wall time.
+    max_nfev : int, optional
+        Guard: stop with status ``"max nfev"`` once the right-hand side has been
+        evaluated this many times (the result keeps every segment finished before).
     record : str or path, optional
         Write a rerun ``.rrd`` recording of the result there after the run
         (:func:`contact.recording.record_contact`, sampled at ``record_rate`` Hz); the
@@ -265,6 +268,9 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
     for nm, v in (("max_events", max_events), ("max_events_at_instant", max_events_at_instant)):
         if not (isinstance(v, numbers.Integral) and not isinstance(v, bool) and v >= 1):
             raise ParameterError(nm, v, "must be an integer >= 1")
+    if max_nfev is not None and not (isinstance(max_nfev, numbers.Integral)
+                                     and not isinstance(max_nfev, bool) and max_nfev >= 1):
+        raise ParameterError("max_nfev", max_nfev, "must be an integer >= 1 (or None)")
     if record is not None:
         from ..io import check_output_file
         from .recording import MAX_RATE
@@ -322,8 +328,8 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                     meta.append(("stiffbudget", -1))
                 model.go_implicit = False
             fun, calls = model.rhs, None
-            if progress:
-                fun = _Progress(model.rhs, res, nfev, t_end)
+            if progress or max_nfev is not None:
+                fun = _Counted(model.rhs, res, nfev, t_end, progress, max_nfev)
             if meth != method:      # every RHS call counted (Jacobians' too; sol.nfev omits
                 calls = [0]         # Radau's and BDF's finite-difference ones)
 
@@ -430,6 +436,8 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             y = _event_at(model, law, b, y, t, res, cause=(kind, k_or_b))
     except SimulationError as e:
         status, message = e.status, str(e)
+        if isinstance(e, _OverBudget):
+            nfev = e.n
     res._finish(status, message, nfev, steps, time.perf_counter() - wall0, t)
     if progress:
         print(f"  done: {status} at t={res.t_final:.6g} s  nfev={nfev}  "
@@ -440,16 +448,33 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
     return res
 
 
-class _Progress:
-    """A right-hand side that prints the run's progress to stderr every ~2 s of wall time."""
+class _OverBudget(SimulationError):
+    """The run's RHS evaluations reached ``max_nfev`` (``n``: the count so far)."""
 
-    def __init__(self, f, res, nfev0, t_end):
+    def __init__(self, n, t):
+        super().__init__("max nfev", f"stopped after max_nfev={n} RHS evaluations in the "
+                                     f"segment from t = {t:.6g} s (the segments before it "
+                                     "are kept)")
+        self.n = n
+
+
+class _Counted:
+    """A right-hand side that counts its calls: prints the run's progress to stderr every
+    ~2 s of wall time (``progress``) and raises :class:`_OverBudget` past ``limit``."""
+
+    def __init__(self, f, res, nfev0, t_end, progress=False, limit=None):
         self.f, self.res, self.n, self.t_end = f, res, nfev0, t_end
+        self.progress, self.limit = progress, limit
+        self.t0 = None
         self.last = time.perf_counter()
 
     def __call__(self, t, y):
+        if self.t0 is None:
+            self.t0 = t                 # the segment's start
         self.n += 1
-        if self.n % 64 == 0 and time.perf_counter() - self.last > 2.0:
+        if self.limit is not None and self.n > self.limit:
+            raise _OverBudget(self.n - 1, self.t0)
+        if self.progress and self.n % 64 == 0 and time.perf_counter() - self.last > 2.0:
             self.last = time.perf_counter()
             print(f"  t={t:.6g}/{self.t_end:g} s  nfev~{self.n}  events={len(self.res.events)}",
                   file=sys.stderr, flush=True)
