@@ -650,6 +650,9 @@ def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b
     same = {f"{body_a}/{fa.name}~{body_b}/{fb.name}", f"{body_b}/{fb.name}~{body_a}/{fa.name}"}
     if any((p.group or p.name) in same for p in pairs):
         raise ParameterError("body pair", name, "is declared already (each pair once)")
+    if split and not fa.kind == fb.kind == "capsule":
+        raise ParameterError("split", split, f"applies to capsule-capsule pairs only (this "
+                             f"pair is {fa.kind}-{fb.kind})")
     if split is None:
         split = SPLIT_CAPSULES
     if (split and fa.kind == fb.kind == "capsule" and float(np.ptp(fa.q - fa.p)) > 0.0
