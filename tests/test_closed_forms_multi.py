@@ -33,8 +33,10 @@ direction (``v_t + v_dir d_ref``, off by ~v_dir/|v_t| rad): the spinning dumbbel
 (1e-6) and the stacked blocks' drift across the slope (1e-10 m).  Measured values are in
 the docstrings or comments.
 
-Two tests (three cases) are strict xfails: real disagreements, diagnosed in their
-docstrings (the stacked blocks at rest; the stun cut shot's throw on the cloth).
+Two tests found real disagreements, diagnosed in their docstrings: the stun cut shot's
+throw on the cloth (fixed in ``impacts/pairs.py::island_impact``: one striking contact
+takes its law's one-contact impulse) and the stacked blocks at rest (two cases, strict
+xfails: the island's mode search, README "Not done").
 """
 
 import math
@@ -532,12 +534,6 @@ def test_stun_cut_shot_in_flight_sticks_part_way():
     _check_cut(phi, res, floor=False)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "stun cut shot on the cloth, phi = 10 deg, mu 0.06, e_n 0.9: ball-ball friction impulse "
-    "0.0080126 N s = (1 + e_n) x Stronge's sticking impulse 0.0042172 N s (in flight: "
-    "0.0042172); throw 2.884 deg for 1.519 deg; impacts/pairs.py::island_impact takes the "
-    "several-contacts Poisson branch because the cloth contacts touch, though they take no "
-    "impulse"))
 def test_stun_cut_shot_on_the_cloth_sticks_part_way_as_in_flight():
     """The same impact with both balls on the cloth (gravity on).
 
@@ -550,9 +546,11 @@ def test_stun_cut_shot_on_the_cloth_sticks_part_way_as_in_flight():
     and the striker's contact point leaves slipping backwards at ``e_n V sin(phi)`` - a
     tangential restitution e_t = e_n that no law here states.
 
-    Cause: ``impacts/pairs.py::island_impact`` uses the law's one-contact impulse only when
-    the island has one touching contact (``len(keys) == 1``); here the two cloth contacts
-    touch, so it runs the simultaneous Poisson-Coulomb law: compression = the inelastic
+    Cause (fixed: ``island_impact`` now takes the one-contact impulse when one contact
+    strikes and it drives no touching contact in): ``impacts/pairs.py::island_impact``
+    used the law's one-contact impulse only when the island had one touching contact
+    (``len(keys) == 1``); here the two cloth contacts touch, so it ran the simultaneous
+    Poisson-Coulomb law: compression = the inelastic
     Coulomb impact (friction ``c/K_t``, right), restitution = ``e_n`` times every
     compression impulse *friction included*, so a contact that stuck gets ``(1 + e_n)`` times
     its sticking impulse.  The first audit found the same for a single body (a ball rolling

@@ -147,8 +147,7 @@ def island_impact(model, ik, laws, zeno_v):
     vn = {k: float(ik.rows[k].n @ (ik.rows[k].J @ u0)) for k in keys}
     inelastic = -min(vn.values()) < zeno_v
     coef = {k: (coefficients(laws[k]) if not inelastic else (0.0, None, 0.0)) for k in keys}
-    if len(keys) == 1:
-        k = keys[0]
+    def one_contact(k):
         r = ik.rows[k]
         G = r.B.T @ r.J
         K = G @ ik.Winv @ G.T
@@ -159,6 +158,18 @@ def island_impact(model, ik, laws, zeno_v):
         return up, {k: P}, {"law": "single " + getattr(il, "spec", il.name),
                             "through_detail": inf.get("through"),
                             "energy_check_J": delta_T(P, v, G @ up)}
+    if len(keys) == 1:
+        return one_contact(keys[0])
+    hitting = [k for k in keys if vn[k] < -model.tol.v]
+    if len(hitting) == 1:
+        # one contact strikes while the others only touch (a cut shot on the cloth): its
+        # law's one-contact impulse if it drives no touching contact in, as for one body
+        # (impacts/_body.py): the Poisson branch below scales the friction impulse by
+        # 1 + e_n too, a tangential restitution no law states
+        up, P1, inf1 = one_contact(hitting[0])
+        if all(float(ik.rows[k].n @ (ik.rows[k].J @ up)) >= -model.tol.v
+               for k in keys if k != hitting[0]):
+            return up, {**{k: np.zeros(3) for k in keys}, **P1}, inf1
     G = {k: ik.rows[k].B.T @ ik.rows[k].J for k in keys}
     # 1. compression: the inelastic Coulomb impact of every candidate
     u_c, Pc = island_impulse(model, ik, u0, keys)
