@@ -102,7 +102,9 @@ def test_without_the_guard_the_contacts_trade_impacts(monkeypatch):
     monkeypatch.setattr(island, "REST_COLLAPSE", False)
     res = mf.contact.simulate(_scene(), 0.05, max_events=300)
     assert res.status == "too many events"
-    late = [x for x in res.events if x.kind in ("impact", "touch-down") and x.t > 0.0333]
+    # (the rocking is under way by 0.03 s; the run reaches its 300 events at 0.03328 s
+    # since a body pair striking beside touching contacts takes its one-contact impulse)
+    late = [x for x in res.events if x.kind in ("impact", "touch-down") and x.t > 0.03]
     speeds = [x.info["approach_speed"] for x in late if "approach_speed" in x.info]
     # a steady micro-rocking, not a Zeno series that dies out: the last approach speeds
     # stay above 1e-7 m/s (measured 2.55e-6 and 5.29e-7 m/s, cycle after cycle)

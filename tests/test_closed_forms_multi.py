@@ -375,15 +375,14 @@ def test_block_on_a_block_on_an_incline_which_slides(tan, mu1, mu2, regime):
 
 
 _REST_XFAIL = pytest.mark.xfail(strict=True, reason=(
-    "block on a block at rest below both friction angles (mu1 0.3, mu2 0.6): 'too many "
-    "events' at t = 0 s (tan 0.2: 405 RHS; tan 0.29: 1,125 RHS): the island's mode search "
-    "returns a degenerate mode - a pair open, two 'slipping' from rest at their cone edge "
-    "(ratio 0.300000, |a_t| ~1e-15 m/s^2) - whose slip stops fire at once and restart into "
-    "the same mode (island.py _active_set / island_event)"))
+    "block on a block at rest at tan 0.29 < mu1 0.3 < mu2 0.6: 'too many events' at t = 0 s "
+    "(1,125 RHS): the all-sticking mode's minimum-norm forces leave the pair cones (0.351 > "
+    "0.3) and islands have no conic distribution, so the search's degenerate mode (a pair "
+    "open, two 'slipping' from rest at their cone edge) stays, its slip stops firing at once "
+    "(island.py _active_set / island_event)"))
 
 
-@pytest.mark.parametrize("tan", [0.1, pytest.param(0.2, marks=_REST_XFAIL),
-                                 pytest.param(0.29, marks=_REST_XFAIL)])
+@pytest.mark.parametrize("tan", [0.05, 0.1, 0.2, 0.25, pytest.param(0.29, marks=_REST_XFAIL)])
 def test_block_on_a_block_on_an_incline_rests_below_both_friction_angles(tan):
     """Closed form: at rest iff tan(theta) <= min(mu1, mu2) (mu1 = 0.3, mu2 = 0.6).
 
@@ -395,6 +394,11 @@ def test_block_on_a_block_on_an_incline_rests_below_both_friction_angles(tan):
     run for 50 ms, tan 0.29 instead chatters through ~4 slip-stop / cone events per 100 us at
     ~0.3 s of Python each: not done in 580 s; tan 0.05, 0.15, 0.25, 0.28 also stop at t = 0,
     tan 0 and 0.01 complete).
+
+    Fixed for tan <= 0.25 (``island._prefer_rest``: when the search ends with a contact
+    slipping from rest and every resting contact can stick, inside its cone by
+    ``REST_MARGIN``, that mode is taken; tan 0 to 0.25 then rest for 50 ms in 17 RHS).
+    Still open at 0.28 and 0.29, where the minimum-norm forces leave a cone.
 
     Cause (island.py): the initial mode search (``island_event`` -> ``find_island_mode`` ->
     ``_active_set``) returns, e.g. at tan 0.2, A's back-right pair open (tau1 = 0 with no

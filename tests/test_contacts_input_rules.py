@@ -229,15 +229,3 @@ def test_max_nfev_bounds_a_run_and_keeps_what_was_finished():
     n = len(res.t)
     assert n > 0 and np.array_equal(res.t, full.t[:n]) and np.array_equal(res.y, full.y[:n])
     refused(lambda: mf.contact.simulate(sc, 1.0, max_nfev=0), "max_nfev=0")
-
-
-def test_split_is_for_capsule_pairs_only():
-    from multifric.contact import add_body_contact
-    sc = ContactScene()
-    sc.add_plane("ground")
-    sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="s")], name="A"), position=(0.1, 0, 0))
-    sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="s")], name="B"), position=(0.1, 1, 0))
-    refused(lambda: add_body_contact(sc, "A", "B", split=True), "split=True",
-            "capsule-capsule", "sphere-sphere")
-    add_body_contact(sc, "A", "B", split=False)
-    assert len(sc.body_pairs) == 1

@@ -616,7 +616,7 @@ def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b
         The pair's impact law (``"newton:0.5"``, ``"superball:1,0.5"``,
         ``"inelastic"``); overrides ``e_n``.
     split : bool, optional
-        Capsule-capsule only: the pair as five feature sub-pairs
+        Capsule-capsule pairs only (ignored for other kinds): the pair as five feature sub-pairs
         (:func:`split_capsule_pair`: a line contact between parallel capsules is then
         two contacts), named ``<pair>:a0``, ``:a1``, ``:b0``, ``:b1``, ``:ab`` in
         ``scene.body_pairs`` and the results; default ``SPLIT_CAPSULES`` (True).
@@ -650,9 +650,6 @@ def add_body_contact(scene, body_a: str, body_b: str, part_a: str = None, part_b
     same = {f"{body_a}/{fa.name}~{body_b}/{fb.name}", f"{body_b}/{fb.name}~{body_a}/{fa.name}"}
     if any((p.group or p.name) in same for p in pairs):
         raise ParameterError("body pair", name, "is declared already (each pair once)")
-    if split and not fa.kind == fb.kind == "capsule":
-        raise ParameterError("split", split, f"applies to capsule-capsule pairs only (this "
-                             f"pair is {fa.kind}-{fb.kind})")
     if split is None:
         split = SPLIT_CAPSULES
     if (split and fa.kind == fb.kind == "capsule" and float(np.ptp(fa.q - fa.p)) > 0.0

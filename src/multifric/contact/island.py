@@ -447,6 +447,53 @@ def island_impulse(model, ik: IslandKin, u, cand):
     return sol.udot, {k: sol.tau[k] for k, _, _ in sol.closed}
 
 
+#: a resting contact's margin (N, relative to the island's force scale) that the
+#: all-sticking alternative of :func:`_prefer_rest` must keep: strictly inside its cone and
+#: pushing, so that no lift or cone event fires at once
+REST_MARGIN = 1e-6
+
+
+def _prefer_rest(model, ik, cand, new, sol):
+    """Rest over a slip from rest: ``(new, sol)``, or the mode with every resting contact
+    sticking when that is consistent too.
+
+    The active-set search stops at the first consistent mode, and with the body pairs it
+    prefers open (a pair closes only when it must carry force) it can end with fewer
+    contacts closed and one "slipping from rest" on its cone edge with no slip acceleration
+    (a block resting on a block on an incline: one pair open, two slipping at 1e-15 m/s^2,
+    their slip-stop event at once, "too many events" at t = 0).  When every contact at rest
+    (no slip, no normal speed, a Coulomb law) can stick in one solve - all pushing and
+    inside their cones by ``REST_MARGIN`` of the force scale, no open contact driven in -
+    that mode is taken: static friction holds while it can (``system.find_mode``'s "most
+    sticking").  Used at a run's start and at touch-downs, not at cone or slip-stop events
+    (there the slip is the point)."""
+    tol = model.tol
+
+    def resting(k):
+        r = ik.rows[k]
+        return (r.law.kind == "coulomb" and r.law.mu_s > 0.0 and not r.law.frictionless
+                and float(np.linalg.norm(r.vt)) <= tol.v and abs(float(r.n @ r.vc)) <= tol.v)
+    at_rest = [k for k in cand if resting(k)]
+    if not any(new.get(k, (OPEN, None))[0] == SLIP for k in at_rest):
+        return new, sol
+    alt = dict(new)
+    for k in at_rest:
+        alt[k] = (STICK, None)
+    closed = [(k, ph, e) for k, (ph, e) in sorted(alt.items()) if ph != OPEN]
+    try:
+        s2 = solve_island(ik, closed)
+    except SimulationError:
+        return new, sol
+    if not closed_forces_hold(ik, s2, tol.force):
+        return new, sol
+    if any(_margin(ik, s2, k) < REST_MARGIN * s2.scale for k in at_rest):
+        return new, sol
+    atol = tol.acc * max(float(np.linalg.norm(model.scene.gravity)), 1.0)
+    if any(alt.get(k, (OPEN, None))[0] == OPEN and normal_acc(ik, s2, k) < -atol for k in cand):
+        return new, sol
+    return alt, s2
+
+
 def island_tangential_impact(model, ik, cand, y, t, res, err, isl):
     """``y`` after a tangential impact of the island's closed contacts, or None.
 
@@ -1253,6 +1300,8 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
             model._isl_initial -= set(isl)      # let the island's start be resolved again
         return island_event(model, law, y2, t, res, ("tangential", -1), bodies, initial,
                             event_at)
+    if initial or cause is None or cause[0] in ("touch", "bbtouch", "tangential"):
+        new, sol = _prefer_rest(model, ik, cand, new, sol)
     # contacts that start sticking (or slip again from rest): start them at rest
     zero = [k for k in ik.rows if k in new and new[k][0] == STICK and old[k] != STICK
             and ik.rows[k].law.mu_s > 0.0
