@@ -419,8 +419,11 @@ def test_block_on_a_block_on_an_incline_rests_below_both_friction_angles(tan):
     p = SLED
     theta = math.atan(tan)
     assert cf.stack_on_incline(theta, p["mA"], p["mB"], 0.3, 0.3, 0.6, 0.6, G)["regime"] == "rest"
-    sc, res = _stack_run(theta, 0.3, 0.6, 0.002)
+    # 50 ms where it rests (README: 17 RHS); 2 ms for the xfail at 0.29, which chatters
+    # for minutes over 50 ms
+    sc, res = _stack_run(theta, 0.3, 0.6, 0.05 if tan <= 0.25 else 0.002)
     assert res.status == "completed", (res.status, res.message)
+    assert res.nfev <= 50                                   # measured 17
     for body in ("top", "sled"):
         x = res.body_state(body)[0]
         assert np.max(np.abs(x - x[0])) <= 1e-12

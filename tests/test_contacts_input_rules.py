@@ -211,7 +211,11 @@ def test_rolling_start_sets_the_velocity_of_no_slip():
     assert res.events[0].t == 0.0 and res.slip_speed[0, 0] <= 1e-12
     assert res.E_diss[-1] <= 1e-9 and res.energy_drift <= 1e-9   # rolling: no dissipation
     plain = mf.contact.simulate(egg(False), 0.2)
-    assert plain.events_of("impact") or plain.events[0].kind == "slip"
+    # without it the contact point rises and lands with an impact (README: 7 ms later,
+    # 2.7 mJ lost; measured 6.957 ms, 2.661 mJ)
+    imp = plain.events_of("impact")
+    assert imp and 6e-3 < imp[0].t < 8e-3
+    assert 2.5e-3 < plain.E_diss[-1] < 2.9e-3
     refused(lambda: ContactScene().add(CompositeBody([SpherePart(0.1, mass=1.0, name="s")]),
                                        rolling=True), "rolling=True", "resting_on")
 

@@ -212,3 +212,24 @@ def test_an_island_without_a_consistent_mode_takes_a_tangential_impact(resolve, 
     # integration's own error at rtol 1e-10, the ground search's DIP flag; measured 7e-13)
     assert np.min(np.diff(res.E_diss)) >= -1e-10 * res.E_diss[-1]
     assert res.energy_drift <= 1e-9                        # measured 2.4e-12
+
+
+@pytest.mark.parametrize("theta,V,w", [(36.0, 1.0, -2.0), (36.0, 2.0, -1.0), (35.0, 3.0, -1.0),
+                                       (36.0, 1.0, -0.5)])
+def test_a_rod_sliding_into_the_interval_sticks_before_the_jam(theta, V, w):
+    """The rod turning (w < 0 raises theta) toward the interval's lower end (37.4 deg at
+    mu = 2) while its end slides: the normal force, growing as 1/A_nn, brakes the slip,
+    which stops before A_nn reaches 0 (README: within 2-15 ms; measured 1.8, 6.2, 15.1,
+    3.5 ms) - no tangential impact, as Genot and Brogliato describe for most starts."""
+    sc, body, C, d = rod(theta, 2.0, V)
+    th = math.radians(theta)
+    sc._init[0][10:13] = C.T @ np.array([0.0, 0.0, w])        # omega, body frame
+    sc._init[0][7] = -w * L_HALF * math.cos(th)              # the end's normal speed 0
+    res = mf.contact.simulate(sc, 0.3)
+    assert res.status == "completed", res.message
+    assert not res.events_of("tangential impact")
+    kinds = [(e.kind, e.t) for e in res.events]
+    assert kinds[0] == ("slip", 0.0) and kinds[1][0] == "stick"
+    assert 1e-3 < kinds[1][1] < 16e-3
+    k = res.t <= kinds[1][1]
+    assert np.all(res.tau[k, 0, 0] > 0)                      # pushing all the way

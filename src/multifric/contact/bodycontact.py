@@ -832,7 +832,7 @@ def frictional_island_impact(model, law, y, t, res, island, keys):
     ``impulse`` is (normal, t1, t2) in N s; the energy lost goes to E_diss.
     """
     from .impacts.pairs import island_impact, pair_law, plane_law
-    from .island import V_REST, IslandKin
+    from .island import V_REST, IslandKin, event_names
     scene, tol = model.scene, model.tol
     nc = len(scene.pairs)
     ik = IslandKin(model, island, y, set(keys))
@@ -849,16 +849,9 @@ def frictional_island_impact(model, law, y, t, res, island, keys):
         Pk = P[k]
         if Pk[0] <= 0 or vn[k] >= -tol.v:
             continue
-        if k >= nc:
-            p = scene.body_pairs[k - nc]
-            nm, bd, sf = p.name, scene.bodies[p.a].name, scene.bodies[p.b].name
-            spec = getattr(laws[k], "spec", getattr(laws[k], "name", "?"))
-            fr = p.law
-        else:
-            pr = scene.pairs[k]
-            nm, bd, sf = pr.name, scene.bodies[pr.body].name, pr.plane.name
-            spec = getattr(laws[k], "spec", getattr(laws[k], "name", "?"))
-            fr = pr.law
+        nm, bd, sf = event_names(scene, k)
+        spec = getattr(laws[k], "spec", getattr(laws[k], "name", "?"))
+        fr = scene.body_pairs[k - nc].law if k >= nc else scene.pairs[k].law
         res.events.append(ContactEvent(
             t, "impact" if -vn[k] > tol.v_impact else "touch-down", nm, bd, sf,
             {"approach_speed": -vn[k], "impulse": [float(x) for x in Pk],
@@ -911,7 +904,7 @@ def bb_impact_island(model, y, t, res, island, keys, law=None):
     fastest approach is below V_REST.  Returns the new state; logs ``impact`` events.
     """
     from .impacts.pairs import coefficients, pair_law, plane_law
-    from .island import V_REST, IslandKin
+    from .island import V_REST, IslandKin, event_names
     scene, tol = model.scene, model.tol
     nc = len(scene.pairs)
     if _frictional(model, keys):
@@ -934,12 +927,7 @@ def bb_impact_island(model, y, t, res, island, keys, law=None):
     for i, k in enumerate(ks):
         if P[i] <= 0 or vn[i] >= -tol.v:
             continue
-        if k >= nc:
-            p = scene.body_pairs[k - nc]
-            nm, bd, sf = p.name, scene.bodies[p.a].name, scene.bodies[p.b].name
-        else:
-            pr = scene.pairs[k]
-            nm, bd, sf = pr.name, scene.bodies[pr.body].name, pr.plane.name
+        nm, bd, sf = event_names(scene, k)
         res.events.append(ContactEvent(
             t, "impact" if -vn[i] > tol.v_impact else "touch-down", nm, bd, sf,
             {"approach_speed": -float(vn[i]), "impulse": [float(P[i]), 0.0, 0.0],

@@ -53,7 +53,7 @@ from scipy.integrate import solve_ivp
 from ..errors import ParameterError, SimulationError, check_positive, check_rtol
 from .impact import InelasticCoulomb
 from .impacts import law_of_scene, make as make_impact
-from .bodycontact import bb_event_gap, bb_impact, bb_kin, gate_out
+from .bodycontact import _impact_loss, bb_event_gap, bb_impact, bb_kin, gate_out
 from . import island as _isl    # issue 10: persistent body-body contact (islands)
 from .result import ContactEvent, ContactResult
 from .system import (cross, OPEN, PHASE_NAMES, SLIP, STICK, BodyKin, ContactKin, Tolerances,
@@ -883,14 +883,11 @@ def tangential_impact(model, b, bk, cks, cand, y, t, res, err):
     hit = [k for k in imp if float(imp[k][0]) > pmin]
     if not hit:
         return None
-    y = y.copy()
+    y0, y = y, y.copy()
     o = BODY_STATES * b
-    E0 = energy(scene, y)
     y[o + 7:o + 10] = u_plus[:3]
     y[o + 10:o + 13] = bk.R.T @ u_plus[3:]
-    dE = E0 - energy(scene, y)
-    if dE < -1e-9 * max(abs(E0), kinetic_energy(scene, y), 1e-300):
-        raise SimulationError("impact", f"tangential impact created energy {-dE:.3g} J")
+    dE = _impact_loss(scene, y0, y, "tangential impact")   # (only speeds change: kinetic)
     y[-1] += dE
     for k in hit:
         pair = scene.pairs[k]

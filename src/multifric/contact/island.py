@@ -101,6 +101,18 @@ def islands(model) -> dict:
     return out
 
 
+def event_names(scene, key) -> tuple:
+    """``(contact, body, surface)`` names of a contact key for a :class:`ContactEvent`: a
+    plane pair ``k < nc`` (its name, its body, the plane) or a body pair ``nc + j`` (its
+    name, body A, body B)."""
+    nc = len(scene.pairs)
+    if key < nc:
+        pr = scene.pairs[key]
+        return pr.name, scene.bodies[pr.body].name, pr.plane.name
+    bp = _bbs(scene)[key - nc]
+    return bp.name, scene.bodies[bp.a].name, scene.bodies[bp.b].name
+
+
 def _distinct_islands(model):
     """Each island's bodies (a sorted tuple) once (``islands`` maps every body to its own)."""
     return list(dict.fromkeys(islands(model).values()))
@@ -507,8 +519,6 @@ def island_tangential_impact(model, ik, cand, y, t, res, err, isl):
     """
     from .bodycontact import _impact_loss, _set_speeds
     scene, tol = model.scene, model.tol
-    nc = _nc(model)
-    bbs = _bbs(scene)
     slipping = [k for k in cand if ik.rows[k].law.mu_k > 0
                 and float(np.linalg.norm(ik.rows[k].vt)) > tol.v]
     if not slipping:
@@ -530,12 +540,7 @@ def island_tangential_impact(model, ik, cand, y, t, res, err, isl):
     y[-1] += dE
     ends = {k: ph for k, ph, _ in sol.closed}
     for k in hit:
-        if k < nc:
-            pr = scene.pairs[k]
-            nm, bd, sf = pr.name, scene.bodies[pr.body].name, pr.plane.name
-        else:
-            bp = bbs[k - nc]
-            nm, bd, sf = bp.name, scene.bodies[bp.a].name, scene.bodies[bp.b].name
+        nm, bd, sf = event_names(scene, k)
         res.events.append(ContactEvent(
             t, "tangential impact", nm, bd, sf,
             {"impulse": [float(x) for x in imp[k]], "through": PHASE_NAMES[ends[k]],
@@ -1172,16 +1177,11 @@ def rest_collapse(model, y, t, res, bodies):
     J = np.array([ik.rows[k].n @ ik.rows[k].J for k in touch])
     y1, lam = least_energy_impulse(model, ik, J, [-vn[k] if k in sep else 0.0 for k in touch],
                                    y)
-    scene, nc = model.scene, _nc(model)
+    scene = model.scene
     for i, k in enumerate(touch):
         if k not in sep:
             continue
-        if k < nc:
-            pr = scene.pairs[k]
-            name, body, surf = pr.name, scene.bodies[pr.body].name, pr.plane.name
-        else:
-            pb = _bbs(scene)[k - nc]
-            name, body, surf = pb.name, scene.bodies[pb.a].name, scene.bodies[pb.b].name
+        name, body, surf = event_names(scene, k)
         res.events.append(ContactEvent(t, "rest", name, body, surf, {
             "v_sep": vn[k], "impulse": float(lam[i]),
             "why": "left separating slower than V_REST by a rest-speed impact: closed at rest "
@@ -1322,12 +1322,7 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
         a, n = old[k], int(model.phase[k])
         if a == n and not initial:
             continue
-        if k < nc:
-            pair = scene.pairs[k]
-            name, body, surf = pair.name, scene.bodies[pair.body].name, pair.plane.name
-        else:
-            p = bbs[k - nc]
-            name, body, surf = p.name, scene.bodies[p.a].name, scene.bodies[p.b].name
+        name, body, surf = event_names(scene, k)
         info = {"tau": sol.tau[k].tolist()} if n != OPEN and k in sol.tau else {}
         if n != OPEN:
             info["island"] = [scene.bodies[b].name for b in isl]

@@ -56,6 +56,19 @@ def _quat_from_C(C):
     return q / np.linalg.norm(q)
 
 
+def _lowest(pl: Plane, body: CompositeBody, x, C) -> tuple:
+    """``(gap m, feature name, r (3,) m)``: the body's lowest point seen from plane ``pl``,
+    mass centre at ``x`` (world, m) and orientation ``C`` (body -> world); ``r`` from the
+    mass centre to that point, world (the first feature on a tie, as ``min`` takes it)."""
+    best = None
+    for f in body.features:
+        r = C @ f.support(C.T @ pl.normal)[0]
+        g = pl.gap(x + r)
+        if best is None or g < best[0]:
+            best = (g, f.name, r)
+    return best
+
+
 class ContactScene:
     """Fixed planes, gravity and composite bodies with initial poses.
 
@@ -117,9 +130,7 @@ class ContactScene:
         pl = name if isinstance(name, Plane) else Plane(str(name), point, normal)
         for b, body in enumerate(self.bodies):     # a plane through a body already placed
             x, q = self._init[b][:3], self._init[b][3:7]
-            C = quat_to_C(q)
-            gmin, fname = min((pl.gap(x + C @ f.support(C.T @ pl.normal)[0]), f.name)
-                              for f in body.features)
+            gmin, fname, _ = _lowest(pl, body, x, quat_to_C(q))
             if gmin < -1e-12:
                 raise ParameterError(f"plane {pl.name!r}", f"point={pl.point.tolist()}",
                                      f"puts part {fname!r} of body {body.name!r} inside it by "
@@ -205,17 +216,13 @@ class ContactScene:
                                  "is set by rolling=True (leave it at zero)")
         if resting_on is not None:
             pl = self.plane(resting_on)
-            gmin = min(pl.gap(x + C @ f.support(C.T @ pl.normal)[0]) for f in body.features)
+            gmin, _, r = _lowest(pl, body, x, C)
             x = x - gmin * pl.normal
             if rolling:         # the lowest feature's point stays put: v = -(C w) x r
-                r = min((C @ f.support(C.T @ pl.normal)[0] for f in body.features),
-                        key=lambda rr: pl.gap(x + rr))
                 v = -np.cross(C @ w, r)
         for pl in self.planes:  # a body inside a surface
             for _ in range(3):
-                gaps = [(pl.gap(x + C @ f.support(C.T @ pl.normal)[0]), f.name)
-                        for f in body.features]
-                gmin, fname = min(gaps)
+                gmin, fname, _ = _lowest(pl, body, x, C)
                 if gmin >= -1e-12:
                     break
                 if not project:
