@@ -35,8 +35,9 @@ the docstrings or comments.
 
 Two tests found real disagreements, diagnosed in their docstrings: the stun cut shot's
 throw on the cloth (fixed in ``impacts/pairs.py::island_impact``: one striking contact
-takes its law's one-contact impulse) and the stacked blocks at rest (two cases, strict
-xfails: the island's mode search, README "Not done").
+takes its law's one-contact impulse) and the stacked blocks at rest (fixed in
+``island.py``: the conic distribution of redundant island forces, ``solve_island(...,
+conic=True)``, and the all-sticking mode where the search finds none, ``_rest_mode``).
 """
 
 import math
@@ -374,15 +375,7 @@ def test_block_on_a_block_on_an_incline_which_slides(tan, mu1, mu2, regime):
     assert res.energy_drift <= 1e-10
 
 
-_REST_XFAIL = pytest.mark.xfail(strict=True, reason=(
-    "block on a block at rest at tan 0.29 < mu1 0.3 < mu2 0.6: 'too many events' at t = 0 s "
-    "(1,125 RHS): the all-sticking mode's minimum-norm forces leave the pair cones (0.351 > "
-    "0.3) and islands have no conic distribution, so the search's degenerate mode (a pair "
-    "open, two 'slipping' from rest at their cone edge) stays, its slip stops firing at once "
-    "(island.py _active_set / island_event)"))
-
-
-@pytest.mark.parametrize("tan", [0.05, 0.1, 0.2, 0.25, pytest.param(0.29, marks=_REST_XFAIL)])
+@pytest.mark.parametrize("tan", [0.05, 0.1, 0.2, 0.25, 0.28, 0.29])
 def test_block_on_a_block_on_an_incline_rests_below_both_friction_angles(tan):
     """Closed form: at rest iff tan(theta) <= min(mu1, mu2) (mu1 = 0.3, mu2 = 0.6).
 
@@ -398,36 +391,50 @@ def test_block_on_a_block_on_an_incline_rests_below_both_friction_angles(tan):
     Fixed for tan <= 0.25 (``island._prefer_rest``: when the search ends with a contact
     slipping from rest and every resting contact can stick, inside its cone by
     ``REST_MARGIN``, that mode is taken; tan 0 to 0.25 then rest for 50 ms in 17 RHS).
-    Still open at 0.28 and 0.29, where the minimum-norm forces leave a cone.
 
-    Cause (island.py): the initial mode search (``island_event`` -> ``find_island_mode`` ->
-    ``_active_set``) returns, e.g. at tan 0.2, A's back-right pair open (tau1 = 0 with no
-    normal acceleration is allowed), front-left and front-right pairs *slipping from rest*
-    with friction on their cone edge (ratio 0.300000) and a relative tangential acceleration
-    of 2e-15 m/s^2 - a slip that never starts.  Its slip-stop event (``bbslipstop``,
-    ``island._slip_turn``) fires at the segment start; ``SLOW_STOP_FROM_REST`` restarts that
-    contact from stick with the other phases kept (the open pair, the other slip), and the
-    three-contact distribution puts it (0.58 N of A's 9.6 N) outside its cone again: slip,
-    the same mode, the same event, until ``max_events_at_instant``.  At tan 0.2 the all-stick
-    mode's minimum-norm forces are inside every cone (ratios 0.18-0.23 at the pairs), but the
-    search, unlike ``system.find_mode``'s enumeration ("fewest changes, then most closed,
-    then most sticking"), never returns to it; at tan 0.29 they are not (0.351 at A's back
-    pairs > 0.3) and the island decides sticking on the minimum-norm forces only (README
-    "Not done": no conic distribution for islands), so rest is refused although a
-    distribution in the cones exists.
+    Fixed at 0.28 and 0.29, where the minimum-norm forces leave a cone (0.351 > 0.3 at A's
+    back pairs at 0.29): an island's solve reports, for redundant contacts whose
+    minimum-norm forces leave a cone, the distribution of largest common cone margin
+    (``island.solve_island(..., conic=True)``, ``conic.max_margin`` as for one body), and
+    sticking is decided on it; where the active-set search finds no mode at a run's start
+    or a touch-down, the all-sticking mode is taken when it holds (``island._rest_mode``:
+    at 0.28 the search, closing the pairs one at a time, cycled).  Both then rest for
+    50 ms in 17 RHS, every reported force inside its cone (checked below).
+
+    Cause of the old failure (island.py): the initial mode search (``island_event`` ->
+    ``find_island_mode`` -> ``_active_set``) returned, e.g. at tan 0.2, A's back-right pair
+    open (tau1 = 0 with no normal acceleration is allowed), front-left and front-right
+    pairs *slipping from rest* with friction on their cone edge (ratio 0.300000) and a
+    relative tangential acceleration of 2e-15 m/s^2 - a slip that never starts.  Its
+    slip-stop event (``bbslipstop``, ``island._slip_turn``) fired at the segment start;
+    ``SLOW_STOP_FROM_REST`` restarted that contact from stick with the other phases kept,
+    and the three-contact distribution put it outside its cone again: slip, the same mode,
+    the same event, until ``max_events_at_instant``.
     """
     p = SLED
     theta = math.atan(tan)
     assert cf.stack_on_incline(theta, p["mA"], p["mB"], 0.3, 0.3, 0.6, 0.6, G)["regime"] == "rest"
-    # 50 ms where it rests (README: 17 RHS); 2 ms for the xfail at 0.29, which chatters
-    # for minutes over 50 ms
-    sc, res = _stack_run(theta, 0.3, 0.6, 0.05 if tan <= 0.25 else 0.002)
+    sc, res = _stack_run(theta, 0.3, 0.6, 0.05)             # 50 ms at rest (README: 17 RHS)
     assert res.status == "completed", (res.status, res.message)
     assert res.nfev <= 50                                   # measured 17
     for body in ("top", "sled"):
         x = res.body_state(body)[0]
         assert np.max(np.abs(x - x[0])) <= 1e-12
     assert abs(res.E_diss[-1]) <= 1e-12
+    # every reported force pushes and lies in its cone (mu1 0.3 at the pairs, mu2 0.6 on the
+    # incline), at every sample: at 0.29 the minimum-norm forces would not (0.351 > 0.3);
+    # 1e-9 of the weight is the engine's force tolerance (Tolerances.force)
+    feet = [res.k(f"sled/f{f}@incline") for f in ("FL", "FR", "BL", "BR")]
+    ftol = 1e-9 * (p["mA"] + p["mB"]) * G
+    for tau, mu in ((res.bb_tau, 0.3), (res.tau[:, feet], 0.6)):
+        assert np.all(tau[..., 0] > 0.0)
+        assert np.all(np.hypot(tau[..., 1], tau[..., 2]) <= mu * tau[..., 0] + ftol)
+    # and balance the weights (the sums are determined though the distribution is not)
+    cs, sn = math.cos(theta), math.sin(theta)
+    assert res.bb_tau[-1, :, 0].sum() == pytest.approx(p["mA"] * G * cs, rel=1e-9)
+    assert np.hypot(res.bb_tau[-1, :, 1], res.bb_tau[-1, :, 2]).sum() == pytest.approx(
+        p["mA"] * G * sn, rel=1e-9)
+    assert res.tau[-1, feet, 0].sum() == pytest.approx((p["mA"] + p["mB"]) * G * cs, rel=1e-9)
 
 
 # ------------------------------------------------------------- a row of unequal balls struck

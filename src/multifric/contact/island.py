@@ -54,6 +54,7 @@ import numpy as np
 from ..errors import SimulationError
 from ..rotation import quat_to_C
 from .geometry import tangent_basis
+from .conic import max_margin
 from .result import ContactEvent
 from .system import (OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, BodySolution, ContactKin,
                      active_set_step, cross, jac, switch_kinds)
@@ -257,7 +258,7 @@ class IslandKin:
 
 
 class IslandSolution:
-    __slots__ = ("udot", "closed", "tau", "F", "scale", "A", "lam", "offsets")
+    __slots__ = ("udot", "closed", "tau", "F", "scale", "A", "lam", "offsets", "N", "margin")
 
 
 def _fdir(row, phase, e):
@@ -269,12 +270,19 @@ def _fdir(row, phase, e):
     return row.n - row.law.mu_k * e
 
 
-def solve_island(ik: IslandKin, closed) -> IslandSolution:
-    """Eq. 28 for the whole island with the closed contacts ``[(key, phase, e)]`` (acc level)."""
+def solve_island(ik: IslandKin, closed, conic: bool = False) -> IslandSolution:
+    """Eq. 28 for the whole island with the closed contacts ``[(key, phase, e)]`` (acc level).
+
+    ``conic``: where the contacts are redundant and the minimum-norm forces leave a cone,
+    report the distribution of largest common cone margin instead (``sol.margin``, in
+    units of ``sol.scale``; a second-order-cone program, ~0.5 ms); False (the slip
+    direction searches and the impulse problems, which need only ``u_dot``) keeps the
+    minimum-norm forces and ``sol.margin = inf``."""
     sol = IslandSolution()
     sol.closed, sol.scale, sol.tau, sol.F = list(closed), ik.scale, {}, {}
     if not closed:
         sol.udot, sol.lam, sol.offsets, sol.A = ik.wQ.copy(), np.zeros(0), [], np.zeros((0, 0))
+        sol.N, sol.margin = None, math.inf
         return sol
     cols, rows, rhs, offsets, off = [], [], [], [], 0
     for key, phase, e in closed:
@@ -313,7 +321,29 @@ def solve_island(ik: IslandKin, closed) -> IslandSolution:
         raise err
     sol.udot = ik.wQ + WX @ lam
     sol.lam, sol.offsets, sol.A = lam, offsets, A
-    for (key, phase, e), o in zip(closed, offsets):
+    _set_forces(ik, sol, lam)
+    # redundant contacts (a block on four feet, a block on a block): the forces solving
+    # eq. 28 are lam + N z for every z with X N z = 0 (internal forces: no generalised
+    # force, the same u_dot).  Where the minimum-norm distribution leaves a cone, the
+    # distribution of largest common cone margin (conic.max_margin, as system.solve_body
+    # for one body) is reported instead, and sticking is decided on it: the island can
+    # stay in this mode iff that margin is >= 0.
+    sol.N, sol.margin = None, math.inf
+    if conic and lam.size > rank and min(_margin(ik, sol, k) for k, _, _ in closed) < 0.0:
+        _, sx, Vx = np.linalg.svd(X)
+        rx = int(np.sum(sx > sx[0] * 1e-12)) if sx.size else 0
+        if rx < X.shape[1]:
+            sol.N = Vx[rx:].T
+            blocks = [(o, 3 if ph == STICK else 1, ik.rows[k].law.mu_s)
+                      for (k, ph, e), o in zip(closed, offsets)]
+            sol.margin, lam2 = max_margin(lam, sol.N, blocks, ik.scale)
+            _set_forces(ik, sol, lam2)
+    return sol
+
+
+def _set_forces(ik, sol, lam):
+    """``sol.tau`` (tau1, tau_t1, tau_t2; N) and ``sol.F`` (world, N) from the unknowns."""
+    for (key, phase, e), o in zip(sol.closed, sol.offsets):
         r = ik.rows[key]
         if phase == STICK:
             t = lam[o:o + 3].copy()
@@ -322,7 +352,6 @@ def solve_island(ik: IslandKin, closed) -> IslandSolution:
             t = np.array([lam[o], Fw @ r.t1, Fw @ r.t2])
         sol.tau[key] = t
         sol.F[key] = r.B @ t
-    return sol
 
 
 #: a slip's effective normal compliance at most this fraction of its own A_nn is the jam
@@ -479,31 +508,60 @@ def _prefer_rest(model, ik, cand, new, sol):
     that mode is taken: static friction holds while it can (``system.find_mode``'s "most
     sticking").  Used at a run's start and at touch-downs, not at cone or slip-stop events
     (there the slip is the point)."""
+    at_rest = _at_rest(model, ik, cand)
+    if not any(new.get(k, (OPEN, None))[0] == SLIP for k in at_rest):
+        return new, sol
+    return _rest_mode(model, ik, cand, new) or (new, sol)
+
+
+def _at_rest(model, ik, cand):
+    """The candidates at rest: no slip, no normal speed, a Coulomb law with mu_s > 0."""
     tol = model.tol
 
     def resting(k):
         r = ik.rows[k]
         return (r.law.kind == "coulomb" and r.law.mu_s > 0.0 and not r.law.frictionless
                 and float(np.linalg.norm(r.vt)) <= tol.v and abs(float(r.n @ r.vc)) <= tol.v)
-    at_rest = [k for k in cand if resting(k)]
-    if not any(new.get(k, (OPEN, None))[0] == SLIP for k in at_rest):
-        return new, sol
-    alt = dict(new)
+    return [k for k in cand if resting(k)]
+
+
+def _rest_mode(model, ik, cand, phases):
+    """``(phases, sol)`` with every candidate at rest sticking (the others as in
+    ``phases``), when that mode is consistent with margin - every closed contact pushing
+    and inside its cone (over every distribution of redundant forces), the resting ones
+    by ``REST_MARGIN`` of the force scale, no open candidate driven into its surface -
+    else None."""
+    tol = model.tol
+    at_rest = _at_rest(model, ik, cand)
+    alt = dict(phases)
     for k in at_rest:
         alt[k] = (STICK, None)
     closed = [(k, ph, e) for k, (ph, e) in sorted(alt.items()) if ph != OPEN]
     try:
-        s2 = solve_island(ik, closed)
+        s2 = solve_island(ik, closed, conic=True)
     except SimulationError:
-        return new, sol
+        return None
     if not closed_forces_hold(ik, s2, tol.force):
-        return new, sol
+        return None
     if any(_margin(ik, s2, k) < REST_MARGIN * s2.scale for k in at_rest):
-        return new, sol
+        return None
     atol = tol.acc * max(float(np.linalg.norm(model.scene.gravity)), 1.0)
     if any(alt.get(k, (OPEN, None))[0] == OPEN and normal_acc(ik, s2, k) < -atol for k in cand):
-        return new, sol
+        return None
     return alt, s2
+
+
+def _jam(model, ik, cand, y, t, res, err, isl, cause):
+    """The state after the tangential impact that resolves the mode search's failure
+    ``err`` (the Painleve paradox in an island: as engine.tangential_impact for one body);
+    re-raises ``err`` where none applies."""
+    from .engine import JAM_STATUSES
+    if err.status not in JAM_STATUSES or (cause and cause[0] == "tangential"):
+        raise err
+    y2 = island_tangential_impact(model, ik, cand, y, t, res, err, isl)
+    if y2 is None:
+        raise err
+    return y2
 
 
 def island_tangential_impact(model, ik, cand, y, t, res, err, isl):
@@ -762,7 +820,7 @@ def _active_set(model, ik, cand, phases, prefer_open, vel, ftol, atol):
     max_pass = 6 * len(cand) + 10
     for _ in range(max_pass):
         closed = [(k, ph, e) for k, (ph, e) in sorted(phases.items()) if ph != OPEN]
-        sol = solve_island(ik, closed)
+        sol = solve_island(ik, closed, conic=not vel)
         sc = sol.scale
         viol = None
         marg = {k: _margin(ik, sol, k) for k, ph, e in closed}
@@ -840,7 +898,7 @@ def island_solve(model, bodies, y):
     keys += [nc + p.index for p in _bbs(model.scene)
              if model.phase[nc + p.index] != OPEN and p.a in bodies]
     ik = IslandKin(model, bodies, y, set(keys))
-    out = (ik, solve_island(ik, _closed_of(model, ik, sorted(keys))))
+    out = (ik, solve_island(ik, _closed_of(model, ik, sorted(keys)), conic=True))
     model._isl_cache = (key, out)
     return out
 
@@ -1216,7 +1274,8 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
     # ---- impact: something in the island arrives with speed
     appr = {k: float(r.n @ r.vc) for k, r in ik.rows.items()
             if (model.phase[k] != OPEN or r.gap <= tol.gap)}
-    if appr and min(appr.values()) < -tol.v:
+    impact = bool(appr) and min(appr.values()) < -tol.v
+    if impact:
         y = bb_impact_island(model, y, t, res, isl, [k for k in appr], law)
         if -min(appr.values()) < V_REST:
             y = rest_collapse(model, y, t, res, isl)
@@ -1227,8 +1286,17 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
         # a feature sub-pair left its domain: it opens, the owner there takes its force
         cand = [k for k in cand if k != cause[1]]
     if not any(k >= nc for k in cand):
-        # no body pair holds: each body on its own (issue 9's mode search, same numbers)
-        for b in isl:
+        # no body pair holds: each body on its own (issue 9's mode search, same numbers).
+        # Without an impact here, an event of one body's own contact (its plane contact's
+        # lift, cone, slip stop, touch; its margin) leaves the others' modes as they are:
+        # the bodies are independent at this instant.  Re-solving them too let two balls
+        # touching side by side on a floor without gravity, their floor contacts at zero
+        # force, close one's floor contact while the other's lifted, and the other's at
+        # its lift-off in turn: "too many events" at the instant they separated
+        own = [b for b in isl if _cause_of(scene, cause, b) is not None]
+        if impact or initial or len(own) != 1:
+            own = isl
+        for b in own:
             for p in bbs:
                 if b in (p.a, p.b) and model.phase[nc + p.index] != OPEN:
                     model.phase[nc + p.index] = OPEN
@@ -1255,6 +1323,10 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
     # a body pair closes only when it must carry force (touching side by side with no
     # force it stays open: no zero-force contact to lift off at once)
     prefer_open += [k for k in cand if k >= nc and model.phase[k] == OPEN]
+    # so does a plane contact open before the event (a zero-force floor contact of a ball
+    # touching the floor without gravity: closed here, it lifts off at once at the next
+    # segment, and the island's other floor contact closes at that lift: "too many events")
+    prefer_open += [k for k in cand if k < nc and model.phase[k] == OPEN]
     if cause and cause[0] in ("cone", "bbcone"):
         # the sticking force reached its cone: start that contact slipping opposite to it
         k = cause[1]
@@ -1286,20 +1358,22 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
             # the contact, else the search's slip opposite to the sticking force
             phases[k] = (STICK, None)
             rest = k
+    at_start = initial or cause is None or cause[0] in ("touch", "bbtouch", "tangential")
     try:
         new, sol = find_island_mode(model, ik, cand, phases, prefer_open)
     except SimulationError as err:
-        # the Painleve paradox in an island: as engine.tangential_impact for one body
-        from .engine import JAM_STATUSES
-        if err.status not in JAM_STATUSES or (cause and cause[0] == "tangential"):
-            raise
-        y2 = island_tangential_impact(model, ik, cand, y, t, res, err, isl)
-        if y2 is None:
-            raise
-        if initial:
-            model._isl_initial -= set(isl)      # let the island's start be resolved again
-        return island_event(model, law, y2, t, res, ("tangential", -1), bodies, initial,
-                            event_at)
+        # the search found no mode, but at rest the all-sticking one may hold: the
+        # active-set path closes the body pairs one at a time (prefer_open), and a block
+        # on a block on an incline held by one or two pairs only slips and cycles
+        rest_alt = _rest_mode(model, ik, cand, phases) if (
+            at_start and err.status == "no consistent mode") else None
+        if rest_alt is None:
+            y2 = _jam(model, ik, cand, y, t, res, err, isl, cause)
+            if initial:
+                model._isl_initial -= set(isl)      # let the island's start be resolved again
+            return island_event(model, law, y2, t, res, ("tangential", -1), bodies, initial,
+                                event_at)
+        new, sol = rest_alt
     if initial or cause is None or cause[0] in ("touch", "bbtouch", "tangential"):
         new, sol = _prefer_rest(model, ik, cand, new, sol)
     # contacts that start sticking (or slip again from rest): start them at rest
