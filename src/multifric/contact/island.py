@@ -551,6 +551,43 @@ def _rest_mode(model, ik, cand, phases):
     return alt, s2
 
 
+def _slip_at_margin(model, ik, cand, phases):
+    """``(phases, sol)`` of the search started from the all-sticking mode with the contacts
+    that limit it slipping, or None.
+
+    Where every contact at rest cannot stick (the largest common cone margin ``s*`` of
+    the all-sticking mode is below 0, e.g. a block on a block on an incline just past the
+    upper block's friction angle), the contacts whose margin in that distribution is
+    within 1e-6 of the force scale of the least start slipping opposite to their sticking
+    force, all at once, and the active-set search runs from there with no contact
+    preferred open.  Only a fallback where the search from the event's phases found no
+    mode (it closes the body pairs one at a time and can cycle between partial slips)."""
+    at_rest = _at_rest(model, ik, cand)
+    alt = dict(phases)
+    for k in at_rest:
+        alt[k] = (STICK, None)
+    closed = [(k, ph, e) for k, (ph, e) in sorted(alt.items()) if ph != OPEN]
+    try:
+        s2 = solve_island(ik, closed, conic=True)
+    except SimulationError:
+        return None
+    marg = {k: _margin(ik, s2, k) for k in at_rest}
+    if not marg or min(marg.values()) >= 0.0:
+        return None
+    lo = min(marg.values())
+    for k, m in marg.items():
+        t = s2.tau[k]
+        r = ik.rows[k]
+        Ft = r.t1 * t[1] + r.t2 * t[2]
+        nf = float(np.linalg.norm(Ft))
+        if m <= lo + 1e-6 * s2.scale and nf > 0.0 and t[0] > 0.0:
+            alt[k] = (SLIP, -Ft / nf)
+    try:
+        return find_island_mode(model, ik, cand, alt)
+    except SimulationError:
+        return None
+
+
 def _jam(model, ik, cand, y, t, res, err, isl, cause):
     """The state after the tangential impact that resolves the mode search's failure
     ``err`` (the Painleve paradox in an island: as engine.tangential_impact for one body);
@@ -1365,8 +1402,10 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
         # the search found no mode, but at rest the all-sticking one may hold: the
         # active-set path closes the body pairs one at a time (prefer_open), and a block
         # on a block on an incline held by one or two pairs only slips and cycles
-        rest_alt = _rest_mode(model, ik, cand, phases) if (
-            at_start and err.status == "no consistent mode") else None
+        rest_alt = None
+        if at_start and err.status == "no consistent mode":
+            rest_alt = (_rest_mode(model, ik, cand, phases)
+                        or _slip_at_margin(model, ik, cand, phases))
         if rest_alt is None:
             y2 = _jam(model, ik, cand, y, t, res, err, isl, cause)
             if initial:
