@@ -399,7 +399,9 @@ def test_block_on_a_block_on_an_incline_rests_below_both_friction_angles(tan):
     sticking is decided on it; where the active-set search finds no mode at a run's start
     or a touch-down, the all-sticking mode is taken when it holds (``island._rest_mode``:
     at 0.28 the search, closing the pairs one at a time, cycled).  Both then rest for
-    50 ms in 17 RHS, every reported force inside its cone (checked below).
+    50 ms in 17 RHS, every reported force inside its cone (checked below).  At a run's
+    start with every candidate at rest the all-sticking mode is tried before the search
+    (0.29: 0.1 s instead of 2.6-3.9 s of slip-direction scans).
 
     Cause of the old failure (island.py): the initial mode search (``island_event`` ->
     ``find_island_mode`` -> ``_active_set``) returned, e.g. at tan 0.2, A's back-right pair

@@ -1397,7 +1397,11 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
             rest = k
     at_start = initial or cause is None or cause[0] in ("touch", "bbtouch", "tangential")
     try:
-        new, sol = find_island_mode(model, ik, cand, phases, prefer_open)
+        # a run's start with every candidate at rest: the all-sticking mode when it holds
+        # with margin (static friction holds while it can), before the search
+        first = _rest_mode(model, ik, cand, phases) if initial and len(
+            _at_rest(model, ik, cand)) == len(cand) else None
+        new, sol = first or find_island_mode(model, ik, cand, phases, prefer_open)
     except SimulationError as err:
         # the search found no mode, but at rest the all-sticking one may hold: the
         # active-set path closes the body pairs one at a time (prefer_open), and a block
