@@ -30,8 +30,10 @@ the order of :func:`system.find_mode` (negative ``tau1`` -> open; sticking
 force out of its cone -> slip opposite to it, the slip direction iterated
 until the relative tangential acceleration is along it; open candidate
 accelerating in -> close).  Redundant island forces are reported as the
-minimum-norm distribution (the conic largest-margin search of single
-bodies is not applied to islands).
+minimum-norm distribution while it lies in every cone, and else as the
+distribution of largest common cone margin (``conic.max_margin``, as for one
+body), on which sticking is then decided (:func:`solve_island` with
+``conic=True``).
 
 Impacts inside an island (a body pair or a plane contact of an island body
 arriving with speed) are one impulse problem over every touching contact,
