@@ -439,18 +439,19 @@ def test_block_on_a_block_on_an_incline_rests_below_both_friction_angles(tan):
     assert res.tau[-1, feet, 0].sum() == pytest.approx((p["mA"] + p["mB"]) * G * cs, rel=1e-9)
 
 
-@pytest.mark.slow
 def test_block_on_a_block_at_the_upper_blocks_friction_angle():
     """tan(theta) = mu1 = 0.3 exactly: the upper block is on the edge of sliding, and
     Coulomb's law admits both rest and a slide at a = g (sin - mu1 cos) = 0.
 
     Before: "no consistent mode" at t = 0 after ~60 s of search (and at 0.3001; the
-    search, closing the pairs one at a time, cycles between partial slips).  Now the
-    fallback ``island._slip_at_margin`` starts the contacts that limit the all-sticking
-    mode (the four pairs, each at the same least margin) slipping together and finds the
-    slide: every pair at the kinetic ratio 0.3, B's feet sticking, nothing moving.  Cost:
-    the failed search before it, ~60 s (slow tier); 0.3001 then slides for 10 ms in
-    112,510 RHS, 375 s (the slow start of a slip at ~1e-3 m/s^2, not tested)."""
+    search, closing the pairs one at a time, cycles between partial slips).  Now
+    ``island._slip_at_margin`` starts the contacts that limit the all-sticking mode (the
+    four pairs, each at the same least margin) slipping together and finds the slide:
+    every pair at the kinetic ratio 0.3, B's feet sticking, nothing moving, 17 RHS,
+    0.1 s.  At a run's start with every contact at rest it is tried before the general
+    search (a fallback of that search elsewhere, which then pays ~60 s first here);
+    0.3001 slides for 10 ms in 112,510 RHS, 375 s (the slow start of a slip at ~1e-3
+    m/s^2, not tested)."""
     p = SLED
     theta = math.atan(0.3)
     sc, res = _stack_run(theta, 0.3, 0.6, 0.01)

@@ -1400,9 +1400,12 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
     at_start = initial or cause is None or cause[0] in ("touch", "bbtouch", "tangential")
     try:
         # a run's start with every candidate at rest: the all-sticking mode when it holds
-        # with margin (static friction holds while it can), before the search
-        first = _rest_mode(model, ik, cand, phases) if initial and len(
-            _at_rest(model, ik, cand)) == len(cand) else None
+        # with margin (static friction holds while it can), else the search from it with
+        # the contacts that limit it slipping together, before the general search
+        first = None
+        if initial and len(_at_rest(model, ik, cand)) == len(cand):
+            first = (_rest_mode(model, ik, cand, phases)
+                     or _slip_at_margin(model, ik, cand, phases))
         new, sol = first or find_island_mode(model, ik, cand, phases, prefer_open)
     except SimulationError as err:
         # the search found no mode, but at rest the all-sticking one may hold: the
