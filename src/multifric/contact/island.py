@@ -585,9 +585,70 @@ def _slip_at_margin(model, ik, cand, phases):
         if m <= lo + 1e-6 * s2.scale and nf > 0.0 and t[0] > 0.0:
             alt[k] = (SLIP, -Ft / nf)
     try:
-        return find_island_mode(model, ik, cand, alt)
+        return find_island_mode(model, ik, cand, alt, newton=True)
     except SimulationError:
         return None
+
+
+def _onset_newton(model, ik, phases, iters=12):
+    """``phases`` with the slip-from-rest directions solved jointly, or ``phases`` unchanged.
+
+    Each contact ``k`` slipping from rest needs its relative tangential acceleration along
+    its slip direction ``e_k(th_k) = cos th_k t1 + sin th_k t2``: the residuals
+    ``sin(angle(e_k, a_t,k))`` of all of them are driven to 0 by Newton's method on the
+    angles (forward-difference Jacobian, 1e-7 rad), and the result is kept only if every
+    residual is below 1e-14 with ``e_k . a_t,k > 0``.  A start for the search's
+    per-contact scans (:func:`_vel_slip_dirs`), which then skip every such contact; the
+    plain iteration ``e <- a_t / |a_t|`` diverges from the fall line of two stacked
+    blocks sliding (a repelling fixed point, its error x10 per pass), and the scans from
+    the cone program's directions took 48,000 island solves."""
+    tol = model.tol
+    atol = tol.acc * max(float(np.linalg.norm(model.scene.gravity)), 1.0)
+    onset = [k for k, (ph, e) in sorted(phases.items()) if ph == SLIP and e is not None
+             and float(np.linalg.norm(ik.rows[k].vt)) <= tol.v]
+    if not onset:
+        return phases
+    rows = [ik.rows[k] for k in onset]
+    th = np.array([math.atan2(float(phases[k][1] @ r.t2), float(phases[k][1] @ r.t1))
+                   for k, r in zip(onset, rows)])
+
+    def state(th):
+        cur = dict(phases)
+        for k, r, a in zip(onset, rows, th):
+            cur[k] = (SLIP, math.cos(a) * r.t1 + math.sin(a) * r.t2)
+        sol = solve_island(ik, [(k, ph, e) for k, (ph, e) in sorted(cur.items()) if ph != OPEN])
+        res, dots = np.zeros(len(onset)), np.zeros(len(onset))
+        for i, (k, r) in enumerate(zip(onset, rows)):
+            a = contact_acc(ik, sol, k)
+            at = a - r.n * float(r.n @ a)
+            na = float(np.linalg.norm(at))
+            if na <= atol:
+                return None
+            e = cur[k][1]
+            res[i] = float(r.n @ cross(e, at)) / na
+            dots[i] = float(e @ at) / na
+        return cur, res, dots
+
+    try:
+        for _ in range(iters):
+            out = state(th)
+            if out is None:
+                return phases
+            cur, res, dots = out
+            if np.max(np.abs(res)) <= 1e-14:
+                return cur if np.all(dots > 0.0) else phases
+            J = np.empty((len(th), len(th)))
+            for j in range(len(th)):
+                tj = th.copy()
+                tj[j] += 1e-7
+                oj = state(tj)
+                if oj is None:
+                    return phases
+                J[:, j] = (oj[1] - res) / 1e-7
+            th = th - np.linalg.lstsq(J, res, rcond=None)[0]
+    except (SimulationError, np.linalg.LinAlgError):
+        return phases
+    return phases
 
 
 def _jam(model, ik, cand, y, t, res, err, isl, cause):
@@ -823,13 +884,16 @@ def _vel_slip_dirs(ik, phases, slipping, atol, sweeps=30):
     return ("changed", phases) if moved_any else ("ok", None)
 
 
-def find_island_mode(model, ik, cand, phases, prefer_open=(), level="acc"):
+def find_island_mode(model, ik, cand, phases, prefer_open=(), level="acc", newton=False):
     """A consistent mode of the island (see the module doc); returns (phases, solution).
 
     ``level="vel"`` (an impact; ``ik`` a :func:`velocity_view`): the same search on
     post-impact speeds and impulses (N s), as :func:`system.find_mode` at the
     velocity level; the slip direction of every slipping contact is iterated
     until the post-impact slip is along it.
+
+    ``newton=True`` (:func:`_slip_at_margin`): before each pass's per-contact direction
+    scans, the onset directions are solved jointly by :func:`_onset_newton`.
     """
     tol = model.tol
     phases = dict(phases)
@@ -840,7 +904,7 @@ def find_island_mode(model, ik, cand, phases, prefer_open=(), level="acc"):
     vel = level == "vel"
     atol = tol.v if vel else tol.acc * max(float(np.linalg.norm(model.scene.gravity)), 1.0)
     try:
-        return _active_set(model, ik, cand, phases, prefer_open, vel, ftol, atol)
+        return _active_set(model, ik, cand, phases, prefer_open, vel, ftol, atol, newton)
     except SimulationError as e:
         # the active-set search cycled, or a candidate mode it tried had no solve (a
         # slipping contact with A_nn <= 0): enumerate the modes (<= 6 contacts), as the
@@ -852,7 +916,7 @@ def find_island_mode(model, ik, cand, phases, prefer_open=(), level="acc"):
     return {k: (p, e) for k, p, e in sol.closed}, sol
 
 
-def _active_set(model, ik, cand, phases, prefer_open, vel, ftol, atol):
+def _active_set(model, ik, cand, phases, prefer_open, vel, ftol, atol, newton=False):
     """The bounded active-set search of :func:`find_island_mode`."""
     tol = model.tol
     seen = {}
@@ -891,6 +955,10 @@ def _active_set(model, ik, cand, phases, prefer_open, vel, ftol, atol):
             dirs = [k for k, ph, e in closed if ph == SLIP and e is not None
                     and (vel or float(np.linalg.norm(ik.rows[k].vt)) <= tol.v)]
             if dirs:
+                if newton and not vel:
+                    # (from _slip_at_margin only) the onset directions solved jointly
+                    # first: the scans below then skip every contact they satisfy
+                    phases = _onset_newton(model, ik, phases)
                 kind, out = _vel_slip_dirs(ik, phases, dirs, atol)
                 if kind == "stick":
                     viol = (out, (STICK, None))
