@@ -354,6 +354,9 @@ def test_block_on_a_block_on_an_incline_which_slides(tan, mu1, mu2, regime):
     assert c["regime"] == regime
     sc, res = _stack_run(theta, mu1, mu2, 0.1)
     assert res.status == "completed"
+    # measured 47, 245, 614 RHS (376, 417, 1,475 before the start's search from the
+    # all-sticking mode with its limiting contacts slipping, island._slip_at_margin)
+    assert res.nfev <= 800
     down = sc.planes[0].t1
     T = res.t[-1]
     for body, a in (("top", c["aA"]), ("sled", c["aB"])):
