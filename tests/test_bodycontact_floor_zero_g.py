@@ -88,22 +88,28 @@ def _momenta(sc, res):
     return P, L
 
 
+def _spinning(e, spin, axis):
+    """A spinning about ``axis`` strikes B (pair mu 0.5): the checks both spins share
+    (completed, bounded cost, no energy gained); returns (res, P, L) of :func:`_momenta`."""
+    sc, res = _run(f"newton:{e}", spin=spin, mu_pair=0.5, axis=axis)
+    assert res.status == "completed", (res.status, res.message)
+    assert res.nfev <= 1000
+    assert res.E_diss[-1] >= -1e-12                         # friction and impact never add
+    assert res.energy_drift <= 1e-10
+    return (res,) + _momenta(sc, res)
+
+
 @pytest.mark.parametrize("spin", [0.5, 2.0])
 @pytest.mark.parametrize("e", [0.0, 1.0])
 def test_ball_spinning_about_the_floor_normal_strikes_a_ball_without_gravity(e, spin):
     # A spins about the floor's normal (x): its surface at the pair moves along z, tangent
     # to the floor too, so the pair's friction impulse has no component into the floor and
     # the floor stays at 0 N: momenta are conserved
-    sc, res = _run(f"newton:{e}", spin=spin, mu_pair=0.5, axis=0)
-    assert res.status == "completed", (res.status, res.message)
-    assert res.nfev <= 1000
-    P, L = _momenta(sc, res)
+    res, P, L = _spinning(e, spin, axis=0)
     # no external force or couple: momenta constant to the integration's round-off
     assert np.abs(P - P[0]).max() <= 1e-9 * M * V
     assert np.abs(L - L[0]).max() <= 1e-9 * M * V * X0
     assert np.abs(res.tau).max() <= 1e-12
-    assert res.E_diss[-1] >= -1e-12                         # friction and impact never add
-    assert res.energy_drift <= 1e-10
 
 
 @pytest.mark.parametrize("spin", [0.5, 2.0])
@@ -115,16 +121,11 @@ def test_ball_spinning_about_the_floor_tangent_strikes_a_ball_without_gravity(e,
     # gained is the floor's total impulse, which lies in the floor's cone (the sum of the
     # two contacts' impulses, each in the same convex cone): +x, |along the floor| <=
     # mu_floor times it; nothing acts along z
-    sc, res = _run(f"newton:{e}", spin=spin, mu_pair=0.5, axis=2)
-    assert res.status == "completed", (res.status, res.message)
-    assert res.nfev <= 1000
-    P, L = _momenta(sc, res)
+    res, P, L = _spinning(e, spin, axis=2)
     dP = P - P[0]
     assert dP[-1, 0] > 0.01 * M * V                         # measured 0.07-0.47 kg m/s
     assert np.all(np.hypot(dP[:, 1], dP[:, 2]) <= 0.3 * dP[:, 0] + 1e-9 * M * V)
     assert np.abs(dP[:, 2]).max() <= 1e-9 * M * V
     assert np.all(res.tau[..., 0] >= -1e-12)
-    assert res.E_diss[-1] >= -1e-12
-    assert res.energy_drift <= 1e-10
     for name in ("A", "B"):                                 # never into the floor
         assert res.body_state(name)[0][:, 0].min() >= R - 1e-9

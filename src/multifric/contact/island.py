@@ -331,7 +331,8 @@ def solve_island(ik: IslandKin, closed, conic: bool = False) -> IslandSolution:
     # for one body) is reported instead, and sticking is decided on it: the island can
     # stay in this mode iff that margin is >= 0.
     sol.N, sol.margin = None, math.inf
-    if conic and lam.size > rank and min(_margin(ik, sol, k) for k, _, _ in closed) < 0.0:
+    if conic and lam.size > rank and min(_margin_of(ik.rows[k], ph, sol.tau[k])
+                                         for k, ph, _ in closed) < 0.0:
         _, sx, Vx = np.linalg.svd(X)
         rx = int(np.sum(sx > sx[0] * 1e-12)) if sx.size else 0
         if rx < X.shape[1]:
@@ -414,10 +415,15 @@ def closed_forces_hold(ik, sol, ftol) -> bool:
 
 
 def _margin(ik, sol, key):
-    t = sol.tau[key]
-    ph = dict((k, p) for k, p, e in sol.closed)[key]
-    mu = ik.rows[key].law.mu_s
-    if ph == STICK and math.isfinite(mu):
+    ph = next(p for k, p, e in sol.closed if k == key)
+    return _margin_of(ik.rows[key], ph, sol.tau[key])
+
+
+def _margin_of(row, phase, t):
+    """A closed contact's margin, N: ``mu_s tau1 - |tau_t|`` sticking (finite mu_s), else
+    ``tau1``."""
+    mu = row.law.mu_s
+    if phase == STICK and math.isfinite(mu):
         return mu * t[0] - math.hypot(t[1], t[2])
     return t[0]
 
@@ -527,22 +533,32 @@ def _at_rest(model, ik, cand):
     return [k for k in cand if resting(k)]
 
 
-def _rest_mode(model, ik, cand, phases):
-    """``(phases, sol)`` with every candidate at rest sticking (the others as in
-    ``phases``), when that mode is consistent with margin - every closed contact pushing
-    and inside its cone (over every distribution of redundant forces), the resting ones
-    by ``REST_MARGIN`` of the force scale, no open candidate driven into its surface -
-    else None."""
-    tol = model.tol
+def _all_sticking(model, ik, cand, phases):
+    """``(at_rest, phases, sol)``: the mode with every candidate at rest sticking (the
+    others as in ``phases``) and its solve with the conic distribution, or None when it
+    has no solve."""
     at_rest = _at_rest(model, ik, cand)
     alt = dict(phases)
     for k in at_rest:
         alt[k] = (STICK, None)
     closed = [(k, ph, e) for k, (ph, e) in sorted(alt.items()) if ph != OPEN]
     try:
-        s2 = solve_island(ik, closed, conic=True)
+        return at_rest, alt, solve_island(ik, closed, conic=True)
     except SimulationError:
         return None
+
+
+def _rest_mode(model, ik, cand, phases, start=None):
+    """``(phases, sol)`` with every candidate at rest sticking (the others as in
+    ``phases``), when that mode is consistent with margin - every closed contact pushing
+    and inside its cone (over every distribution of redundant forces), the resting ones
+    by ``REST_MARGIN`` of the force scale, no open candidate driven into its surface -
+    else None.  ``start``: :func:`_all_sticking`'s result, if already computed."""
+    start = start or _all_sticking(model, ik, cand, phases)
+    if start is None:
+        return None
+    at_rest, alt, s2 = start
+    tol = model.tol
     if not closed_forces_hold(ik, s2, tol.force):
         return None
     if any(_margin(ik, s2, k) < REST_MARGIN * s2.scale for k in at_rest):
@@ -553,7 +569,7 @@ def _rest_mode(model, ik, cand, phases):
     return alt, s2
 
 
-def _slip_at_margin(model, ik, cand, phases):
+def _slip_at_margin(model, ik, cand, phases, start=None):
     """``(phases, sol)`` of the search started from the all-sticking mode with the contacts
     that limit it slipping, or None.
 
@@ -562,17 +578,13 @@ def _slip_at_margin(model, ik, cand, phases):
     upper block's friction angle), the contacts whose margin in that distribution is
     within 1e-6 of the force scale of the least start slipping opposite to their sticking
     force, all at once, and the active-set search runs from there with no contact
-    preferred open.  Only a fallback where the search from the event's phases found no
-    mode (it closes the body pairs one at a time and can cycle between partial slips)."""
-    at_rest = _at_rest(model, ik, cand)
-    alt = dict(phases)
-    for k in at_rest:
-        alt[k] = (STICK, None)
-    closed = [(k, ph, e) for k, (ph, e) in sorted(alt.items()) if ph != OPEN]
-    try:
-        s2 = solve_island(ik, closed, conic=True)
-    except SimulationError:
+    preferred open and the onset directions solved jointly (``newton=True``).
+    ``start``: :func:`_all_sticking`'s result, if already computed."""
+    start = start or _all_sticking(model, ik, cand, phases)
+    if start is None:
         return None
+    at_rest, alt, s2 = start
+    alt = dict(alt)
     marg = {k: _margin(ik, s2, k) for k in at_rest}
     if not marg or min(marg.values()) >= 0.0:
         return None
@@ -588,6 +600,17 @@ def _slip_at_margin(model, ik, cand, phases):
         return find_island_mode(model, ik, cand, alt, newton=True)
     except SimulationError:
         return None
+
+
+def _from_rest(model, ik, cand, phases):
+    """:func:`_rest_mode`, else :func:`_slip_at_margin`, on one all-sticking solve: the
+    mode search from rest, used before the general search at a run's start with every
+    candidate at rest and as its fallback at a start or touch-down where it finds none."""
+    start = _all_sticking(model, ik, cand, phases)
+    if start is None:
+        return None
+    return (_rest_mode(model, ik, cand, phases, start)
+            or _slip_at_margin(model, ik, cand, phases, start))
 
 
 def _onset_newton(model, ik, phases, iters=12):
@@ -1470,19 +1493,17 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
         # a run's start with every candidate at rest: the all-sticking mode when it holds
         # with margin (static friction holds while it can), else the search from it with
         # the contacts that limit it slipping together, before the general search
-        first = None
-        if initial and len(_at_rest(model, ik, cand)) == len(cand):
-            first = (_rest_mode(model, ik, cand, phases)
-                     or _slip_at_margin(model, ik, cand, phases))
+        first, tried = None, initial and len(_at_rest(model, ik, cand)) == len(cand)
+        if tried:
+            first = _from_rest(model, ik, cand, phases)
         new, sol = first or find_island_mode(model, ik, cand, phases, prefer_open)
     except SimulationError as err:
         # the search found no mode, but at rest the all-sticking one may hold: the
         # active-set path closes the body pairs one at a time (prefer_open), and a block
         # on a block on an incline held by one or two pairs only slips and cycles
         rest_alt = None
-        if at_start and err.status == "no consistent mode":
-            rest_alt = (_rest_mode(model, ik, cand, phases)
-                        or _slip_at_margin(model, ik, cand, phases))
+        if at_start and err.status == "no consistent mode" and not tried:
+            rest_alt = _from_rest(model, ik, cand, phases)
         if rest_alt is None:
             y2 = _jam(model, ik, cand, y, t, res, err, isl, cause)
             if initial:
@@ -1490,7 +1511,7 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
             return island_event(model, law, y2, t, res, ("tangential", -1), bodies, initial,
                                 event_at)
         new, sol = rest_alt
-    if initial or cause is None or cause[0] in ("touch", "bbtouch", "tangential"):
+    if at_start:
         new, sol = _prefer_rest(model, ik, cand, new, sol)
     # contacts that start sticking (or slip again from rest): start them at rest
     zero = [k for k in ik.rows if k in new and new[k][0] == STICK and old[k] != STICK
