@@ -314,7 +314,7 @@ SLED = dict(mA=1.0, mB=2.0, rf=0.02, hB=0.05, bB=0.2, cB=0.15, rr=0.015, zr=0.03
             cR=0.12, ra=0.02, hA=0.04, bA=0.1)
 
 
-def _stack_run(theta, mu1, mu2, T):
+def _stack_run(theta, mu1, mu2, T, **kw):
     """A (four sphere feet) on B's two capsule rails along the slope; B on four sphere feet.
 
     Each of A's feet on its rail is a sphere-capsule body pair (friction mu1); B's feet take
@@ -339,7 +339,7 @@ def _stack_run(theta, mu1, mu2, T):
     for f in nm.values():
         add_body_contact(sc, "sled", "top", part_a="rail" + f[1], part_b="f" + f,
                          law=Coulomb(mu1, mu1))
-    return sc, mf.contact.simulate(sc, T)
+    return sc, mf.contact.simulate(sc, T, **kw)
 
 
 @pytest.mark.parametrize("tan, mu1, mu2, regime", [
@@ -375,6 +375,39 @@ def test_block_on_a_block_on_an_incline_which_slides(tan, mu1, mu2, regime):
     if regime != "together":        # A slides on B: kinetic friction mu1 m_A g cos on the pairs
         fr = np.hypot(res.bb_tau[-1, :, 1], res.bb_tau[-1, :, 2]).sum()
         assert fr == pytest.approx(mu1 * p["mA"] * G * cs, rel=1e-9)
+    assert res.energy_drift <= 1e-10
+
+
+def test_block_on_a_block_just_past_its_friction_angle_creeps_off_at_the_closed_form_rate():
+    """tan 0.3001 against mu1 = 0.3: A slides off the resting B at a = g cos(theta) (tan -
+    mu1) = 9.4e-4 m/s^2, so its slip stays below a_f / STIFF_RATE (~3e-4 m/s) for ~0.3 s: a
+    stiff slip the whole run (its direction relaxes at ~2e6 /s), integrated by LSODA.
+
+    Measured: 1,806 RHS for 10 ms (1,586 of them the DOP853 budget of engine.STIFF_STEPS),
+    1,913 for 0.5 s, the displacement to 2.4e-10 of the closed form.  Before
+    engine._fd_jacobian, scipy's finite-difference Jacobian stepped the resting bodies'
+    velocities by ~1e-20 m/s, inside the RHS's round-off: Newton's iteration failed step
+    after step at ~1e-6 s steps, 112,510 RHS for 10 ms (375 s); max_nfev stops that here.
+    """
+    p = SLED
+    theta = math.atan(0.3001)
+    c = cf.stack_on_incline(theta, p["mA"], p["mB"], 0.3, 0.3, 0.6, 0.6, G)
+    assert c["regime"] == "top slides"
+    sc, res = _stack_run(theta, 0.3, 0.6, 0.05, max_nfev=6000)
+    assert res.status == "completed", (res.status, res.nfev)
+    assert res.nfev <= 3000                                     # measured 1,847
+    down = sc.planes[0].t1
+    T = res.t[-1]
+    for body, a in (("top", c["aA"]), ("sled", c["aB"])):
+        x = res.body_state(body)[0]
+        d = x[-1] - x[0]
+        # 1.2e-6 m of slide in 50 ms, measured 2.5e-14 m off (2.8e-14 m, 2.4e-10 relative,
+        # at 0.5 s): within the integration's atol of 1e-12 m
+        assert float(d @ down) == pytest.approx(0.5 * a * T * T, rel=1e-9, abs=1e-13)
+        assert np.linalg.norm(d - float(d @ down) * down) <= 1e-12    # measured 5e-15 m
+    cs = math.cos(theta)
+    fr = np.hypot(res.bb_tau[-1, :, 1], res.bb_tau[-1, :, 2]).sum()
+    assert fr == pytest.approx(0.3 * p["mA"] * G * cs, rel=1e-9)   # kinetic on the pairs
     assert res.energy_drift <= 1e-10
 
 

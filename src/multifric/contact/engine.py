@@ -36,7 +36,8 @@ onset in an island (a body pair reaching its cone at a small rate) kept DOP853 a
 stability limit for thousands of steps.  Such a segment (:func:`island.stiff_slips`)
 gets ``STIFF_STEPS`` DOP853 steps (a run within them is unchanged), then
 ``STIFF_METHOD`` (LSODA) until the slip is fast; a single body of a scene with body pairs
-switches too; scenes without body pairs never do.
+switches too; scenes without body pairs never do.  The implicit methods get their Jacobian
+from :func:`_fd_jacobian` (steps a body at rest can feel, not scipy's ``sqrt(eps) atol``).
 """
 
 from __future__ import annotations
@@ -340,9 +341,13 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                     if calls[0] > budget[0]:
                         raise _Fallback()
                     return inner(t, yy)
+            # the implicit methods' Jacobian by steps that the RHS's round-off cannot swamp
+            # (_fd_jacobian; its RHS calls are counted by `fun`)
+            jac = {"jac": _fd_jacobian(fun)} if meth in _IMPLICIT else {}
             try:
                 sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
-                                events=events or None, dense_output=True, max_step=max_step)
+                                events=events or None, dense_output=True, max_step=max_step,
+                                **jac)
             except _Fallback:
                 # LSODA crawling (a heavy-ball draw: 3.5e-10 s per RHS call where BDF takes
                 # the same slip onset in 6,800 calls): the segment again with the fallback
@@ -351,7 +356,8 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 budget[0] = math.inf    # (the fallback's own calls are unbounded)
                 model.rhs_error = None
                 sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
-                                events=events or None, dense_output=True, max_step=max_step)
+                                events=events or None, dense_output=True, max_step=max_step,
+                                **jac)
             nfev += sol.nfev if calls is None else calls[0]
             steps += max(len(sol.t) - 1, 0)
             res._add_segment(sol.t, sol.y, model, sol.sol)
@@ -492,6 +498,43 @@ STIFF_STEPS = 100
 #: segments took <= ~3,000 on every measured case; one crawled at ~3.5e-10 s per call)
 STIFF_FALLBACK_CALLS = 6_000
 STIFF_FALLBACK = "BDF"
+
+
+#: the stiff segments' Jacobian (:func:`_fd_jacobian`): column j by a forward difference
+#: with step ``sqrt(eps) max(|y_j|, JAC_SCALE)`` (SI units of y_j: m, 1, m/s, rad/s, J).
+#: scipy's own (``num_jac``) steps ``sqrt(eps) max(|y_j|, atol)``: ~1.5e-20 for the
+#: velocities of a body at rest at atol 1e-12, where the RHS's round-off (~1e-14 m/s^2)
+#: is the whole difference; its Jacobian was noise, Newton's iteration failed step after
+#: step and held BDF/LSODA at ~1e-6 s (the top block of the stack at tan 0.3001: 70,867
+#: RHS for 3 ms, 168 s).  With this one: 62 RHS, 0.2 s, the same state to 1e-15 m/s; the
+#: same for any JAC_SCALE from 1e-8 to 1 (measured).
+JAC_SCALE = 1e-4
+_IMPLICIT = ("Radau", "BDF", "LSODA")     # solve_ivp's methods that take a Jacobian
+_SQRT_EPS = float(np.finfo(float).eps) ** 0.5
+
+
+def _fd_jacobian(fun):
+    """``jac(t, y)``: d fun / d y, (n, n), by forward differences (steps: JAC_SCALE).
+
+    A column whose forward step has no solution (NaN: an island's singular state
+    ahead) is taken by the backward step instead.
+    """
+    def jac(t, y):
+        f0 = fun(t, y)
+        n = y.size
+        J = np.empty((n, n))
+        yy = np.array(y, dtype=float)
+        for j in range(n):
+            yj = yy[j]
+            for sgn in (1.0, -1.0):
+                yy[j] = yj + sgn * _SQRT_EPS * max(abs(yj), JAC_SCALE)
+                col = (fun(t, yy) - f0) / (yy[j] - yj)
+                if np.all(np.isfinite(col)):
+                    break
+            J[:, j] = col
+            yy[j] = yj
+        return J
+    return jac
 
 
 class _Fallback(Exception):
