@@ -331,10 +331,10 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             fun, calls = model.rhs, None
             if progress or max_nfev is not None:
                 fun = _Counted(model.rhs, res, nfev, t_end, progress, max_nfev)
-            if meth != method:      # every RHS call counted (Jacobians' too; sol.nfev omits
-                calls = [0]         # Radau's and BDF's finite-difference ones)
+            if meth != method or meth in _IMPLICIT:    # every RHS call counted (the
+                calls = [0]         # Jacobians' too: sol.nfev omits them)
 
-                budget = [STIFF_FALLBACK_CALLS if meth == STIFF_METHOD else math.inf]
+                budget = [STIFF_FALLBACK_CALLS if meth != method else math.inf]
 
                 def fun(t, yy, calls=calls, budget=budget, inner=fun):
                     calls[0] += 1
@@ -343,7 +343,10 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                     return inner(t, yy)
             # the implicit methods' Jacobian by steps that the RHS's round-off cannot swamp
             # (_fd_jacobian; its RHS calls are counted by `fun`)
-            jac = {"jac": _fd_jacobian(fun)} if meth in _IMPLICIT else {}
+            jac = {}
+            if meth in _IMPLICIT:
+                jac["jac"] = _fd_jacobian(fun)
+                fun = jac["jac"].fun
             try:
                 sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
                                 events=events or None, dense_output=True, max_step=max_step,
@@ -517,10 +520,22 @@ def _fd_jacobian(fun):
     """``jac(t, y)``: d fun / d y, (n, n), by forward differences (steps: JAC_SCALE).
 
     A column whose forward step has no solution (NaN: an island's singular state
-    ahead) is taken by the backward step instead.
+    ahead) is taken by the backward step instead.  ``jac.fun`` is ``fun`` remembering
+    its last value: given to the solver with ``jac``, the Jacobian at the point the
+    solver has just evaluated costs n RHS calls, not n + 1.
     """
+    last = [None, None, None]       # t, y, fun(t, y) of the last call through jac.fun
+
+    def remembered(t, y):
+        f = fun(t, y)
+        last[:] = [t, np.array(y, dtype=float), f]
+        return f
+
     def jac(t, y):
-        f0 = fun(t, y)
+        if last[0] == t and np.array_equal(last[1], y):
+            f0 = last[2]
+        else:
+            f0 = fun(t, y)
         n = y.size
         J = np.empty((n, n))
         yy = np.array(y, dtype=float)
@@ -534,6 +549,7 @@ def _fd_jacobian(fun):
             J[:, j] = col
             yy[j] = yj
         return J
+    jac.fun = remembered
     return jac
 
 
