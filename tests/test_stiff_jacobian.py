@@ -40,3 +40,24 @@ def test_a_column_with_no_solution_ahead_is_taken_backward():
     J = _fd_jacobian(fun)(0.0, np.array([2.0, 1.0]))
     assert np.all(np.isfinite(J))
     assert np.allclose(J, [[1.0, 2.0], [0.0, 6.0]], rtol=1e-6)
+
+
+def test_the_rule_is_scipys_num_jac_but_for_the_floor_of_its_steps():
+    """The same Jacobian and the same adapted step factors as scipy's own (the private
+    ``num_jac`` its BDF and Radau call), given JAC_SCALE as its threshold."""
+    from scipy.integrate._ivp.common import num_jac
+    rng = np.random.default_rng(7)
+    A = rng.standard_normal((5, 5))
+
+    def fun(t, y):      # smooth, nonlinear, one component at rest
+        return A @ np.sin(y) + np.array([0.0, 1.0, y[0] ** 3, 1e-9, 2.0]) * t
+
+    def fun_vec(t, Y):
+        return np.column_stack([fun(t, Y[:, i]) for i in range(Y.shape[1])])
+    jac = _fd_jacobian(fun, atol=1e-12)
+    fac = None
+    for k, y in enumerate((np.array([0.0, 0.3, -2.0, 1e-7, 5.0]),
+                           np.array([1e-30, 0.31, -2.1, 0.0, 5.2]))):
+        J = jac(0.1 * k, y)
+        J_ref, fac = num_jac(fun_vec, 0.1 * k, y, fun(0.1 * k, y), JAC_SCALE, fac)
+        assert np.array_equal(J, J_ref)

@@ -345,7 +345,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             # (_fd_jacobian; its RHS calls are counted by `fun`)
             jac = {}
             if meth in _IMPLICIT:
-                jac["jac"] = _fd_jacobian(fun)
+                jac["jac"] = _fd_jacobian(fun, atol)
                 fun = jac["jac"].fun
             try:
                 sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
@@ -503,28 +503,40 @@ STIFF_FALLBACK_CALLS = 6_000
 STIFF_FALLBACK = "BDF"
 
 
-#: the stiff segments' Jacobian (:func:`_fd_jacobian`): column j by a forward difference
-#: with step ``sqrt(eps) max(|y_j|, JAC_SCALE)`` (SI units of y_j: m, 1, m/s, rad/s, J).
-#: scipy's own (``num_jac``) steps ``sqrt(eps) max(|y_j|, atol)``: ~1.5e-20 for the
-#: velocities of a body at rest at atol 1e-12, where the RHS's round-off (~1e-14 m/s^2)
-#: is the whole difference; its Jacobian was noise, Newton's iteration failed step after
-#: step and held BDF/LSODA at ~1e-6 s (the top block of the stack at tan 0.3001: 70,867
-#: RHS for 3 ms, 168 s).  With this one: 62 RHS, 0.2 s, the same state to 1e-15 m/s; the
-#: same for any JAC_SCALE from 1e-8 to 1 (measured).
+#: the stiff segments' Jacobian (:func:`_fd_jacobian`): scipy's own rule for its implicit
+#: methods (``scipy.integrate._ivp.common.num_jac``: forward differences along the sign of
+#: each component's rate, step factors adapted from call to call) with one change, the
+#: step's floor: ``factor * max(|y_j|, JAC_SCALE, atol)`` (SI units of y_j: m, 1, m/s,
+#: rad/s, J), where scipy's is ``factor * max(|y_j|, atol)``: ~1.5e-20 for the velocities
+#: of a body at rest at atol 1e-12, inside the RHS's round-off (~1e-14 m/s^2).  That
+#: Jacobian was noise, Newton's iteration failed step after step and held BDF/LSODA at
+#: ~1e-6 s (the top block of the stack at tan 0.3001: 70,867 RHS for 3 ms, 168 s).  With
+#: this one: 62 RHS for the same segment, the same state to 1e-15 m/s (the same for any
+#: floor from 1e-8 to 1, measured).  LSODA's own Jacobian (ODEPACK's differences, steps
+#: scaled by its error weights) had the same fault.
 JAC_SCALE = 1e-4
 _IMPLICIT = ("Radau", "BDF", "LSODA")     # solve_ivp's methods that take a Jacobian
 _SQRT_EPS = float(np.finfo(float).eps) ** 0.5
+# num_jac's constants (scipy/integrate/_ivp/common.py): a difference below REJECT of the
+# RHS's scale is retried with a 10x step; below SMALL (above BIG) the next call's factor
+# grows (shrinks) tenfold; factors never fall below MIN_FACTOR
+_EPS = float(np.finfo(float).eps)
+_DIFF_REJECT, _DIFF_SMALL, _DIFF_BIG = _EPS ** 0.875, _EPS ** 0.75, _EPS ** 0.25
+_MIN_FACTOR = 1e3 * _EPS
 
 
-def _fd_jacobian(fun):
-    """``jac(t, y)``: d fun / d y, (n, n), by forward differences (steps: JAC_SCALE).
+def _fd_jacobian(fun, atol=0.0):
+    """``jac(t, y)``: d fun / d y, (n, n), by forward differences (scipy's ``num_jac``
+    rule, the step's floor raised to JAC_SCALE: see there).
 
-    A column whose forward step has no solution (NaN: an island's singular state
-    ahead) is taken by the backward step instead.  ``jac.fun`` is ``fun`` remembering
-    its last value: given to the solver with ``jac``, the Jacobian at the point the
-    solver has just evaluated costs n RHS calls, not n + 1.
+    A column whose step has no solution (NaN: an island's singular state ahead) is taken
+    by the step to the other side.  ``jac.fun`` is ``fun`` remembering its last value:
+    given to the solver with ``jac``, the Jacobian at the point the solver has just
+    evaluated costs n RHS calls, not n + 1.
     """
     last = [None, None, None]       # t, y, fun(t, y) of the last call through jac.fun
+    factor = [None]                 # (n,) step factors, kept from call to call
+    floor = max(JAC_SCALE, float(atol))
 
     def remembered(t, y):
         f = fun(t, y)
@@ -532,22 +544,46 @@ def _fd_jacobian(fun):
         return f
 
     def jac(t, y):
+        y = np.array(y, dtype=float)
         if last[0] == t and np.array_equal(last[1], y):
             f0 = last[2]
         else:
             f0 = fun(t, y)
         n = y.size
+        if factor[0] is None or factor[0].size != n:
+            factor[0] = np.full(n, _SQRT_EPS)
+        fac = factor[0]
+        y_scale = np.where(f0 >= 0.0, 1.0, -1.0) * np.maximum(np.abs(y), floor)
         J = np.empty((n, n))
-        yy = np.array(y, dtype=float)
+        yy = y.copy()
+
+        def diff(j, fj):
+            """(h, f(y + h e_j) - f0, max |diff|, its scale) for the step fj * y_scale_j."""
+            yy[j] = y[j] + fj * y_scale[j]
+            h = yy[j] - y[j]
+            fn = fun(t, yy)
+            yy[j] = y[j]
+            d = fn - f0
+            if not np.all(np.isfinite(d)):
+                return h, d, math.nan, math.nan
+            i = int(np.argmax(np.abs(d)))
+            return h, d, abs(d[i]), max(abs(f0[i]), abs(fn[i]))
+
         for j in range(n):
-            yj = yy[j]
-            for sgn in (1.0, -1.0):
-                yy[j] = yj + sgn * _SQRT_EPS * max(abs(yj), JAC_SCALE)
-                col = (fun(t, yy) - f0) / (yy[j] - yj)
-                if np.all(np.isfinite(col)):
-                    break
-            J[:, j] = col
-            yy[j] = yj
+            h, d, md, sc = diff(j, fac[j])
+            if not math.isfinite(md):
+                h, d, md, sc = diff(j, -fac[j])
+            elif md < _DIFF_REJECT * sc:
+                h2, d2, md2, sc2 = diff(j, 10.0 * fac[j])
+                if math.isfinite(md2) and md * sc2 < md2 * sc:
+                    fac[j] *= 10.0
+                    h, d, md, sc = h2, d2, md2, sc2
+            J[:, j] = d / h
+            if md < _DIFF_SMALL * sc:
+                fac[j] *= 10.0
+            elif md > _DIFF_BIG * sc:
+                fac[j] *= 0.1
+            fac[j] = max(fac[j], _MIN_FACTOR)
         return J
     jac.fun = remembered
     return jac
