@@ -43,8 +43,8 @@ def test_a_column_with_no_solution_ahead_is_taken_backward():
 
 
 def test_the_rule_is_scipys_num_jac_but_for_the_floor_of_its_steps():
-    """The same Jacobian and the same adapted step factors as scipy's own (the private
-    ``num_jac`` its BDF and Radau call), given JAC_SCALE as its threshold."""
+    """The same Jacobian as scipy's own (the private ``num_jac`` its BDF and Radau call),
+    given JAC_SCALE as its threshold, where the steps stay above the floor."""
     from scipy.integrate._ivp.common import num_jac
     rng = np.random.default_rng(7)
     A = rng.standard_normal((5, 5))
@@ -61,3 +61,24 @@ def test_the_rule_is_scipys_num_jac_but_for_the_floor_of_its_steps():
         J = jac(0.1 * k, y)
         J_ref, fac = num_jac(fun_vec, 0.1 * k, y, fun(0.1 * k, y), JAC_SCALE, fac)
         assert np.array_equal(J, J_ref)
+
+
+def test_the_adapted_steps_keep_the_floor_at_a_body_at_rest():
+    """Repeated calls at a state at rest (rows ~0, a stiff decay, RHS noise ~1e-14): every
+    difference is "large" against a row at ~0, so scipy's rule shrinks the step tenfold per
+    call down to round-off; here it stops at sqrt(eps) JAC_SCALE and the entries stay."""
+    from scipy.integrate._ivp.common import num_jac
+    lam = 2.0e6
+    rng = np.random.default_rng(1)
+    fun = lambda t, y: -lam * y + 1e-14 * rng.standard_normal(y.size)   # noqa: E731
+    y = np.zeros(3)
+    jac = _fd_jacobian(fun, atol=1e-12)
+    fac = None
+    for _ in range(8):
+        J = jac(0.0, y)
+        # noise / step = 1e-14 * sqrt(2) / 1.5e-12 ~ 1e-2 per entry (measured <= 0.02)
+        assert np.allclose(J, -lam * np.eye(3), atol=0.1)
+        J_ref, fac = num_jac(lambda t, Y: np.column_stack([fun(t, c) for c in Y.T]), 0.0, y,
+                             fun(0.0, y), JAC_SCALE, fac)
+    # scipy's, the same threshold: its steps shrank to ~1e-19, the noise ~1e5 per entry
+    assert np.abs(J_ref + lam * np.eye(3)).max() > 1e3

@@ -511,9 +511,13 @@ STIFF_FALLBACK = "BDF"
 #: of a body at rest at atol 1e-12, inside the RHS's round-off (~1e-14 m/s^2).  That
 #: Jacobian was noise, Newton's iteration failed step after step and held BDF/LSODA at
 #: ~1e-6 s (the top block of the stack at tan 0.3001: 70,867 RHS for 3 ms, 168 s).  With
-#: this one: 62 RHS for the same segment, the same state to 1e-15 m/s (the same for any
-#: floor from 1e-8 to 1, measured).  LSODA's own Jacobian (ODEPACK's differences, steps
-#: scaled by its error weights) had the same fault.
+#: this one LSODA takes the rest of a 0.5 s run of it in 41 steps, 291 RHS calls (its 8
+#: Jacobians included), the slide 2.4e-10 off the closed form (floors from 1e-8 to 1 gave
+#: the same, measured).  LSODA's own Jacobian (ODEPACK's differences, steps scaled by its
+#: error weights) had the same fault.  The adapted factors may shrink a step but not below
+#: ``sqrt(eps) JAC_SCALE``: scipy's rule measures a difference against the RHS's value at
+#: its row, and against a row at ~0 (a body at rest) every difference is "large" (shrunk
+#: without that bound: 160 Jacobians in 292 steps on the same run).
 JAC_SCALE = 1e-4
 _IMPLICIT = ("Radau", "BDF", "LSODA")     # solve_ivp's methods that take a Jacobian
 _SQRT_EPS = float(np.finfo(float).eps) ** 0.5
@@ -527,7 +531,8 @@ _MIN_FACTOR = 1e3 * _EPS
 
 def _fd_jacobian(fun, atol=0.0):
     """``jac(t, y)``: d fun / d y, (n, n), by forward differences (scipy's ``num_jac``
-    rule, the step's floor raised to JAC_SCALE: see there).
+    rule, the step's floor raised to JAC_SCALE and kept by the adapted factors: see
+    there).
 
     A column whose step has no solution (NaN: an island's singular state ahead) is taken
     by the step to the other side.  ``jac.fun`` is ``fun`` remembering its last value:
@@ -554,12 +559,18 @@ def _fd_jacobian(fun, atol=0.0):
             factor[0] = np.full(n, _SQRT_EPS)
         fac = factor[0]
         y_scale = np.where(f0 >= 0.0, 1.0, -1.0) * np.maximum(np.abs(y), floor)
+        # the adapted factors may shrink a step (a column's difference large against the
+        # RHS: kept local), but not below the floor's: against a row whose value is ~0 (a
+        # body at rest) every difference is "large", and the steps fell back to round-off
+        h_min = _SQRT_EPS * floor
         J = np.empty((n, n))
         yy = y.copy()
 
         def diff(j, fj):
-            """(h, f(y + h e_j) - f0, max |diff|, its scale) for the step fj * y_scale_j."""
-            yy[j] = y[j] + fj * y_scale[j]
+            """(h, f(y + h e_j) - f0, max |diff|, its scale) for the step fj * y_scale_j,
+            at least h_min in size."""
+            step = fj * y_scale[j]
+            yy[j] = y[j] + math.copysign(max(abs(step), h_min), step)
             h = yy[j] - y[j]
             fn = fun(t, yy)
             yy[j] = y[j]
