@@ -69,6 +69,33 @@ def test_incline_sphere_slip_to_roll_time():
     assert res.E_diss[-1] == pytest.approx(p["mu_k"] * N * 10.0 * p["r"] * t_stick, rel=1e-8)
 
 
+@pytest.mark.parametrize("method", ["Radau", "BDF", "LSODA"])
+def test_incline_sphere_slip_to_roll_by_an_implicit_method_counts_every_rhs(method,
+                                                                           monkeypatch):
+    """The same closed form by scipy's implicit methods: the stick at t* and ``nfev``
+    equal to the RHS calls made, the finite-difference Jacobians' included
+    (engine._fd_jacobian; scipy's ``sol.nfev`` omits them).  Measured: t* to 1.9e-15
+    relative, 4,136 / 807 / 362 RHS."""
+    calls = [0]
+    rhs = _Model.rhs
+
+    def counted(self, t, y):
+        calls[0] += 1
+        return rhs(self, t, y)
+    monkeypatch.setattr(_Model, "rhs", counted)
+    sc = cs.build("incline-sphere", alpha=10.0)
+    p = sc.params
+    a = math.radians(10.0)
+    sc._init[0][10:13] = np.array([0.0, 0.0, -20.0])
+    res = mf.contact.simulate(sc, 1.0, method=method)
+    assert res.status == "completed"
+    t_stick = 20.0 * p["r"] / (p["g"] * (3.5 * p["mu_k"] * math.cos(a) - math.sin(a)))
+    assert [e.kind for e in res.events] == ["slip", "stick"]
+    assert abs(res.events_of("stick")[0].t - t_stick) <= 1e-9 * t_stick
+    assert res.nfev == calls[0]
+    assert res.energy_drift <= 1e-10        # measured <= 7.1e-12 (BDF)
+
+
 @pytest.mark.parametrize("nfeet", [3, 4])
 def test_stool_stays_at_rest_below_friction_angle(nfeet):
     mu_s = 0.5
