@@ -240,7 +240,8 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
         Print ``t``, RHS evaluations and events to stderr every ~2 s of wall time.
     max_nfev : int, optional
         Guard: stop with status ``"max nfev"`` once the right-hand side has been
-        evaluated this many times (the result keeps every segment finished before).
+        evaluated this many times (the result keeps every step finished before, those of
+        the interrupted segment too: linear between them in ``sol`` and a recording).
     record : str or path, optional
         Write a rerun ``.rrd`` recording of the result there after the run
         (:func:`contact.recording.record_contact`, sampled at ``record_rate`` Hz); the
@@ -302,6 +303,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
     nfev = steps = 0
     status, message = "completed", ""
     n_at_instant, t_last = 0, -math.inf
+    log = None
     try:
         for b in range(scene.nb):
             y = _event_at(model, law, b, y, t, res, cause=None, initial=True)
@@ -347,9 +349,12 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             if meth in _IMPLICIT:
                 jac["jac"] = _fd_jacobian(fun, atol)
                 fun = jac["jac"].fun
+            # the segment's accepted steps, kept if it is interrupted (max_nfev, an RHS
+            # error): the run's finished work is not lost with its segment
+            log = _StepLog()
             try:
                 sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
-                                events=events or None, dense_output=True, max_step=max_step,
+                                events=events + [log], dense_output=True, max_step=max_step,
                                 **jac)
             except _Fallback:
                 # LSODA crawling (a heavy-ball draw: 3.5e-10 s per RHS call where BDF takes
@@ -358,9 +363,11 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 meth, calls[0] = STIFF_FALLBACK, 0
                 budget[0] = math.inf    # (the fallback's own calls are unbounded)
                 model.rhs_error = None
+                log = _StepLog()
                 sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
-                                events=events or None, dense_output=True, max_step=max_step,
+                                events=events + [log], dense_output=True, max_step=max_step,
                                 **jac)
+            log = None
             nfev += sol.nfev if calls is None else calls[0]
             steps += max(len(sol.t) - 1, 0)
             res._add_segment(sol.t, sol.y, model, sol.sol)
@@ -447,6 +454,11 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
         status, message = e.status, str(e)
         if isinstance(e, _OverBudget):
             nfev = e.n
+        if log is not None and len(log.t) > 1:
+            # the interrupted segment's accepted steps (its dense output is lost with the
+            # solver: linear between them)
+            steps += len(log.t) - 1
+            res._add_segment(log.t, np.array(log.y).T, model, log.dense())
     res._finish(status, message, nfev, steps, time.perf_counter() - wall0, t)
     if progress:
         print(f"  done: {status} at t={res.t_final:.6g} s  nfev={nfev}  "
@@ -462,8 +474,8 @@ class _OverBudget(SimulationError):
 
     def __init__(self, n, t):
         super().__init__("max nfev", f"stopped after max_nfev={n} RHS evaluations in the "
-                                     f"segment from t = {t:.6g} s (the segments before it "
-                                     "are kept)")
+                                     f"segment from t = {t:.6g} s (the steps before are "
+                                     "kept)")
         self.n = n
 
 
@@ -627,6 +639,34 @@ class _StepBudget:
             else:
                 return 1.0
         return self.t_trip - float(t)
+
+
+class _StepLog:
+    """A non-terminal event that never fires: it holds the segment's accepted steps.
+
+    solve_ivp evaluates an event at the segment's start and at each accepted step's end,
+    and in a root search only the events that changed sign (this one never does), so
+    ``t``, ``y`` are the steps exactly; it changes nothing in the integration.
+    """
+
+    def __init__(self):
+        self.t, self.y = [], []
+
+    def __call__(self, t, y):
+        self.t.append(float(t))
+        self.y.append(np.array(y, dtype=float))
+        return 1.0
+
+    def dense(self):
+        """``y(t)`` linear between the steps (s -> state), for the samples of a
+        recording inside an interrupted segment."""
+        T, Y = np.array(self.t), np.array(self.y)
+
+        def at(t):
+            i = min(max(int(np.searchsorted(T, t)), 1), len(T) - 1)
+            w = (t - T[i - 1]) / (T[i] - T[i - 1]) if T[i] > T[i - 1] else 1.0
+            return (1.0 - w) * Y[i - 1] + w * Y[i]
+        return at
 
 
 def _make_events(model: _Model, y):
