@@ -131,6 +131,27 @@ def test_stool_slides_above_friction_angle(nfeet):
     assert res.energy_drift <= 1e-8
 
 
+@pytest.mark.parametrize("nfeet", [3, 4])
+def test_stool_just_past_its_friction_angle_creeps_off_at_bounded_cost(nfeet):
+    """1e-4 deg past the friction angle, mu_k = mu_s: the stool slides at ~1.5e-6 m/s^2
+    (closed form), its slip speed below v_sw = a_f / STIFF_RATE for the whole 2 s: a stiff
+    slip direction (relaxing at a_f / |v_t|), which kept DOP853 at ~1.5e-7 s steps (more
+    than 200,000 RHS for the first 2 ms).  A single body's slow slip now switches to LSODA
+    as an island's does (island.stiff_slips).  Measured: 1,822 / 1,834 RHS, the distance
+    to 1.7e-10 / 1.8e-10 of the closed form."""
+    mu_s = 0.5
+    alpha = math.degrees(math.atan(mu_s)) + 1e-4
+    sc = cs.build("stool", alpha=alpha, nfeet=nfeet, mu_s=mu_s, mu_k=mu_s)
+    res = mf.contact.simulate(sc, 2.0, max_nfev=20_000)
+    assert res.status == "completed", res.message
+    assert res.nfev <= 5000
+    out = sc.outputs(res)
+    assert out["distance_rel_err"] <= 1e-8        # LSODA at rtol 1e-10 on a 3e-6 m creep
+    assert out["max_omega"] <= 1e-9               # translates, does not turn
+    assert [e.kind for e in res.events] == ["slip"] * nfeet
+    assert res.energy_drift <= 1e-8
+
+
 def test_four_feet_stick_decided_over_all_distributions():
     # Near the friction angle the minimum-norm force distribution of the redundant
     # four-foot stool leaves a cone (the tangential forces are spread evenly, the

@@ -35,8 +35,9 @@ The direction's rate ``mu_k tau1 ||G_tt|| / max(|v_t|, v_dir)`` stays: a slow sl
 onset in an island (a body pair reaching its cone at a small rate) kept DOP853 at its
 stability limit for thousands of steps.  Such a segment (:func:`island.stiff_slips`)
 gets ``STIFF_STEPS`` DOP853 steps (a run within them is unchanged), then
-``STIFF_METHOD`` (LSODA) until the slip is fast; a single body of a scene with body pairs
-switches too; scenes without body pairs never do.  The implicit methods get their Jacobian
+``STIFF_METHOD`` (LSODA) until the slip is fast; a single body switches too, in any scene
+(scenes without body pairs did not, before 2026-12-17: a stool 1e-4 deg past its friction
+angle crawled at ~1.5e-7 s steps), unless a contact of it has torque elements.  The implicit methods get their Jacobian
 from :func:`_fd_jacobian` (steps a body at rest can feel, not scipy's ``sqrt(eps) atol``).
 """
 
@@ -312,10 +313,11 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 model.bb_lock = _isl.seam_locks(model, y)
             events, meta = _make_events(model, y)
             meth = method
-            if method == "DOP853" and model.has_bb:
+            if method == "DOP853" and (model.has_bb or _any_slip(model)):
                 # issue 10: a slowly slipping island contact makes the slip direction stiff
                 # (island.stiff_slips): DOP853 for at most STIFF_STEPS steps (runs within
                 # them are unchanged), then STIFF_METHOD until each such slip reaches 2 v_sw
+                # (a single body's too, in any scene, 2026-12-17)
                 stiff = _isl.stiff_slips(model, y)
                 if stiff and model.go_implicit:
                     meth = STIFF_METHOD
@@ -639,6 +641,11 @@ class _StepBudget:
             else:
                 return 1.0
         return self.t_trip - float(t)
+
+
+def _any_slip(model) -> bool:
+    """Whether any plane contact slips (the cheap test before island.stiff_slips)."""
+    return bool(np.any(model.phase == SLIP))
 
 
 class _StepLog:

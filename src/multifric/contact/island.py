@@ -1067,6 +1067,11 @@ STIFF_RATE = 1e4   # 1/s: a slip direction relaxing faster than this is a stiff 
 SLOW_STOP_FROM_REST = True
 
 
+def _has_couples(law) -> bool:
+    """Whether a plane contact's law has torque elements (RollingSpin's mu_r, mu_d, r_c)."""
+    return any(float(getattr(law, a, 0.0) or 0.0) > 0.0 for a in ("mu_r", "mu_d", "r_c"))
+
+
 def stiff_slips(model, y) -> list:
     """The closed, slowly slipping island contacts whose slip direction is stiff.
 
@@ -1089,11 +1094,15 @@ def stiff_slips(model, y) -> list:
     out = []
     groups = _distinct_islands(model)
     joined = {b for bodies in groups for b in bodies}
-    # single bodies too (a body of a scene with body pairs, on its own): a light spinning
-    # ellipsoid's slow slip on the ground kept DOP853 at ~3e-7 s steps for its whole
-    # decay (71,000 RHS for 2 ms)
+    # single bodies too (a body on its own, in any scene): a light spinning ellipsoid's
+    # slow slip on the ground kept DOP853 at ~3e-7 s steps for its whole decay (71,000
+    # RHS for 2 ms), a stool 1e-4 deg past its friction angle at ~1.5e-7 s (> 200,000
+    # RHS for 2 ms); not a body with torque elements at a contact (issue 11's RollingSpin:
+    # the islands' rows have no couples, and its spin or Contensou couple is not stiff so)
     groups += [(b,) for b in range(model.scene.nb) if b not in joined
-               and any(model.phase[k] == SLIP for k in model.body_pairs[b])]
+               and any(model.phase[k] == SLIP for k in model.body_pairs[b])
+               and not any(_has_couples(model.scene.pairs[k].law)
+                           for k in model.body_pairs[b])]
     for bodies in groups:
         ik, sol = island_solve(model, bodies, y)
         for k, ph, e in sol.closed:
