@@ -150,8 +150,8 @@ def test_a_light_spinning_ellipsoid_stops_slipping_from_rest():
     assert res.energy_drift < 1e-10                       # measured 2.4e-12
     scale = float(np.max(np.abs(res.E) + res.E_diss))
     assert np.min(np.diff(res.E_diss)) >= -1e-10 * scale  # measured -5.3e-13 J
-    assert res.nfev < 20_000                              # measured 4,493 (4,230 before
-    #                                                       engine._fd_jacobian)
+    assert res.nfev < 20_000                              # measured 3,215 (4,230 before
+    #                                   engine._fd_jacobian and engine.STIFF_CRAWL)
 
 
 def test_a_contact_slipping_with_speed_never_sticks():
@@ -187,7 +187,8 @@ def test_an_island_slip_onset_where_lsoda_crawls_ends():
         0.4444685557732648, 0.6812133916810802)
     res = mf.contact.simulate(sc, 0.05)
     assert res.status == "completed", res.message
-    assert res.nfev < 40_000                              # measured 12,764 (6,000 in LSODA)
+    assert res.nfev < 40_000                              # measured 4,575 (12,764, 6,000 in
+    #              LSODA, before the stiff Jacobian and STIFF_CRAWL of 2026-12-17)
     scale = float(np.max(np.abs(res.E) + res.E_diss))
     assert np.min(np.diff(res.E_diss)) >= -1e-10 * scale
     assert res.energy_drift < 1e-9

@@ -383,11 +383,12 @@ def test_block_on_a_block_just_past_its_friction_angle_creeps_off_at_the_closed_
     mu1) = 9.4e-4 m/s^2, so its slip stays below a_f / STIFF_RATE (~3e-4 m/s) for ~0.3 s: a
     stiff slip the whole run (its direction relaxes at ~2e6 /s), integrated by LSODA.
 
-    Measured: 1,806 RHS for 10 ms (1,586 of them the DOP853 budget of engine.STIFF_STEPS),
-    1,913 for 0.5 s, the displacement to 2.4e-10 of the closed form.  Before
-    engine._fd_jacobian, scipy's finite-difference Jacobian stepped the resting bodies'
-    velocities by ~1e-20 m/s, inside the RHS's round-off: Newton's iteration failed step
-    after step at ~1e-6 s steps, 112,510 RHS for 10 ms (375 s); max_nfev stops that here.
+    Measured: 186 RHS for 10 ms, 221 for 50 ms, 256 for 0.5 s (the displacement to 3.6e-10
+    of the closed form), LSODA from the start (engine.STIFF_CRAWL; 1,806 and 1,913 RHS after
+    a DOP853 budget of engine.STIFF_STEPS).  Before engine._fd_jacobian, scipy's
+    finite-difference Jacobian stepped the resting bodies' velocities by ~1e-20 m/s, inside
+    the RHS's round-off: Newton's iteration failed step after step at ~1e-6 s steps,
+    112,510 RHS for 10 ms (375 s); max_nfev stops that here.
     """
     p = SLED
     theta = math.atan(0.3001)
@@ -395,13 +396,13 @@ def test_block_on_a_block_just_past_its_friction_angle_creeps_off_at_the_closed_
     assert c["regime"] == "top slides"
     sc, res = _stack_run(theta, 0.3, 0.6, 0.05, max_nfev=6000)
     assert res.status == "completed", (res.status, res.nfev)
-    assert res.nfev <= 3000                                     # measured 1,847
+    assert res.nfev <= 1000                                     # measured 221
     down = sc.planes[0].t1
     T = res.t[-1]
     for body, a in (("top", c["aA"]), ("sled", c["aB"])):
         x = res.body_state(body)[0]
         d = x[-1] - x[0]
-        # 1.2e-6 m of slide in 50 ms, measured 2.5e-14 m off (2.8e-14 m, 2.4e-10 relative,
+        # 1.2e-6 m of slide in 50 ms, measured 2.2e-16 m off (4.2e-14 m, 3.6e-10 relative,
         # at 0.5 s): within the integration's atol of 1e-12 m
         assert float(d @ down) == pytest.approx(0.5 * a * T * T, rel=1e-9, abs=1e-13)
         assert np.linalg.norm(d - float(d @ down) * down) <= 1e-12    # measured 5e-15 m

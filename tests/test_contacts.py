@@ -137,14 +137,15 @@ def test_stool_just_past_its_friction_angle_creeps_off_at_bounded_cost(nfeet):
     (closed form), its slip speed below v_sw = a_f / STIFF_RATE for the whole 2 s: a stiff
     slip direction (relaxing at a_f / |v_t|), which kept DOP853 at ~1.5e-7 s steps (more
     than 200,000 RHS for the first 2 ms).  A single body's slow slip now switches to LSODA
-    as an island's does (island.stiff_slips).  Measured: 1,822 / 1,834 RHS, the distance
-    to 1.7e-10 / 1.8e-10 of the closed form."""
+    as an island's does (island.stiff_slips), at once as its crawl would be long
+    (engine.STIFF_CRAWL).  Measured: 209 / 210 RHS, the distance to 4.9e-10 / 5.4e-10 of
+    the closed form (1,822 / 1,834 RHS after a DOP853 budget of engine.STIFF_STEPS)."""
     mu_s = 0.5
     alpha = math.degrees(math.atan(mu_s)) + 1e-4
     sc = cs.build("stool", alpha=alpha, nfeet=nfeet, mu_s=mu_s, mu_k=mu_s)
     res = mf.contact.simulate(sc, 2.0, max_nfev=20_000)
     assert res.status == "completed", res.message
-    assert res.nfev <= 5000
+    assert res.nfev <= 1000
     out = sc.outputs(res)
     assert out["distance_rel_err"] <= 1e-8        # LSODA at rtol 1e-10 on a 3e-6 m creep
     assert out["max_omega"] <= 1e-9               # translates, does not turn

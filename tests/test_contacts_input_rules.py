@@ -222,25 +222,25 @@ def test_rolling_start_sets_the_velocity_of_no_slip():
 
 def test_max_nfev_inside_the_first_segment_keeps_its_steps():
     """A four-legged stool 1e-4 deg past its friction angle (mu_s = mu_k = 0.5) creeps off
-    at ~1.5e-6 m/s^2; its first segment is DOP853's at its stability limit (a slow slip's
-    direction is stiff: ~1,200 RHS before LSODA takes over).  Stopped inside it by
-    max_nfev, the run keeps the segment's accepted steps (before: an empty result, and
-    the scene's outputs raised IndexError): those of a longer run, step for step, with
-    the closed-form creep distance."""
+    at ~1.5e-6 m/s^2; by RK45 (no switch to a stiff method: only DOP853 runs have it) its
+    one segment crawls at the stability limit (a slow slip's direction is stiff).
+    Stopped inside it by max_nfev, the run keeps the segment's accepted steps (before:
+    an empty result, and the scene's outputs raised IndexError): those of a longer run,
+    step for step, with the closed-form creep distance."""
     from multifric.contact import scenes
     alpha = math.degrees(math.atan(0.5)) + 1e-4
     sc = scenes.build("stool", alpha=alpha, nfeet=4, mu_s=0.5, mu_k=0.5)
-    short = mf.contact.simulate(sc, 2.0, max_nfev=500)
-    longer = mf.contact.simulate(sc, 2.0, max_nfev=1000)
+    short = mf.contact.simulate(sc, 2.0, method="RK45", max_nfev=500)
+    longer = mf.contact.simulate(sc, 2.0, method="RK45", max_nfev=1000)
     for res, n in ((short, 500), (longer, 1000)):
         assert res.status == "max nfev" and res.nfev == n
         assert "the steps before are kept" in res.message
     n = len(short.t)
-    assert n > 20 and short.steps == n - 1                  # measured 26 samples
+    assert n > 20 and short.steps == n - 1                  # measured 64 samples
     assert np.array_equal(short.t, longer.t[:n]) and np.array_equal(short.y, longer.y[:n])
     out = sc.outputs(short)
-    # 1.85e-14 m of creep in the first 44 us, measured 5.6e-18 m off (DOP853 at atol
-    # 1e-12 m on positions ~0.1 m)
+    # 7.1e-14 m of creep in the first 86 us, measured 2.2e-18 m off (RK45 at atol 1e-12 m
+    # on positions ~0.1 m)
     assert abs(out["distance"] - out["distance_exact"]) <= 1e-17 + 1e-5 * out["distance_exact"]
     t = 0.5 * (short.t[10] + short.t[11])     # between two kept steps: linear in between
     assert np.allclose(short.sol(t), 0.5 * (short.y[10] + short.y[11]), rtol=0, atol=1e-15)

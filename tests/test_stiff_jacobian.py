@@ -82,3 +82,22 @@ def test_the_adapted_steps_keep_the_floor_at_a_body_at_rest():
                              fun(0.0, y), JAC_SCALE, fac)
     # scipy's, the same threshold: its steps shrank to ~1e-19, the noise ~1e5 per entry
     assert np.abs(J_ref + lam * np.eye(3)).max() > 1e3
+
+
+def test_events_of_an_implicit_segment_see_the_steps_own_states_at_its_ends():
+    """engine._at_step_ends: at a step's two ends the event reads the logged step states
+    (what solve_ivp's sign test saw), elsewhere the dense output it is given.  LSODA's
+    interpolant missed a step's end by round-off, and an event at ~4.5e-16 there changed
+    sign between the two (ground draw 226: brentq's "f(a) and f(b) must have different
+    signs")."""
+    from multifric.contact.engine import _StepLog, _at_step_ends
+    log = _StepLog()
+    ev = _at_step_ends(lambda t, y: float(y[0]), log)
+    ev_log = [ev(0.0, np.array([1e-17])), log(0.0, np.array([1e-17]))]
+    ev_log += [ev(0.1, np.array([-1e-12])), log(0.1, np.array([-1e-12]))]
+    assert ev_log == [1e-17, 1.0, -1e-12, 1.0]
+    # the root search's ends on an interpolant off by round-off: the step's own values
+    assert ev(0.0, np.array([-4.5e-16])) == 1e-17
+    assert ev(0.1, np.array([-1.2e-12])) == -1e-12
+    assert ev(0.05, np.array([3.0])) == 3.0            # inside the step: as given
+    assert ev.terminal is False and ev.direction == 0.0

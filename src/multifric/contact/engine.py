@@ -35,7 +35,8 @@ The direction's rate ``mu_k tau1 ||G_tt|| / max(|v_t|, v_dir)`` stays: a slow sl
 onset in an island (a body pair reaching its cone at a small rate) kept DOP853 at its
 stability limit for thousands of steps.  Such a segment (:func:`island.stiff_slips`)
 gets ``STIFF_STEPS`` DOP853 steps (a run within them is unchanged), then
-``STIFF_METHOD`` (LSODA) until the slip is fast; a single body switches too, in any scene
+``STIFF_METHOD`` (LSODA) until the slip is fast (at once if the slip would keep DOP853 at
+its stability limit for more than ``STIFF_CRAWL`` steps); a single body switches too, in any scene
 (scenes without body pairs did not, before 2026-12-17: a stool 1e-4 deg past its friction
 angle crawled at ~1.5e-7 s steps), unless a contact of it has torque elements.  The implicit methods get their Jacobian
 from :func:`_fd_jacobian` (steps a body at rest can feel, not scipy's ``sqrt(eps) atol``).
@@ -102,6 +103,7 @@ class _Model:
         self.bb_refire = set()
         self.has_bb = bool(getattr(scene, "body_pairs", ()))
         self.go_implicit = False    # the next segment by STIFF_METHOD (a stiff slip: simulate)
+        self.no_crawl = False       # the next segment not by STIFF_CRAWL's rule (simulate)
         self.rhs_error = None       # (t, SimulationError) of the last inconsistent island RHS
         # closed capsule pairs' closest-point branches held over a segment (island.seam_locks)
         self.bb_lock = {}
@@ -313,15 +315,19 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 model.bb_lock = _isl.seam_locks(model, y)
             events, meta = _make_events(model, y)
             meth = method
+            via_crawl = False
             if method == "DOP853" and (model.has_bb or _any_slip(model)):
                 # issue 10: a slowly slipping island contact makes the slip direction stiff
                 # (island.stiff_slips): DOP853 for at most STIFF_STEPS steps (runs within
                 # them are unchanged), then STIFF_METHOD until each such slip reaches 2 v_sw
                 # (a single body's too, in any scene, 2026-12-17)
                 stiff = _isl.stiff_slips(model, y)
-                if stiff and model.go_implicit:
+                crawl = max((c[3] for c in stiff), default=0.0)
+                via_crawl = (bool(stiff) and not model.go_implicit and not model.no_crawl
+                             and crawl > STIFF_CRAWL)
+                if stiff and (model.go_implicit or via_crawl):
                     meth = STIFF_METHOD
-                    for k, bodies, v_sw in stiff:
+                    for k, bodies, v_sw, _ in stiff:
                         fn = (lambda t, yy, k=k, bodies=bodies, v=2.0 * v_sw: float(
                             np.linalg.norm(_isl.island_solve(model, bodies, yy)[0].rows[k].vt))
                             - v)
@@ -331,14 +337,15 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 elif stiff:
                     events.append(_StepBudget(STIFF_STEPS))
                     meta.append(("stiffbudget", -1))
-                model.go_implicit = False
+                model.go_implicit = model.no_crawl = False
             fun, calls = model.rhs, None
             if progress or max_nfev is not None:
                 fun = _Counted(model.rhs, res, nfev, t_end, progress, max_nfev)
             if meth != method or meth in _IMPLICIT:    # every RHS call counted (the
                 calls = [0]         # Jacobians' too: sol.nfev omits them)
 
-                budget = [STIFF_FALLBACK_CALLS if meth != method else math.inf]
+                budget = [(STIFF_CRAWL_CALLS if via_crawl else STIFF_FALLBACK_CALLS)
+                          if meth != method else math.inf]
 
                 def fun(t, yy, calls=calls, budget=budget, inner=fun):
                     calls[0] += 1
@@ -354,18 +361,27 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             # the segment's accepted steps, kept if it is interrupted (max_nfev, an RHS
             # error): the run's finished work is not lost with its segment
             log = _StepLog()
+            if meth in _IMPLICIT:
+                events = [_at_step_ends(ev, log) for ev in events]
             try:
                 sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
                                 events=events + [log], dense_output=True, max_step=max_step,
                                 **jac)
             except _Fallback:
+                nfev += calls[0]
+                if via_crawl:
+                    # LSODA from a slip's (re)start not getting on (a capsule pair's slip
+                    # restarted from rest: the held direction's sign switch at v_t ~ 0):
+                    # the segment again by the rule before STIFF_CRAWL, DOP853 first
+                    model.no_crawl, model.rhs_error = True, None
+                    continue
                 # LSODA crawling (a heavy-ball draw: 3.5e-10 s per RHS call where BDF takes
                 # the same slip onset in 6,800 calls): the segment again with the fallback
-                nfev += calls[0]
                 meth, calls[0] = STIFF_FALLBACK, 0
                 budget[0] = math.inf    # (the fallback's own calls are unbounded)
                 model.rhs_error = None
                 log = _StepLog()
+                events = [_at_step_ends(ev.event, log) for ev in events]
                 sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
                                 events=events + [log], dense_output=True, max_step=max_step,
                                 **jac)
@@ -511,6 +527,15 @@ class _Counted:
 # (BDF 2.1e-9, Radau 1.9e-10).  (Measured with a 101-step budget, Jacobians counted.)
 STIFF_METHOD = "LSODA"
 STIFF_STEPS = 100
+#: a stiff segment whose slip would keep DOP853 at its stability limit for more than this
+#: many steps (island._crawl_steps: at the slip's present acceleration, until 2 v_sw) goes
+#: to STIFF_METHOD at once, not after STIFF_STEPS DOP853 steps (2026-12-17; the heavy-ball
+#: search 0-199: 33 % fewer RHS in all, its median 1,426 -> 1,086, max 13,694 -> 8,359;
+#: the block creeping off a block at tan 0.3001, 0.5 s: 1,913 -> 256 RHS)
+STIFF_CRAWL = 1000.0
+#: RHS calls of a segment sent to STIFF_METHOD by STIFF_CRAWL after which it is redone by
+#: the budget rule, DOP853 first (measured healthy ones: 200-1,300 calls)
+STIFF_CRAWL_CALLS = 3_000
 #: a STIFF_METHOD segment past this many RHS calls is redone with STIFF_FALLBACK (LSODA's
 #: segments took <= ~3,000 on every measured case; one crawled at ~3.5e-10 s per call)
 STIFF_FALLBACK_CALLS = 6_000
@@ -525,7 +550,8 @@ STIFF_FALLBACK = "BDF"
 #: of a body at rest at atol 1e-12, inside the RHS's round-off (~1e-14 m/s^2).  That
 #: Jacobian was noise, Newton's iteration failed step after step and held BDF/LSODA at
 #: ~1e-6 s (the top block of the stack at tan 0.3001: 70,867 RHS for 3 ms, 168 s).  With
-#: this one LSODA takes the rest of a 0.5 s run of it in 41 steps, 291 RHS calls (its 8
+#: this one LSODA takes the rest of a 0.5 s run of it (after a DOP853 budget of
+#: STIFF_STEPS) in 41 steps, 291 RHS calls (its 8
 #: Jacobians included), the slide 2.4e-10 off the closed form (floors from 1e-8 to 1 gave
 #: the same, measured).  LSODA's own Jacobian (ODEPACK's differences, steps scaled by its
 #: error weights) had the same fault.  The adapted factors may shrink a step but not below
@@ -541,6 +567,11 @@ _SQRT_EPS = float(np.finfo(float).eps) ** 0.5
 _EPS = float(np.finfo(float).eps)
 _DIFF_REJECT, _DIFF_SMALL, _DIFF_BIG = _EPS ** 0.875, _EPS ** 0.75, _EPS ** 0.25
 _MIN_FACTOR = 1e3 * _EPS
+#: and never above MAX_FACTOR (not in num_jac): a column the RHS does not depend on grows
+#: tenfold per call, and a stiff segment whose Newton iteration keeps failing calls for
+#: hundreds of Jacobians: its steps overflowed to inf (a capsule pair's slip restarted from
+#: rest, LSODA then BDF: 30,000 RHS for no progress)
+_MAX_FACTOR = 1e-3
 
 
 def _fd_jacobian(fun, atol=0.0):
@@ -608,7 +639,7 @@ def _fd_jacobian(fun, atol=0.0):
                 fac[j] *= 10.0
             elif md > _DIFF_BIG * sc:
                 fac[j] *= 0.1
-            fac[j] = max(fac[j], _MIN_FACTOR)
+            fac[j] = min(max(fac[j], _MIN_FACTOR), _MAX_FACTOR)
         return J
     jac.fun = remembered
     return jac
@@ -641,6 +672,28 @@ class _StepBudget:
             else:
                 return 1.0
         return self.t_trip - float(t)
+
+
+def _at_step_ends(event, log):
+    """``event`` evaluated at a step's ends on the step's own states (``log``'s).
+
+    solve_ivp detects a sign change from the event's values at the accepted steps, then
+    root-searches it on the dense output, starting from its values there at the two ends.
+    LSODA's interpolant does not return a step's state exactly at its ends, so an event
+    at ~0 there (4.5e-16 against the step's own value of the other sign: a ground-pair
+    draw) had no sign change for brentq ("f(a) and f(b) must have different signs").
+    """
+    def at(t, y):
+        if log.t:
+            if t == log.t[-1]:
+                y = log.y[-1]
+            elif len(log.t) > 1 and t == log.t[-2]:
+                y = log.y[-2]
+        return event(t, y)
+    at.event = event
+    at.terminal = getattr(event, "terminal", False)
+    at.direction = getattr(event, "direction", 0.0)
+    return at
 
 
 def _any_slip(model) -> bool:

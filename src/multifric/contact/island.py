@@ -1118,8 +1118,31 @@ def stiff_slips(model, y) -> list:
             a = contact_acc(ik, sol, k)
             sp = float(np.linalg.norm(r.vt))
             if sp < v_sw and (sp <= model.v_dir or float(r.vt @ a) >= 0.0):
-                out.append((k, bodies, v_sw))
+                out.append((k, bodies, v_sw, _crawl_steps(model, r, a, a_f, sp, v_sw)))
     return out
+
+
+#: DOP853's stability bound on the negative real axis, h lambda (Hairer & Wanner: ~6)
+DOP853_STABLE = 6.0
+
+
+def _crawl_steps(model, r, a, a_f, sp, v_sw) -> float:
+    """DOP853's steps at its stability limit (``h = DOP853_STABLE / lambda``, ``lambda =
+    a_f / max(|v_t|, v_dir)``) until the slip reaches 2 v_sw at its present tangential
+    acceleration ``a_s`` (m/s^2): below v_dir, ``(v_dir - |v_t|) / a_s`` s at steps of
+    ``6 v_dir / a_f``; above it, ``integral dt / h = a_f / (6 a_s) ln(2 v_sw / max(|v_t|,
+    v_dir))``.  ``inf`` for a slip without tangential acceleration (at a = 0 it stays
+    stiff).  An estimate for the choice of method only (engine.STIFF_CRAWL)."""
+    at = a - r.n * float(r.n @ a)
+    a_s = float(np.linalg.norm(at))
+    if a_s <= 0.0:
+        return math.inf
+    vd = model.v_dir
+    n = 0.0
+    if sp < vd:
+        n += (vd - sp) / a_s * a_f / (DOP853_STABLE * vd)
+    n += a_f / (DOP853_STABLE * a_s) * math.log(max(2.0 * v_sw / max(sp, vd), 1.0))
+    return n
 
 
 #: cosine of the slip's turn from its held direction at which the slip-stop event re-aims
