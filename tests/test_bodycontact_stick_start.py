@@ -177,4 +177,6 @@ def test_a_slip_restarted_from_rest_on_the_ground_does_not_loop():
     assert any(e.kind == "slip" and e.contact in names for e in res.events)
     dip, drift = _books(res)
     assert dip >= -1e-12 and drift <= 1e-10      # measured -5.6e-14 and 1.6e-11
-    assert res.nfev < 20_000                      # 5,379 measured (7,345 before seam_locks)
+    assert res.nfev < 20_000                      # 7,193 measured (7,345 before seam_locks,
+    # 5,379 before STIFF_CRAWL: LSODA from the restart does not get on, 3,000 calls, and the
+    # segment is redone DOP853 first)

@@ -530,7 +530,7 @@ STIFF_STEPS = 100
 #: a stiff segment whose slip would keep DOP853 at its stability limit for more than this
 #: many steps (island._crawl_steps: at the slip's present acceleration, until 2 v_sw) goes
 #: to STIFF_METHOD at once, not after STIFF_STEPS DOP853 steps (2026-12-17; the heavy-ball
-#: search 0-199: 33 % fewer RHS in all, its median 1,426 -> 1,086, max 13,694 -> 8,359;
+#: search 0-199: 34 % fewer RHS in all, its median 1,426 -> 1,086, max 13,694 -> 8,265;
 #: the block creeping off a block at tan 0.3001, 0.5 s: 1,913 -> 256 RHS)
 STIFF_CRAWL = 1000.0
 #: RHS calls of a segment sent to STIFF_METHOD by STIFF_CRAWL after which it is redone by
