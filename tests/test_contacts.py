@@ -135,8 +135,8 @@ def test_stool_slides_above_friction_angle(nfeet):
 def test_stool_just_past_its_friction_angle_creeps_off_at_bounded_cost(nfeet):
     """1e-4 deg past the friction angle, mu_k = mu_s: the stool slides at ~1.5e-6 m/s^2
     (closed form), its slip speed below v_sw = a_f / STIFF_RATE for the whole 2 s: a stiff
-    slip direction (relaxing at a_f / |v_t|), which kept DOP853 at ~1.5e-7 s steps (more
-    than 200,000 RHS for the first 2 ms).  A single body's slow slip now switches to LSODA
+    slip direction (relaxing at a_f / |v_t|), which kept DOP853 at ~1.5e-6 s steps (20,000
+    RHS for the first 1.97 ms).  A single body's slow slip now switches to LSODA
     as an island's does (island.stiff_slips), at once as its crawl would be long
     (engine.STIFF_CRAWL).  Measured: 209 / 210 RHS, the distance to 4.9e-10 / 5.4e-10 of
     the closed form (1,822 / 1,834 RHS after a DOP853 budget of engine.STIFF_STEPS)."""

@@ -38,7 +38,7 @@ gets ``STIFF_STEPS`` DOP853 steps (a run within them is unchanged), then
 ``STIFF_METHOD`` (LSODA) until the slip is fast (at once if the slip would keep DOP853 at
 its stability limit for more than ``STIFF_CRAWL`` steps); a single body switches too, in any scene
 (scenes without body pairs did not, before 2026-12-17: a stool 1e-4 deg past its friction
-angle crawled at ~1.5e-7 s steps), unless a contact of it has torque elements.  The implicit methods get their Jacobian
+angle crawled at ~1.5e-6 s steps), unless a contact of it has torque elements.  The implicit methods get their Jacobian
 from :func:`_fd_jacobian` (steps a body at rest can feel, not scipy's ``sqrt(eps) atol``).
 """
 

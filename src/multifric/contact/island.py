@@ -1096,7 +1096,7 @@ def stiff_slips(model, y) -> list:
     joined = {b for bodies in groups for b in bodies}
     # single bodies too (a body on its own, in any scene): a light spinning ellipsoid's
     # slow slip on the ground kept DOP853 at ~3e-7 s steps for its whole decay (71,000
-    # RHS for 2 ms), a stool 1e-4 deg past its friction angle at ~1.5e-7 s (> 200,000
+    # RHS for 2 ms), a stool 1e-4 deg past its friction angle at ~1.5e-6 s (20,000
     # RHS for 2 ms); not a body with torque elements at a contact (issue 11's RollingSpin:
     # the islands' rows have no couples, and its spin or Contensou couple is not stiff so)
     groups += [(b,) for b in range(model.scene.nb) if b not in joined
