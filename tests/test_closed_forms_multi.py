@@ -342,6 +342,18 @@ def _stack_run(theta, mu1, mu2, T, **kw):
     return sc, mf.contact.simulate(sc, T, **kw)
 
 
+def _assert_slides(sc, res, c, abs_along, across):
+    """Each block's displacement down the slope is the closed form's 1/2 a T^2 (``c``:
+    cf.stack_on_incline; rel 1e-9, abs ``abs_along`` m), and at most ``across`` m across it."""
+    down = sc.planes[0].t1
+    T = res.t[-1]
+    for body, a in (("top", c["aA"]), ("sled", c["aB"])):
+        x = res.body_state(body)[0]
+        d = x[-1] - x[0]
+        assert float(d @ down) == pytest.approx(0.5 * a * T * T, rel=1e-9, abs=abs_along)
+        assert np.linalg.norm(d - float(d @ down) * down) <= across
+
+
 @pytest.mark.parametrize("tan, mu1, mu2, regime", [
     (0.4, 0.3, 0.6, "top slides"),         # mu1 < tan < mu2: A slides off a resting B
     (0.4, 0.6, 0.3, "together"),           # mu2 < tan < mu1: B slides, carrying A
@@ -357,16 +369,10 @@ def test_block_on_a_block_on_an_incline_which_slides(tan, mu1, mu2, regime):
     # measured 47, 245, 614 RHS (376, 417, 1,475 before the start's search from the
     # all-sticking mode with its limiting contacts slipping, island._slip_at_margin)
     assert res.nfev <= 800
-    down = sc.planes[0].t1
-    T = res.t[-1]
-    for body, a in (("top", c["aA"]), ("sled", c["aB"])):
-        x = res.body_state(body)[0]
-        d = x[-1] - x[0]
-        # constant accelerations (measured <= 1.2e-13 relative, 2e-17 m for the resting sled)
-        assert float(d @ down) == pytest.approx(0.5 * a * T * T, rel=1e-9, abs=1e-12)
-        # across the slope: a slip's onset direction comes from a root search on its angle
-        # (island._vel_slip_dirs) and is held while slower than v_dir: measured 2e-12 m
-        assert np.linalg.norm(d - float(d @ down) * down) <= 1e-10
+    # constant accelerations (measured <= 1.2e-13 relative, 2e-17 m for the resting sled);
+    # across the slope: a slip's onset direction comes from a root search on its angle
+    # (island._vel_slip_dirs) and is held while slower than v_dir: measured 2e-12 m
+    _assert_slides(sc, res, c, abs_along=1e-12, across=1e-10)
     # determined sums: A's weight across the pairs, both weights on the incline
     cs = math.cos(theta)
     assert res.bb_tau[-1, :, 0].sum() == pytest.approx(p["mA"] * G * cs, rel=1e-9)
@@ -397,15 +403,9 @@ def test_block_on_a_block_just_past_its_friction_angle_creeps_off_at_the_closed_
     sc, res = _stack_run(theta, 0.3, 0.6, 0.05, max_nfev=6000)
     assert res.status == "completed", (res.status, res.nfev)
     assert res.nfev <= 1000                                     # measured 221
-    down = sc.planes[0].t1
-    T = res.t[-1]
-    for body, a in (("top", c["aA"]), ("sled", c["aB"])):
-        x = res.body_state(body)[0]
-        d = x[-1] - x[0]
-        # 1.2e-6 m of slide in 50 ms, measured 2.2e-16 m off (4.2e-14 m, 3.6e-10 relative,
-        # at 0.5 s): within the integration's atol of 1e-12 m
-        assert float(d @ down) == pytest.approx(0.5 * a * T * T, rel=1e-9, abs=1e-13)
-        assert np.linalg.norm(d - float(d @ down) * down) <= 1e-12    # measured 5e-15 m
+    # 1.2e-6 m of slide in 50 ms, measured 2.2e-16 m off (4.2e-14 m, 3.6e-10 relative, at
+    # 0.5 s): within the integration's atol of 1e-12 m; across it measured 5e-15 m
+    _assert_slides(sc, res, c, abs_along=1e-13, across=1e-12)
     cs = math.cos(theta)
     fr = np.hypot(res.bb_tau[-1, :, 1], res.bb_tau[-1, :, 2]).sum()
     assert fr == pytest.approx(0.3 * p["mA"] * G * cs, rel=1e-9)   # kinetic on the pairs

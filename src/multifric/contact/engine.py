@@ -316,7 +316,9 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             events, meta = _make_events(model, y)
             meth = method
             via_crawl = False
-            if method == "DOP853" and (model.has_bb or _any_slip(model)):
+            # (nothing slipping, nothing is stiff: stiff_slips flags slipping contacts only,
+            # plane contacts and body pairs alike, whose phases are all in model.phase)
+            if method == "DOP853" and bool(np.any(model.phase == SLIP)):
                 # issue 10: a slowly slipping island contact makes the slip direction stiff
                 # (island.stiff_slips): DOP853 for at most STIFF_STEPS steps (runs within
                 # them are unchanged), then STIFF_METHOD until each such slip reaches 2 v_sw
@@ -337,7 +339,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 elif stiff:
                     events.append(_StepBudget(STIFF_STEPS))
                     meta.append(("stiffbudget", -1))
-                model.go_implicit = model.no_crawl = False
+            model.go_implicit = model.no_crawl = False
             fun, calls = model.rhs, None
             if progress or max_nfev is not None:
                 fun = _Counted(model.rhs, res, nfev, t_end, progress, max_nfev)
@@ -694,11 +696,6 @@ def _at_step_ends(event, log):
     at.terminal = getattr(event, "terminal", False)
     at.direction = getattr(event, "direction", 0.0)
     return at
-
-
-def _any_slip(model) -> bool:
-    """Whether any plane contact slips (the cheap test before island.stiff_slips)."""
-    return bool(np.any(model.phase == SLIP))
 
 
 class _StepLog:

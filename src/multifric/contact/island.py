@@ -59,7 +59,7 @@ from .geometry import tangent_basis
 from .conic import max_margin
 from .result import ContactEvent
 from .system import (OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, BodySolution, ContactKin,
-                     active_set_step, cross, jac, switch_kinds)
+                     active_set_step, cross, jac, switch_kinds, torque_elements)
 from .world import BODY_STATES
 
 __all__ = ["islands", "island_of", "island_view", "island_power", "island_events",
@@ -1067,11 +1067,6 @@ STIFF_RATE = 1e4   # 1/s: a slip direction relaxing faster than this is a stiff 
 SLOW_STOP_FROM_REST = True
 
 
-def _has_couples(law) -> bool:
-    """Whether a plane contact's law has torque elements (RollingSpin's mu_r, mu_d, r_c)."""
-    return any(float(getattr(law, a, 0.0) or 0.0) > 0.0 for a in ("mu_r", "mu_d", "r_c"))
-
-
 def stiff_slips(model, y) -> list:
     """The closed, slowly slipping island contacts whose slip direction is stiff.
 
@@ -1101,7 +1096,7 @@ def stiff_slips(model, y) -> list:
     # the islands' rows have no couples, and its spin or Contensou couple is not stiff so)
     groups += [(b,) for b in range(model.scene.nb) if b not in joined
                and any(model.phase[k] == SLIP for k in model.body_pairs[b])
-               and not any(_has_couples(model.scene.pairs[k].law)
+               and not any(any(torque_elements(model.scene.pairs[k].law))
                            for k in model.body_pairs[b])]
     for bodies in groups:
         ik, sol = island_solve(model, bodies, y)
