@@ -45,7 +45,7 @@ from .impacts._body import body_Winv
 from .impacts.core import normal_lcp, poisson_simultaneous
 from .impacts.newton import check_coefficient
 from .result import ContactEvent
-from .system import OPEN, BodyKin, ContactKin, cross
+from .system import OPEN, BodyKin, ContactKin, cross, norm
 from .world import BODY_STATES
 
 __all__ = ["BodyPair", "add_body_contact", "bb_kin", "group_of", "pair_gap", "pair_kin"]
@@ -174,7 +174,7 @@ def _core_point_point(A, B, lock=None):
     """Sphere-sphere: the centres."""
     ca, cb = A[1], B[1]
     d = ca - cb
-    dist = float(np.linalg.norm(d))
+    dist = norm(d)
     return dist, d / dist, ca, cb, None
 
 
@@ -183,7 +183,7 @@ def _core_point_segment(A, B, lock=None):
     s = _on_segment(A[1], B[1], B[2], None if lock is None else lock[0])
     ca, cb = A[1], B[1] + s * (B[2] - B[1])
     d = ca - cb
-    dist = float(np.linalg.norm(d))
+    dist = norm(d)
     return dist, d / dist, ca, cb, (_branch(s),)
 
 
@@ -192,7 +192,7 @@ def _core_segment_segment(A, B, lock=None):
     s, t = _segment_params(A[1], A[2], B[1], B[2], lock)
     ca, cb = A[1] + s * (A[2] - A[1]), B[1] + t * (B[2] - B[1])
     d = ca - cb
-    dist = float(np.linalg.norm(d))
+    dist = norm(d)
     return dist, d / dist, ca, cb, (_branch(s), _branch(t))
 
 

@@ -61,7 +61,10 @@ def tangent_basis(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     e = np.array([0.0, 1.0, 0.0]) if abs(n[1]) < 0.9 else np.array([0.0, 0.0, 1.0])
     t1 = e - n * (n @ e)
     t1 /= np.linalg.norm(t1)
-    t2 = np.cross(n, t1)
+    n0, n1, n2 = n
+    a0, a1, a2 = t1
+    # n x t1 written out: np.cross costs ~20x more on 3-vectors, same products and differences
+    t2 = np.array([n1 * a2 - n2 * a1, n2 * a0 - n0 * a2, n0 * a1 - n1 * a0])
     return t1, t2
 
 

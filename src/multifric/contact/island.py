@@ -54,12 +54,11 @@ import math
 import numpy as np
 
 from ..errors import SimulationError
-from ..rotation import quat_to_C
 from .geometry import tangent_basis
 from .conic import max_margin
 from .result import ContactEvent
 from .system import (OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, BodySolution, ContactKin,
-                     active_set_step, cross, jac, switch_kinds, torque_elements)
+                     active_set_step, cross, jac, norm, switch_kinds, torque_elements)
 from .world import BODY_STATES
 
 __all__ = ["islands", "island_of", "island_view", "island_power", "island_events",
@@ -150,28 +149,41 @@ def _bb_vrel(scene, p, y, wa, wb, lock=None):
     return gap, n, ra, rb, v, branch
 
 
-def _advance(scene, y, bodies, w, dt):
-    """Positions and orientations moved by dt along their rates (world spins held)."""
-    from .engine import _quat_rate
+def _advance(y, bodies, qdot, dt):
+    """Positions and orientations moved by dt along their rates (``qdot``: body -> the
+    quaternion's rate at ``y``, world spins held; :func:`_quat_rates`)."""
     y2 = y.copy()
     for b in bodies:
         o = BODY_STATES * b
-        q = y[o + 3:o + 7]
-        wB = quat_to_C(q).T @ w[b]
         y2[o:o + 3] = y[o:o + 3] + dt * y[o + 7:o + 10]
-        q2 = q + dt * _quat_rate(q, wB)
-        y2[o + 3:o + 7] = q2 / np.linalg.norm(q2)
+        q2 = y[o + 3:o + 7] + dt * qdot[b]
+        y2[o + 3:o + 7] = q2 / norm(q2)
     return y2
 
 
-def bb_row(model, j, y, col):
-    """The :class:`Row` of body pair ``j`` at state ``y`` (``col``: body -> column block)."""
+def _quat_rates(y, bks):
+    """body -> quaternion rate at ``y`` of each body's world spin (``bks``: body ->
+    :class:`BodyKin`), for :func:`_advance`; each body's once per state, not once per
+    difference quotient of every pair."""
+    from .engine import _quat_rate
+    out = {}
+    for b, bk in bks.items():
+        o = BODY_STATES * b
+        out[b] = _quat_rate(y[o + 3:o + 7], bk.R.T @ bk.w)
+    return out
+
+
+def bb_row(model, j, y, col, bks=None, qdot=None):
+    """The :class:`Row` of body pair ``j`` at state ``y`` (``col``: body -> column block;
+    ``bks``: body -> :class:`BodyKin` at ``y``, ``qdot``: :func:`_quat_rates`, both
+    computed here when not given)."""
     scene = model.scene
     p = _bbs(scene)[j]
-    Ra = quat_to_C(y[BODY_STATES * p.a + 3:BODY_STATES * p.a + 7])
-    Rb = quat_to_C(y[BODY_STATES * p.b + 3:BODY_STATES * p.b + 7])
-    wa = Ra @ y[BODY_STATES * p.a + 10:BODY_STATES * p.a + 13]
-    wb = Rb @ y[BODY_STATES * p.b + 10:BODY_STATES * p.b + 13]
+    if bks is None:
+        bks = {b: BodyKin(scene, b, y) for b in (p.a, p.b)}
+    if qdot is None:
+        qdot = _quat_rates(y, bks)
+    wa, wb = bks[p.a].w, bks[p.b].w
     # a closed capsule pair: its closest points continue the branch of the segment's start
     # (model.bb_lock, seam_locks; a C^2 continuation, where the true closest points are
     # only C^1 across a seam): at a seam the bias jumps (the cylinder's and the cap's
@@ -187,8 +199,8 @@ def bb_row(model, j, y, col):
     # contact velocity has a kink, and differences straddling it gave gap drifts of 1e-9 m)
     w = {p.a: wa, p.b: wb}
     L = p.fa.size + p.fb.size
-    sp = max(float(np.linalg.norm(y[BODY_STATES * b + 7:BODY_STATES * b + 10]))
-             + float(np.linalg.norm(w[b])) * (L + float(np.linalg.norm(ra if b == p.a else rb)))
+    sp = max(norm(y[BODY_STATES * b + 7:BODY_STATES * b + 10])
+             + norm(w[b]) * (L + norm(ra if b == p.a else rb))
              for b in (p.a, p.b))
     bias = np.zeros(3)
     bias_n = 0.0
@@ -196,7 +208,7 @@ def bb_row(model, j, y, col):
         h = 1e-3 * L / sp
 
         def f(dt):
-            _, n2, _, _, v2, _ = _bb_vrel(scene, p, _advance(scene, y, (p.a, p.b), w, dt),
+            _, n2, _, _, v2, _ = _bb_vrel(scene, p, _advance(y, (p.a, p.b), qdot, dt),
                                           wa, wb, branch)
             return np.concatenate([v2, [n2 @ v2]])
         d1 = (f(h) - f(-h)) / (2 * h)
@@ -239,10 +251,13 @@ class IslandKin:
                 self.cks[k] = ck
                 if keys is None or k in keys:
                     self.rows[k] = plane_row(model, k, ck, self.col, b)
+        qdot = None
         for p in _bbs(scene):
             if p.a in self.col and p.b in self.col and (keys is None or nc + p.index in keys):
-                self.rows[nc + p.index], self.levers[nc + p.index] = bb_row(model, p.index, y,
-                                                                            self.col)
+                if qdot is None:
+                    qdot = _quat_rates(y, self.bk)
+                self.rows[nc + p.index], self.levers[nc + p.index] = bb_row(
+                    model, p.index, y, self.col, self.bk, qdot)
         m = len(self.bodies)
         self.u = np.concatenate([self.bk[b].u for b in self.bodies])
         self.Winv = np.zeros((6 * m, 6 * m))

@@ -106,6 +106,12 @@ def cross(a, b):
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
+def norm(a) -> float:
+    """|a| of a 1-D float array: ``np.linalg.norm``'s own arithmetic (``sqrt(a . a)``),
+    equal to it bit for bit, without its ~3 us of argument handling."""
+    return math.sqrt(a.dot(a))
+
+
 def skew(r):
     return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
 
