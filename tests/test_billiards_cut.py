@@ -36,7 +36,7 @@ def test_cut_shot_ninety_degree_rule_and_final_rolling(phi):
             "striker": (5 / 7 * V * s * s + 2 / 7 * V, -5 / 7 * V * s * c)}
     for nm in want:
         # 1e-9 relative to V (measured <= 5e-11: the striker's slip direction is held along
-        # d_ref + v_dir continuation, engine.py)
+        # d_ref near its stops, system.slip_axis)
         assert got[nm][0] == pytest.approx(want[nm][0], abs=1e-9 * V)
         assert got[nm][1] == pytest.approx(want[nm][1], abs=1e-9 * V)
     # sliding losses booked in E_diss: E + E_diss constant

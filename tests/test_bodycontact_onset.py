@@ -150,8 +150,8 @@ def test_pair_closes_after_an_inelastic_frictional_impact_in_a_consistent_mode(n
         sp = float(np.linalg.norm(vt))
         if sp > 1e-4:
             cosang = -(Ft @ vt) / (np.linalg.norm(Ft) * sp)
-            # the engine's friction direction is along sign(v_t . d) v_t + v_dir d: within
-            # v_dir/|v_t| rad of v_t (v_dir = 1e-6 m/s), 1 - cos <= (v_dir/|v_t|)^2 / 2;
+            # the engine's friction direction (system.slip_axis) is within (v_dir/|v_t|)^2
+            # rad of v_t (v_dir = 1e-6 m/s; v_dir/|v_t| before 2026-12-17, the bound kept);
             # a wrong onset direction turns F_t away from -v_t by O(1) (measured 7e-7 at most)
             assert 1.0 - cosang <= 0.5 * (1e-6 / sp) ** 2 + 1e-9, (i, cosang, sp)
             n_slip += 1

@@ -150,8 +150,8 @@ def test_a_light_spinning_ellipsoid_stops_slipping_from_rest():
     assert res.energy_drift < 1e-10                       # measured 2.4e-12
     scale = float(np.max(np.abs(res.E) + res.E_diss))
     assert np.min(np.diff(res.E_diss)) >= -1e-10 * scale  # measured -5.3e-13 J
-    assert res.nfev < 20_000                              # measured 3,215 (4,230 before
-    #                                   engine._fd_jacobian and engine.STIFF_CRAWL)
+    assert res.nfev < 20_000                              # measured 3,440 (4,230 before
+    #           engine._fd_jacobian and engine.STIFF_CRAWL, 3,215 before system.slip_axis)
 
 
 def test_a_contact_slipping_with_speed_never_sticks():

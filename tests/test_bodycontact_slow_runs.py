@@ -58,9 +58,10 @@ CASES = {
         (-35.460736106970465, 32.25623496911682, 3.6312202271514494e-152), (0.0, 0.0, 0.0),
         (0.0, 0.0, 0.0), "newton:0.0", 0.5, 3.6312202271514494e-152),
 }
-# measured on this code: slow-onset 844 RHS calls, 6 events; circling-stop 1,825 and 6
-# (2,563-2,564 and 1,825-1,839 before the stiff segments took engine._fd_jacobian and
-# went implicit at once for a long crawl, engine.STIFF_CRAWL).
+# measured on this code: slow-onset 795 RHS calls, 6 events; circling-stop 2,084 and 6
+# (844 and 1,825 before system.slip_axis; 2,563-2,564 and 1,825-1,839 before the stiff
+# segments took engine._fd_jacobian and went implicit at once for a long crawl,
+# engine.STIFF_CRAWL).
 # Before: 12,519 and (circling-stop) > 60 s, an event every ~50 ns (10,000 events in 0.5 ms)
 NFEV_MAX = {"slow-onset": 5000, "circling-stop": 4000}
 EVENTS_MAX = 20

@@ -29,8 +29,9 @@ come from one linear solve at a state: 1e-9 relative leaves >= 3 digits over the
 1e-16..1e-12.  Events on such motions are located to ~1e-12 s (1e-9 s asserted).  The
 nonlinear motions (the balls' separation) carry the global integration error at rtol 1e-10
 (measured <= 1e-10): 1e-8 asserted.  Two looser bounds are the engine's documented slip
-direction (``v_t + v_dir d_ref``, off by ~v_dir/|v_t| rad): the spinning dumbbell's forces
-(1e-6) and the stacked blocks' drift across the slope (1e-10 m).  Measured values are in
+direction (``system.slip_axis``, off by at most (v_dir/|v_t|)^2 rad; v_dir/|v_t| before
+2026-12-17, when the spinning dumbbell's forces needed 1e-6) and the stacked blocks' drift
+across the slope (1e-10 m).  Measured values are in
 the docstrings or comments.
 
 Two tests found real disagreements, diagnosed in their docstrings: the stun cut shot's
@@ -226,20 +227,23 @@ def test_dumbbell_spinning_about_the_vertical_stops_linearly():
     res = mf.contact.simulate(sc, 1.2 * c["t_stop"])
     assert res.status == "completed"
     assert [e.kind for e in res.events] == ["slip", "slip", "stick", "stick"]
-    assert res.events[2].t == pytest.approx(c["t_stop"], abs=1e-9)     # measured 4.3e-12 s
-    sl = res.t < c["t_stop"]
+    # measured 2.0e-15 s (4.3e-12 s with the direction bias v_dir/|v_t| before 2026-12-17)
+    assert res.events[2].t == pytest.approx(c["t_stop"], abs=1e-11)
+    # the slip's samples (the stick event's stick side can fall a few 1e-15 s before t_stop)
+    sl = res.t < min(c["t_stop"], res.events[2].t)
     x, _, _, w = res.body_state(0)
     np.testing.assert_allclose(w[sl, 0], w0 - c["spin_dec"] * res.t[sl], rtol=0, atol=1e-9 * w0)
     assert np.max(np.abs(w[sl, 1:])) <= 1e-9                   # no roll or pitch (1e-13)
     assert np.max(np.abs(x - x[0])) <= 1e-12                   # the friction forces cancel
     for part in ("a", "b"):
         k = res.k(f"dumbbell/{part}@floor")
-        # the friction direction of a turning slip is v_t + v_dir d_ref (engine.py: off by
-        # ~v_dir/|v_t| = 1e-6/3 rad), whose moment about the mass centre shifts the split of
-        # the normal forces by ~R F v_dir/(|v_t| d): measured 4.3e-8 relative
-        np.testing.assert_allclose(res.tau[sl, k, 0], c["N_each"], rtol=1e-6)
+        # the friction direction of a turning slip is off v_t/|v_t| by at most
+        # (v_dir/|v_t|)^2 = 1e-13 rad (system.slip_axis), whose moment about the mass centre
+        # shifts the split of the normal forces by ~R F (v_dir/|v_t|)^2 / d: measured 5.6e-14
+        # relative (4.3e-8 with the former bias v_dir/|v_t|); 1e-10 leaves round-off room
+        np.testing.assert_allclose(res.tau[sl, k, 0], c["N_each"], rtol=1e-10)
         Ft = np.hypot(res.tau[sl, k, 1], res.tau[sl, k, 2])
-        np.testing.assert_allclose(Ft, c["F_each"], rtol=1e-6)
+        np.testing.assert_allclose(Ft, c["F_each"], rtol=1e-10)
         np.testing.assert_allclose(Ft, mu * res.tau[sl, k, 0], rtol=1e-12)    # on the cone
     assert res.E_diss[-1] == pytest.approx(c["E_diss"], rel=1e-9)
     assert res.energy_drift <= 1e-12
@@ -366,7 +370,7 @@ def test_block_on_a_block_on_an_incline_which_slides(tan, mu1, mu2, regime):
     assert c["regime"] == regime
     sc, res = _stack_run(theta, mu1, mu2, 0.1)
     assert res.status == "completed"
-    # measured 47, 245, 614 RHS (376, 417, 1,475 before the start's search from the
+    # measured 47, 257, 656 RHS (376, 417, 1,475 before the start's search from the
     # all-sticking mode with its limiting contacts slipping, island._slip_at_margin)
     assert res.nfev <= 800
     # constant accelerations (measured <= 1.2e-13 relative, 2e-17 m for the resting sled);

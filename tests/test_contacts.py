@@ -138,7 +138,7 @@ def test_stool_just_past_its_friction_angle_creeps_off_at_bounded_cost(nfeet):
     slip direction (relaxing at a_f / |v_t|), which kept DOP853 at ~1.5e-6 s steps (20,000
     RHS for the first 1.97 ms).  A single body's slow slip now switches to LSODA
     as an island's does (island.stiff_slips), at once as its crawl would be long
-    (engine.STIFF_CRAWL).  Measured: 209 / 210 RHS, the distance to 4.9e-10 / 5.4e-10 of
+    (engine.STIFF_CRAWL).  Measured: 212 / 214 RHS, the distance to 2.3e-10 / 5.1e-10 of
     the closed form (1,822 / 1,834 RHS after a DOP853 budget of engine.STIFF_STEPS)."""
     mu_s = 0.5
     alpha = math.degrees(math.atan(mu_s)) + 1e-4

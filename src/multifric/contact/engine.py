@@ -23,13 +23,16 @@ At an event the state is kept (or jumps at an impact, the ImpactLaw), and
 events at one instant is bounded (``max_events_at_instant``).  Inside a
 slipping segment the friction direction is continued smoothly through a
 zero of the slip speed as the unit vector along
-``sign(v_t . d_ref) v_t + v_dir d_ref`` so the integrator sees a smooth field
-up to the located ``stick`` event.  ``v_dir`` (``Tolerances.v_dir``,
+``sign(v_t . d_ref) v_t + v_dir^2/(|v_t| + v_dir) d_ref`` (:func:`system.slip_axis`)
+so the integrator sees a smooth field up to the located ``stick`` event.  ``v_dir`` (``Tolerances.v_dir``,
 1e-6 m/s) also keeps the slip direction at the onset direction d_ref while
 the slip speed is far below it: without it, the direction's dynamics
 (rate ~ mu g / |v_t|) make the first steps after a slip onset ~1e-11 s.
-The direction is exact when the slip does not turn (every built-in scene);
-otherwise it differs from v_t/|v_t| by at most ~v_dir/|v_t| rad.
+The direction is exact when the slip does not turn; otherwise it differs from
+v_t/|v_t| by at most (v_dir/|v_t|)^2 rad (before 2026-12-17 the weight of d_ref was
+v_dir itself, v_dir/|v_t| rad: the tippe top's Contensou inversion came out 1.9e-8 s
+late at 90 deg and 5.0e-7 s late at its peg's touch-down, the spinning dumbbell's
+normal forces 4.3e-8 off; now within 1e-12 s and 6e-14 of the v_dir -> 0 limit).
 
 The direction's rate ``mu_k tau1 ||G_tt|| / max(|v_t|, v_dir)`` stays: a slow slip
 onset in an island (a body pair reaching its cone at a small rate) kept DOP853 at its
@@ -60,7 +63,7 @@ from .bodycontact import _impact_loss, bb_event_gap, bb_impact, bb_kin, gate_out
 from . import island as _isl    # issue 10: persistent body-body contact (islands)
 from .result import ContactEvent, ContactResult
 from .system import (cross, OPEN, PHASE_NAMES, SLIP, STICK, BodyKin, ContactKin, Tolerances,
-                     _margins, find_mode, initial_phase, solve_body, stick_dir, switch_kinds,
+                     _margins, find_mode, initial_phase, slip_axis, solve_body, stick_dir, switch_kinds,
                      torque_elements)
 from .world import BODY_STATES, ContactScene
 
@@ -153,7 +156,7 @@ class _Model:
         for k, ph, e in self.closed_list(b):
             if ph == SLIP and e is not None:
                 vt = cks[k].w      # v_t (the generalised slip of a Contensou law)
-                m = (vt if vt @ e >= 0.0 else -vt) + self.v_dir * e
+                m = slip_axis(vt, e, self.v_dir)
                 e = m / np.linalg.norm(m)
             closed.append((k, ph, e))
         return bk, cks, solve_body(self.scene, b, bk, cks, closed, "acc", want_margin,

@@ -58,7 +58,8 @@ from .geometry import tangent_basis
 from .conic import max_margin
 from .result import ContactEvent
 from .system import (OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, BodySolution, ContactKin,
-                     active_set_step, cross, jac, norm, switch_kinds, torque_elements)
+                     active_set_step, cross, jac, norm, slip_axis, switch_kinds,
+                     torque_elements)
 from .world import BODY_STATES
 
 __all__ = ["islands", "island_of", "island_view", "island_power", "island_events",
@@ -1023,7 +1024,7 @@ def _closed_of(model, ik, keys):
         if ph == SLIP and ik.rows[k].law.mu_k > 0 and np.any(model.dref[k]):
             e = model.dref[k]
             vt = ik.rows[k].vt
-            m = (vt if vt @ e >= 0.0 else -vt) + model.v_dir * e
+            m = slip_axis(vt, e, model.v_dir)
             n = ik.rows[k].n
             m = m - n * float(n @ m)        # in today's tangent plane (a pair's normal turns)
             e = m / np.linalg.norm(m)
@@ -1086,10 +1087,11 @@ def stiff_slips(model, y) -> list:
     """The closed, slowly slipping island contacts whose slip direction is stiff.
 
     A Coulomb slip's friction direction follows ``v_t/|v_t|`` (below ``v_dir`` the
-    engine's ``sign(v_t . d) v_t + v_dir d``): a slip direction off its equilibrium by
-    ``delta`` turns back at the rate ``lambda = a_f / max(|v_t|, v_dir)``, ``a_f =
-    mu_k tau1 ||G_tt||`` the friction's tangential acceleration of the contact points
-    (``G = B^T J W^-1 J^T B``, 1/kg; ``||G_tt||`` its tangential 2 x 2 block's 2-norm).
+    engine's ``sign(v_t . d) v_t + v_dir^2/(|v_t| + v_dir) d``, system.slip_axis): a
+    slip direction off its equilibrium by ``delta`` turns back at the rate
+    ``lambda = a_f / max(|v_t|, v_dir)``, ``a_f = mu_k tau1 ||G_tt||`` the friction's
+    tangential acceleration of the contact points (``G = B^T J W^-1 J^T B``, 1/kg;
+    ``||G_tt||`` its tangential 2 x 2 block's 2-norm).
     An explicit integrator's step is then bounded by its stability, ``h ~ 6/lambda``,
     whatever the tolerance: a slow slip onset (a cone reached at a small rate, ``|v_t|``
     growing as ``c s^2``) costs ``~ a_f / (3 sqrt(c v_dir))`` DOP853 steps, which has no

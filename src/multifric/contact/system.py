@@ -106,6 +106,22 @@ def cross(a, b):
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
+def slip_axis(vt, e, v_dir):
+    """The vector (m/s, not unit) along which a slip held along ``e`` is opposed.
+
+    ``vt`` (3,) m/s: the slip velocity (the generalised slip of a Contensou law); ``e``
+    (3,) unit: the slip's reference direction (its onset direction, re-aimed at each
+    slip-stop event); ``v_dir`` m/s (``Tolerances.v_dir``).  Returns
+    ``sign(v_t . e) v_t + b e`` with ``b = v_dir^2 / (|v_t| + v_dir)``: ``e`` at a stop
+    (``v_t = 0``) and held there while ``|v_t| << v_dir``, so the field stays smooth
+    through a zero of the slip up to the located stick event; off ``v_t/|v_t|`` by at
+    most ``(v_dir/|v_t|)^2`` rad for a fast slip.  (Until 2026-12-17 ``b`` was ``v_dir``
+    itself, off by ``v_dir/|v_t|`` rad: a slip that turns, as the tippe top's Contensou
+    ball, came out ~1e-5 rad off Coulomb's direction, its peg touch-down 5e-7 s late.)
+    """
+    return (vt if vt @ e >= 0.0 else -vt) + (v_dir * v_dir / (norm(vt) + v_dir)) * e
+
+
 def norm(a) -> float:
     """|a| of a 1-D float array: ``np.linalg.norm``'s own arithmetic (``sqrt(a . a)``),
     equal to it bit for bit, without its ~3 us of argument handling."""
