@@ -89,6 +89,15 @@ def test_dense_output_matches_samples():
     assert np.allclose(res.sol(res.t[j]), res.y[j], rtol=0, atol=1e-14)
 
 
+@pytest.mark.parametrize("t", [6.0, -1.0, math.nan, [0.2, 1.5]])
+def test_dense_output_refuses_times_outside_the_run(t):
+    # the last step's polynomial extrapolated 5 s gave u1 = 7279 rad/s and |q| = 2.2e8
+    res = mf.simulate(mf.scenes.build("sphere"), 1.0)
+    with pytest.raises(mf.ParameterError, match=r"^t=.*must lie within the run's span \[0, 1\] s"):
+        res.sol(t)
+    np.testing.assert_allclose(res.sol([0.0, 1.0]).T, res.y[[0, -1]], rtol=0, atol=1e-14)
+
+
 def test_result_reports_cost():
     # The cost the compiled DOP853c reports is scipy's DOP853's for the same run:
     # same coefficients and step control, so the same accepted steps (43) and,

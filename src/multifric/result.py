@@ -281,7 +281,20 @@ class Result:
         u1..u3 (rad/s, body frame) ``4..6``, u4..u6 (m/s, ground frame, n1 up)
         ``7..9``, the mass centre's x2, x3 (m) ``10..11`` - then the energy dissipated
         at each contact, J (:mod:`multifric.system`; ``Result.state_names`` labels them).
+
+        Raises
+        ------
+        ParameterError
+            If a time is NaN or outside the run's span ``[t[0], t_final]`` (the
+            interpolants do not extrapolate: a polynomial past its step is not the motion).
         """
+        from .errors import ParameterError
+        ta = np.asarray(t, dtype=float)
+        t0, t1 = float(self.t[0]), self.t_final
+        bad = ~((ta >= t0) & (ta <= t1))        # NaN fails both comparisons
+        if np.any(bad):
+            v = float(ta) if ta.ndim == 0 else float(ta[bad].ravel()[0])
+            raise ParameterError("t", v, f"must lie within the run's span [{t0:g}, {t1:g}] s")
         self.finish()   # before any dense evaluation: nfev counts as if eager
         if np.ndim(t) == 0:
             tt = float(t)
