@@ -24,3 +24,21 @@ def test_readme_commands_match_ci():
     test_cmd = 'pip install -e ".[test]" && pytest'
     assert test_cmd in text and test_cmd in ci
     assert "pip install -e . && multifric reproduce" in text
+
+
+def test_readme_sweep_samples_are_valid_scenes():
+    # the Dask sweep block is not run here (tests/test_sweep.py runs sweeps); its Latin
+    # hypercube's every sample must build its scene (mu_s in (0.3, 0.9) against the
+    # rattleback's mu_k = 0.8 once made 167 of 200 rows "not run")
+    import multifric as mf
+    block = next(b for b in re.findall(r"```py\n(.*?)```", README.read_text(), re.S)
+                 if "latin_hypercube" in b)
+    line = next(ln.strip() for ln in block.splitlines() if "latin_hypercube" in ln)
+    scene = re.search(r'mf\.sweep\("(\w[\w-]*)", samples=lhs', block).group(1)
+    ns = {"mf": mf}
+    exec(line, ns)  # noqa: S102
+    rows = ns["lhs"]
+    rows = rows.to_dict("records") if hasattr(rows, "to_dict") else rows
+    assert len(rows) == 200
+    for row in rows:
+        mf.scenes.build(scene, **row)
