@@ -76,6 +76,36 @@ def test_simulate_checks_its_record_path_first():
         mf.simulate(mf.scenes.build("sphere"), 1.0, record="/proc/x.rrd" if PROC else "")
 
 
+# a recording's size is known before the run: t_end 1e6 s at 240 Hz asked numpy for 25 GiB
+# after 9 s of work (bouncing-ball) or 154 s (stool), a traceback and exit 1
+@pytest.mark.parametrize("argv", [
+    ["run", "bouncing-ball", "--t-end", "1e6"],           # the contact engine's run
+    ["run", "sphere", "--t-end", "1e5"],                  # the paper engine's
+    ["compare", "sphere", "--t-end", "1e5"],
+    ["compare", "stool", "--t-end", "5000"],
+])
+def test_a_recording_too_long_to_hold_is_refused_before_the_run(capsys, tmp_path, argv):
+    rrd = tmp_path / "x.rrd"
+    _refused(capsys, argv + ["--rrd", str(rrd)], "t-end" if argv[0] == "compare" or
+             argv[1] != "sphere" else "t_end", "at most 1,000,000", "240 Hz")
+    assert not rrd.exists() and not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("engine", ["paper", "contact"])
+def test_simulate_names_its_record_rate(engine, tmp_path):
+    from multifric.contact import scenes as cs
+    run = (lambda **kw: mf.simulate(mf.scenes.build("sphere"), 1.0, **kw)) if engine == "paper" \
+        else (lambda **kw: mf.contact.simulate(cs.build("stool"), 1.0, **kw))
+    for rate in (0, -1.0, float("nan"), True):
+        with pytest.raises(ParameterError, match=r"^record_rate=.*must be a finite number > 0"):
+            run(record=str(tmp_path / "x.rrd"), record_rate=rate)
+    with pytest.raises(ParameterError, match=r"^t_end=.*at most 1,000,000"):
+        (mf.simulate(mf.scenes.build("sphere"), 1e5, record=str(tmp_path / "x.rrd"))
+         if engine == "paper" else
+         mf.contact.simulate(cs.build("stool"), 1e5, record=str(tmp_path / "x.rrd")))
+    assert not list(tmp_path.iterdir())
+
+
 # ---- tolerances --------------------------------------------------------------------------
 @pytest.mark.parametrize("rtol", [0.5, 1e-30, float("nan")])
 def test_rtol_outside_its_range_is_refused(capsys, rtol):
@@ -162,3 +192,40 @@ def test_a_many_body_result_repr_gives_every_body():
     r = repr(res)
     q1 = ", ".join(f"{v:.6g}" for v in res.q123_deg[-1, :, 0])
     assert f"q1=[{q1}] deg" in r and r.count("delta=[") == 1
+
+
+# ---- options the chosen law does not take: refused, not silently dropped ------------------
+@pytest.mark.parametrize("argv, words", [
+    (["run", "rattleback", "--law", "rolling", "--eps-v", "1e-3"],
+     ("--eps-v=0.001", "not a parameter of the rolling law", "--law continuous")),
+    (["run", "sphere", "--law", "two-phase", "--eps1", "1e-3", "--eps2", "1e-2"],
+     ("--eps1=0.001", "two-phase law", "--law classical")),
+    (["run", "sphere", "--law", "two-phase", "--switch-step", "0.01"],     # named as typed,
+     ("--switch-step=0.01", "two-phase law")),                             # not switch_at=
+    (["run", "sphere", "--law", "classical", "--eps-v", "1e-3"], ("--eps-v", "classical law")),
+    (["compare", "sphere", "--laws", ""], ("--laws=''", "one or more laws")),
+    (["compare", "sphere", "--laws", "rolling,"], ("--laws='rolling,'",)),
+    (["compare", "stool", "--laws", ""], ("--laws=''", "coulomb")),
+])
+def test_an_option_the_law_does_not_use_is_refused(capsys, argv, words):
+    _refused(capsys, argv, *words)
+
+
+def test_the_law_options_a_law_takes_still_run(capsys):
+    assert cli.main(["run", "sphere", "--law", "classical", "--eps1", "1e-6", "--eps2", "2e-6",
+                     "--t-end", "0.05"]) == 0
+    assert cli.main(["run", "sphere", "--law", "continuous", "--eps-v", "1e-3",
+                     "--t-end", "0.05"]) == 0
+
+
+# ---- a quoted number or a bool for a number: named, not converted -------------------------
+@pytest.mark.parametrize("make, name", [
+    (lambda: mf.bodies.Sphere(radius=True, mass=1.0), "radius=True"),
+    (lambda: mf.laws.TwoPhase(mu_s="0.3", mu_k=0.3, eps_v=1e-5), "mu_s='0.3'"),
+    (lambda: mf.simulate(mf.scenes.build("sphere"), t_end="1"), "t_end='1'"),
+    (lambda: mf.scenes.build("sphere", u1=True), "u1=True"),
+    (lambda: mf.scenes.build("sphere", u1="2"), "u1='2'"),
+])
+def test_strings_and_bools_are_not_numbers(make, name):
+    with pytest.raises(ParameterError, match=r"^" + name.replace("(", r"\(") + ": must be a number"):
+        make()

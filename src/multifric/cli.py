@@ -158,6 +158,7 @@ def _run(args) -> int:
     if args.scene not in SCENES:
         raise ParameterError("scene", args.scene,
                              f"must be one of {', '.join(list(SCENES) + list(CONTACT_SCENES))}")
+    _check_law_options(args, args.law or SCENES[args.scene].default_law)
     opts = None
     if args.switch_step is not None:
         opts = {"switch_at": "steps", "switch_step": args.switch_step}
@@ -173,6 +174,37 @@ def _run(args) -> int:
     if args.rrd:
         print(f"wrote {args.rrd}")
     return 0 if res.status == "completed" else 1
+
+
+def _law_list(spec, default):
+    """``--laws A,B,...`` as a list (``default`` when the option is not given); an empty
+    list or an empty item is refused (``--laws ""`` ran the default laws)."""
+    if spec is None:
+        return list(default)
+    laws = [x.strip() for x in spec.split(",")]
+    if not all(laws):
+        raise ParameterError("--laws", spec, "must name one or more laws, comma-separated "
+                             f"(e.g. {','.join(default)})")
+    return laws
+
+
+def _check_law_options(args, law_name):
+    """A law option (``--eps-v``, ``--eps1``, ``--eps2``, ``--switch-step``) the chosen law
+    does not take is refused, naming the option: it would change nothing (``--law rolling
+    --eps-v 1e-3`` ran the rolling law as if it were not given).  ``--set`` still sets a
+    scene parameter whatever the law."""
+    import inspect
+    from .scenes import LAWS
+    if law_name not in LAWS:
+        return                          # build names the unknown law
+    takes = inspect.signature(LAWS[law_name].__init__).parameters
+    for opt in ("eps_v", "eps1", "eps2", "switch_step"):
+        v = getattr(args, opt, None)
+        if v is not None and opt not in takes:
+            users = [n for n, c in LAWS.items() if opt in inspect.signature(c.__init__).parameters]
+            raise ParameterError(f"--{opt.replace('_', '-')}", v,
+                                 f"is not a parameter of the {law_name} law (used by "
+                                 f"--law {' or '.join(users)})")
 
 
 def _contact_overrides(args) -> dict:
@@ -207,6 +239,9 @@ def _run_contact(args) -> int:
         raise ParameterError("--impact", args.impact, f"scene {args.scene!r} sets its impact law "
                              f"from its parameters (its closed form uses them): use --set e_n=...")
     t_end = args.t_end if args.t_end is not None else sc.t_end
+    if args.rrd:    # before the run: the recording's size is known now
+        from .io import check_record_rate
+        check_record_rate(240.0, t_end, t_name="--t-end")
     res = csimulate(sc, t_end, rtol=args.rtol, atol=args.atol,
                     impact_law=getattr(args, "impact", None),   # issue 10: --impact SPEC
                     progress=bool(getattr(args, "progress", False)))
@@ -416,13 +451,16 @@ def _compare(args) -> int:
     ov = parse_sets(args.set)
     for opt in ("mu_s", "mu_k", "eps1", "eps2"):
         _option_into(ov, args, opt)
-    laws = args.laws.split(",") if args.laws else list(DEFAULT_LAWS)
+    laws = _law_list(args.laws, DEFAULT_LAWS)
 
     def prog(rec):
         cost = "" if rec["nfev"] is None else f"  nfev {rec['nfev']:,}  wall {rec['wall_s']:.3f} s"
         print(f"  {rec['label']:<40} {rec['status']}{cost}", file=sys.stderr, flush=True)
 
     results = {} if args.rrd else None
+    if args.rrd and args.t_end is not None:     # before the runs (the scenes' own t_end: short)
+        from .io import check_record_rate
+        check_record_rate(240.0, args.t_end, t_name="--t-end")
     recs = compare(args.scene, laws=laws, eps_v=args.eps_v, reference=args.reference,
                    t_end=args.t_end, rtol=args.rtol, atol=args.atol, method=args.method,
                    progress=prog, results=results, **ov)
@@ -449,13 +487,16 @@ def _compare_contact(args) -> int:
                              f"contact scene {args.scene!r} compares with its own closed form "
                              f"(its outputs); use --reference none or leave it out")
     ov = _contact_overrides(args)
-    laws = args.laws.split(",") if args.laws else list(DEFAULT_LAWS)
+    laws = _law_list(args.laws, DEFAULT_LAWS)
 
     def prog(rec):
         print(f"  {rec['law']:<24} {rec['status']}  nfev {rec['nfev']:,}  wall "
               f"{rec['wall_s']:.3f} s", file=sys.stderr, flush=True)
 
     results = {} if args.rrd else None
+    if args.rrd and args.t_end is not None:
+        from .io import check_record_rate
+        check_record_rate(240.0, args.t_end, t_name="--t-end")
     recs = compare_contact(args.scene, laws=laws, eps_v=args.eps_v, t_end=args.t_end,
                            rtol=args.rtol, atol=args.atol, overrides=ov, progress=prog,
                            results=results)

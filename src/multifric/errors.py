@@ -69,7 +69,15 @@ def _fmt(value) -> str:
 
 
 def check_finite(name: str, value) -> np.ndarray:
-    """Return ``value`` as a float array, raising if any entry is NaN or infinite."""
+    """Return ``value`` as a float array, raising if any entry is NaN or infinite, or is a
+    string or a bool (``float("0.3")`` and ``float(True)`` would pass: a quoted number or
+    a flag given for a number is a mistake to name, not to convert)."""
+    if isinstance(value, (str, bytes, bool, np.bool_)):
+        raise ParameterError(name, value, "must be a number or an array of numbers, not "
+                             f"{type(value).__name__}")
+    if isinstance(value, (list, tuple, np.ndarray)) and np.asarray(value).dtype.kind in "USb":
+        raise ParameterError(name, value, "must be a number or an array of numbers, not "
+                             "strings or bools")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):

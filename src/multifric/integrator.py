@@ -208,8 +208,9 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     rtol = check_rtol("rtol", rtol)
     atol = check_positive("atol", atol)
     if record is not None:   # before the run: a mistyped path must not cost the run
-        from .io import check_output_file
+        from .io import check_output_file, check_record_rate
         check_output_file(record, "record")
+        record_rate = check_record_rate(record_rate, t_end)
     if not scene.placements:
         raise ParameterError("scene", scene.name, "has no bodies: call scene.add(...) first")
     method = choose_method(scene, method)

@@ -79,6 +79,39 @@ def check_output_file(value, name: str) -> str:
     return path
 
 
+#: the most samples a .rrd recording takes (``floor(t_end rate) + 1``): ~70 min of
+#: motion at 240 Hz; each sample holds the states, contact points and forces (a few
+#: hundred bytes), and a run of t_end 1e6 s at 240 Hz asked for 25 GiB after its work
+MAX_RECORD_SAMPLES = 1_000_000
+
+
+def check_record_rate(rate, t_end: float, name: str = "record_rate",
+                      max_rate: float = None, t_name: str = "t_end") -> float:
+    """Check, before any work, a recording's sample rate (Hz) against ``t_end`` (s).
+
+    Raises
+    ------
+    ParameterError
+        Named ``name`` if the rate is not a positive number or exceeds ``max_rate``;
+        named ``t_name`` (with the rate in the rule) if the recording would take more
+        than :data:`MAX_RECORD_SAMPLES` samples over ``[0, t_end]``.
+    """
+    import math
+    import numbers
+    if isinstance(rate, bool) or not isinstance(rate, numbers.Real) or not (
+            math.isfinite(rate) and rate > 0):
+        raise ParameterError(name, rate, "must be a finite number > 0 (Hz)")
+    rate = float(rate)
+    if max_rate is not None and rate > max_rate:
+        raise ParameterError(name, rate, f"must be <= {max_rate:g} samples per second")
+    n = math.floor(rate * float(t_end) + 1e-9) + 1
+    if n > MAX_RECORD_SAMPLES:
+        raise ParameterError(t_name, float(t_end), f"a recording at {rate:g} Hz would take "
+                             f"{n:,} samples; at most {MAX_RECORD_SAMPLES:,} "
+                             f"(t_end <= {(MAX_RECORD_SAMPLES - 1) / rate:g} s at this rate)")
+    return rate
+
+
 def check_output_dir(value, name: str, exist_ok: bool = True) -> str:
     """Check, before any work, that files can be written under directory ``value``.
 

@@ -373,6 +373,8 @@ def resolve_params(scene: str, params: dict, overrides: dict, allow_none: bool =
         if v is None and allow_none:
             p[k] = None
             continue
+        if isinstance(v, (str, bytes, bool, np.bool_)):     # float("2") and float(True) pass
+            raise ParameterError(k, v, f"must be a number, not {type(v).__name__}")
         try:
             p[k] = float(v)
         except (TypeError, ValueError):

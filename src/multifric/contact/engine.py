@@ -280,13 +280,10 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                                      and not isinstance(max_nfev, bool) and max_nfev >= 1):
         raise ParameterError("max_nfev", max_nfev, "must be an integer >= 1 (or None)")
     if record is not None:
-        from ..io import check_output_file
+        from ..io import check_output_file, check_record_rate
         from .recording import MAX_RATE
         check_output_file(record, "record")
-        record_rate = check_positive("record_rate", record_rate)
-        if record_rate > MAX_RATE:
-            raise ParameterError("record_rate", record_rate,
-                                 f"must be <= {MAX_RATE:g} samples per second")
+        record_rate = check_record_rate(record_rate, t_end, max_rate=MAX_RATE)
     if tol is not None:
         if not isinstance(tol, Tolerances):
             raise ParameterError("tol", tol, "must be a multifric.contact.system.Tolerances")
