@@ -15,7 +15,7 @@ solver tolerance (rtol = atol), given as a table of samples:
 Prints one markdown table per scene (error, nfev, steps, wall time of the
 integration) and draws error and cost (nfev) against eps_v, one line per
 tolerance, into ``--png`` (default docs/error_vs_eps.png).  The rows are
-kept in ``--data`` (error_vs_eps_sphere.parquet, ..._rattleback.parquet), so
+kept in ``--data`` (results/error_vs_eps_sphere.parquet, ..._rattleback.parquet), so
 a second call only redraws.  The defaults, 12 runs per scene, took 62 s on
 the 2 shared cores of the development machine (the rattleback at small eps_v
 and tolerance 1e-10: 5-10 s a run).
@@ -49,7 +49,8 @@ def main():
     ap.add_argument("--eps", default="1e-2,1e-3,1e-4,1e-5", help="eps_v values, m/s")
     ap.add_argument("--tol", default="1e-6,1e-8,1e-10", help="tolerances (rtol = atol)")
     ap.add_argument("--png", default=os.path.join("docs", "error_vs_eps.png"))
-    ap.add_argument("--data", default=".", help="directory of the sweeps' datasets")
+    ap.add_argument("--data", default="results", help="directory of the sweeps' datasets "
+                    "(default results/, ignored by git)")
     ap.add_argument("--scheduler", default=None, help="a running Dask scheduler (default: local)")
     a = ap.parse_args()
     eps = [float(x) for x in a.eps.split(",")]

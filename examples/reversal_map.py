@@ -14,7 +14,7 @@ the sign of the final spin rate q1-dot (eq. 18) and the time of the first
 spin reversal (blank: none within 5 s).  The default grid, 25 x 21 = 525 runs,
 took 113 s on the 2 cores of the development machine while it was shared
 (load average 9); the rows are kept in ``--data`` (default
-reversal_map.parquet), so a second call only redraws.
+results/reversal_map.parquet), so a second call only redraws.
 
 Prints what the map shows: for |I23| >= 1.2e-5 kg m^2 every spin ends in the
 direction the sign of I23 prefers (negative for I23 > 0, positive for
@@ -34,7 +34,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--u1", type=int, default=25, help="u1 values in -6..6 rad/s (default 25)")
     ap.add_argument("--i23", type=int, default=21, help="I23 values in -4e-5..4e-5 kg m^2 (default 21)")
-    ap.add_argument("--data", default="reversal_map.parquet", help="the sweep's dataset")
+    ap.add_argument("--data", default=os.path.join("results", "reversal_map.parquet"),
+                    help="the sweep's dataset (default results/reversal_map.parquet, ignored "
+                    "by git)")
     ap.add_argument("--png", default=os.path.join("docs", "reversal_map.png"), help="the picture")
     ap.add_argument("--scheduler", default=None, help="a running Dask scheduler (default: local)")
     a = ap.parse_args()

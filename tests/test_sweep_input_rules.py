@@ -229,7 +229,7 @@ def test_plot_option_without_plot_refused_python(cwd):
 @pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs Linux /proc")
 def test_out_under_proc_refused_before_any_run(cwd, capsys):
     refused(["sphere", "--grid", "u5=1:2:3", "--out", "/proc/x"], capsys,
-            "out='/proc/x'", "cannot write in /proc")
+            "out='/proc/x'", "/proc is not writable")
     assert not os.path.exists("/proc/x") and listing(cwd) == []
 
 
@@ -244,7 +244,7 @@ def test_out_under_a_file_refused(cwd, capsys):
 @pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs Linux /proc")
 def test_plot_under_proc_refused_before_any_run(cwd, capsys):
     refused(["sphere", "--grid", "u5=1:2:3", "--plot", "/proc/x.png"], capsys,
-            "plot='/proc/x.png'", "cannot write in /proc")
+            "plot='/proc/x.png'", "/proc is not writable")
     assert listing(cwd) == []
 
 

@@ -59,8 +59,10 @@ class CompileWatch(_ev.Listener):
                 self.announced = True
                 from ._cachestamp import _INSTALLED
                 where = f" in {_INSTALLED[0]}" if _INSTALLED else ""
-                print(f"multifric: compiling the numba kernel (first run with an empty cache; "
-                      f"{COMPILE_ESTIMATE}; cached{where} for later runs)",
+                # also printed when a warm cache lacks only one solver's code (a first
+                # --method LSODAc, a first Coulomb reference): then it takes seconds
+                print(f"multifric: compiling the numba kernel (code not in the cache yet; "
+                      f"with an empty cache {COMPILE_ESTIMATE}; cached{where} for later runs)",
                       file=self.stream or sys.stderr, flush=True)
         self._depth += 1
 

@@ -138,8 +138,10 @@ def _run_args(p):
     p.add_argument("--switch-step", type=_float, default=None, metavar="H",
                    help="classical law: test phase switches only every H s (Ref. 6's policy, "
                         "switch_at='steps') instead of at located events")
-    p.add_argument("--json", metavar="FILE", help="write the run's summary as JSON")
-    p.add_argument("--rrd", metavar="FILE", help="write a rerun recording (.rrd)")
+    p.add_argument("--json", metavar="FILE", help="write the run's summary as JSON (missing "
+                   "folders on the path are created)")
+    p.add_argument("--rrd", metavar="FILE", help="write a rerun recording (.rrd, 240 Hz, at "
+                   "most 1,000,000 samples; missing folders are created)")
     p.add_argument("--progress", action="store_true", help="progress lines on stderr")
     p.add_argument("--impact", default=None, metavar="SPEC",   # issue 10: contact scenes
                    help="contact scenes: impact law, e.g. newton:0.5, superball:1,1, inelastic")

@@ -186,7 +186,9 @@ def compare(scene_name, laws=DEFAULT_LAWS, eps_v=None, reference=None, t_end=Non
     Parameters
     ----------
     scene_name : str
-        ``"rattleback"``, ``"sleeping-top"`` or ``"sphere"``.
+        A scene of :data:`SCENES` (``"rattleback"``, ``"sleeping-top"``, ``"sphere"``,
+        ``"rolling-disk"``); the contact engine's scenes compare through
+        ``multifric.contact.compare.compare_contact`` (``multifric compare`` takes both).
     laws : sequence of str or str
         Law specifications (module docstring), or one comma-separated string.
     eps_v : float or sequence of float, optional

@@ -33,7 +33,9 @@ def _probe(name, value, where, rule):
         os.rmdir(tempfile.mkdtemp(prefix=".multifric-probe-", dir=where))
     except OSError as e:
         why = e.strerror or type(e).__name__
-        raise ParameterError(name, value, f"{rule} (cannot write in {where}: {why})") from None
+        # the OS's own words (on /proc: "No such file or directory" although it exists)
+        raise ParameterError(name, value, f"{rule} ({where} is not writable: creating an "
+                             f"entry there failed with {why!r})") from None
 
 
 def _probe_creatable(name, value, path, verb, parent):

@@ -385,15 +385,23 @@ def resolve_params(scene: str, params: dict, overrides: dict, allow_none: bool =
     return p
 
 
-def build(name: str, law: str = None, law_options: dict = None, **overrides) -> Scene:
+def build(name: str, law: str = None, law_options: dict = None, **overrides):
     """A built-in scene with the paper's parameters, overridden by symbol.
 
     Parameters
     ----------
     name : str
-        ``"rattleback"``, ``"sleeping-top"`` or ``"sphere"``.
+        A paper scene (:data:`SCENES`: ``"rattleback"``, ``"sleeping-top"``, ``"sphere"``,
+        ``"rolling-disk"``, ...) or a contact engine scene
+        (``multifric.contact.scenes.SCENES``: ``"stool"``, ``"tippe-top"``, ...; those
+        take no ``law``).  ``multifric list`` lists them all with their parameters.
     law : str, optional
-        Friction law name (``multifric.laws.REGISTRY``); default two-phase.
+        Friction law name (``multifric.laws.REGISTRY``); default the scene's own
+        (two-phase for the paper's).
+
+    Returns
+    -------
+    Scene, or multifric.contact.ContactScene for a contact engine scene.
     law_options : dict, optional
         Further constructor arguments of the law, e.g.
         ``{"switch_at": "steps", "switch_step": 0.01}`` for the classical law.

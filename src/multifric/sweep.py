@@ -282,17 +282,18 @@ def latin_hypercube(ranges: dict, n: int, seed: int = 0):
     n = int(n)
     cols = {}
     for k, r in ranges.items():
+        given = r                       # named as given ("2:1", not ['2', '1'])
         if isinstance(r, str):
             parts = r.split(":")
             if len(parts) != 2:
-                raise ParameterError(k, r, "must be LO:HI")
+                raise ParameterError(k, given, "must be LO:HI")
             r = parts
         try:
             lo, hi = (float(x) for x in r)
         except (TypeError, ValueError):
-            raise ParameterError(k, r, "must be (lo, hi) numbers") from None
+            raise ParameterError(k, given, "must be (lo, hi) numbers") from None
         if not (math.isfinite(lo) and math.isfinite(hi)) or not hi > lo:
-            raise ParameterError(k, r, "must be finite with hi > lo")
+            raise ParameterError(k, given, "must be finite with hi > lo")
         u = (rng.permutation(n) + rng.random(n)) / n
         cols[str(k)] = lo + (hi - lo) * u
     return pd.DataFrame(cols)
@@ -381,6 +382,15 @@ def _make_scene(spec, params):
     return sc, t_end, opt.get("rtol", spec.rtol), opt.get("atol", spec.atol)
 
 
+def _swept(spec, k):
+    """A swept parameter's values for a message: ``"1..3 (3 values)"``."""
+    vals = [r[k] for r in spec.runs if k in r]
+    try:
+        return f"{min(vals):g}..{max(vals):g} ({len(set(vals))} values)"
+    except (TypeError, ValueError):
+        return "(swept)"
+
+
 def _validate(spec):
     """Names and values checked in-process before any run (one-line errors)."""
     from .scenes import SCENES
@@ -391,7 +401,7 @@ def _validate(spec):
         valid = list(SCENES[spec.scene].params) + list(RUN_OPTIONS)
         for k in spec.names + list(spec.fixed):
             if k not in valid:
-                raise ParameterError(k, "(swept)" if k in spec.names else spec.fixed[k],
+                raise ParameterError(k, _swept(spec, k) if k in spec.names else spec.fixed[k],
                                      f"is not a parameter of scene {spec.scene!r}; valid names: "
                                      f"{', '.join(valid)}")
         _, law_base, _ = _law_parts(spec.law)

@@ -24,8 +24,10 @@ class Ellipsoid(Body):
         ``-b1``, m (paper: contact arm ``(h + s1, s2, s3)``).  Default 0.
     mass : float
         M, kg.
-    inertia : array_like, shape (3, 3)
-        Central inertia matrix, kg m^2.
+    inertia : array_like, shape (3, 3), optional
+        Central inertia matrix, kg m^2.  Default: the uniform solid ellipsoid's,
+        ``M diag(b^2 + c^2, a^2 + c^2, a^2 + b^2) / 5`` (about its own centre: with
+        ``h != 0`` give the inertia about the mass centre).
 
     Examples
     --------

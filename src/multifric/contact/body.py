@@ -23,8 +23,9 @@ class CompositeBody:
 
     Parameters
     ----------
-    parts : list of SpherePart | EllipsoidPart | CapsulePart
-        At least one.
+    parts : list of SpherePart | EllipsoidPart | CapsulePart | TorusPart | ConvexPart
+        At least one (a :class:`~multifric.contact.geometry.ConvexPart` subclass is a
+        user's own smooth convex part, plane contacts only).
     mass : float, optional
         kg.  If omitted every part must carry its ``mass`` and both mass and
         inertia are combined from the parts.

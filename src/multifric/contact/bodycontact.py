@@ -70,6 +70,11 @@ class BodyPair:
     #                         segments' inside points, owns only both insides (_gate_out)
     group: str = None       # the capsule pair's name, shared by its sub-pairs
 
+    def __repr__(self):
+        imp = "" if self.impact is None else f", impact={self.impact!r}"
+        gate = "" if self.gate is None else f", sub-pair {self.gate!r} of {self.group!r}"
+        return f"BodyPair({self.name!r}, e_n={self.e_n:g}, law={self.law!r}{imp}{gate})"
+
 
 @dataclass(frozen=True)
 class Shape:

@@ -221,6 +221,10 @@ class TorusPart:
         self.rot = np.column_stack([a, t, np.cross(a, t)])
         self.mass = None if mass is None else _mass(name, mass)
 
+    def __repr__(self):
+        return (f"TorusPart({self.name!r}, R={self.R:g} m, rho={self.rho:g} m, centre="
+                f"{_v(self.centre)} m, axis={_v(self.rot[:, 0])}{_m(self.mass)})")
+
     def features(self):
         return [Feature(self.name, "torus", self.centre, self.rho,
                         np.array([self.R, 0.0, 0.0]), self.rot)]
@@ -334,6 +338,10 @@ class SpherePart:
         self.centre = _vec3(f"part {name!r} centre", centre)
         self.mass = None if mass is None else _mass(name, mass)
 
+    def __repr__(self):
+        return (f"SpherePart({self.name!r}, radius={self.radius:g} m, centre={_v(self.centre)} m"
+                f"{_m(self.mass)})")
+
     def features(self):
         return [Feature(self.name, "sphere", self.centre, self.radius)]
 
@@ -351,6 +359,10 @@ class EllipsoidPart:
         self.centre = _vec3(f"part {name!r} centre", centre)
         self.R = _rot(f"part {name!r} R", R)
         self.mass = None if mass is None else _mass(name, mass)
+
+    def __repr__(self):
+        return (f"EllipsoidPart({self.name!r}, axes={_v(self.axes)} m, centre="
+                f"{_v(self.centre)} m{_m(self.mass)})")
 
     def features(self):
         return [Feature(self.name, "ellipsoid", self.centre, 0.0, self.axes, self.R)]
@@ -377,6 +389,10 @@ class CapsulePart:
             raise ParameterError(f"part {name!r} length", L, f"must be <= {_SIZE_MAX:g} m")
         self.mass = None if mass is None else _mass(name, mass)
 
+    def __repr__(self):
+        return (f"CapsulePart({self.name!r}, a={_v(self.a)} m, b={_v(self.b)} m, radius="
+                f"{self.radius:g} m{_m(self.mass)})")
+
     @property
     def centre(self):
         return 0.5 * (self.a + self.b)
@@ -400,6 +416,15 @@ class CapsulePart:
             return I_ax * np.eye(3)
         e = (self.b - self.a) / L
         return I_tr * np.eye(3) + (I_ax - I_tr) * np.outer(e, e)
+
+
+def _v(x) -> str:
+    """A 3-vector for a repr: ``(0.1, 0, 0)``."""
+    return "(" + ", ".join(f"{float(c):g}" for c in x) + ")"
+
+
+def _m(mass) -> str:
+    return "" if mass is None else f", mass={mass:g} kg"
 
 
 def _mass(name, m) -> float:

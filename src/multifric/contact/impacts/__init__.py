@@ -102,9 +102,14 @@ def set_impact(scene, law, body: str = None, feature: str = None, plane: str = N
             laws[p.name] = law
             hit += 1
     if not hit:
-        raise ParameterError("impact pair", f"{body}/{feature}@{plane}",
-                             "no such contact pair (an impact law on a pair that cannot touch); "
-                             "pairs: " + ", ".join(p.name for p in scene.pairs))
+        # name what was given (body='nosuch'), not a pattern of Nones ('nosuch/None@None')
+        given = {k: v for k, v in (("body", body), ("feature", feature), ("plane", plane))
+                 if v is not None}
+        name = "/".join(given) if given else "impact pair"
+        value = tuple(given.values()) if len(given) > 1 else next(iter(given.values()), None)
+        raise ParameterError(name, value,
+                             "matches no contact pair (an impact law on a pair that cannot "
+                             "touch); pairs: " + ", ".join(p.name for p in scene.pairs))
     return hit
 
 
