@@ -104,3 +104,35 @@ def test_cli_bad_input_one_line_exit_2_nothing_written(tmp_path, capsys, argv, w
     for w in words:
         assert w in err[0]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_parts_and_body_pairs_have_readable_reprs():
+    # they printed as <multifric.contact.geometry.SpherePart object at 0x...> and a
+    # dataclass dump of internal arrays
+    from multifric.contact import (CapsulePart, CompositeBody, ContactScene, Coulomb,
+                                   EllipsoidPart, SpherePart, TorusPart)
+    from multifric.contact.bodycontact import add_body_contact
+    assert repr(SpherePart(0.1, (0, 0, 0.2), mass=1, name="a")) == \
+        "SpherePart('a', radius=0.1 m, centre=(0, 0, 0.2) m, mass=1 kg)"
+    assert repr(EllipsoidPart((0.1, 0.2, 0.3))) == \
+        "EllipsoidPart('ellipsoid', axes=(0.1, 0.2, 0.3) m, centre=(0, 0, 0) m)"
+    assert repr(CapsulePart((0, 0, 0), (0, 0, 1), 0.05)) == \
+        "CapsulePart('capsule', a=(0, 0, 0) m, b=(0, 0, 1) m, radius=0.05 m)"
+    assert repr(TorusPart(0.0375, 0.002)).startswith("TorusPart('torus', R=0.0375 m, rho=0.002 m")
+    sc = ContactScene()
+    sc.add_plane("ground")
+    sc.add(CompositeBody([SpherePart(0.1, mass=1)], name="A"), position=(0.1, 0, 0))
+    sc.add(CompositeBody([SpherePart(0.1, mass=1)], name="B"), position=(0.3, 0, 0))
+    bp = add_body_contact(sc, "A", "B", law=Coulomb(0.3))
+    assert repr(bp).startswith("BodyPair('A/sphere~B/sphere', e_n=1, law=Coulomb(mu_s=0.3")
+    assert "array" not in repr(bp)
+
+
+def test_an_impact_law_for_no_pair_names_what_was_given():
+    from multifric.contact import scenes as cs
+    from multifric.contact.impacts import set_impact
+    sc = cs.build("stool")
+    with pytest.raises(ParameterError, match=r"^body='nosuch': matches no contact pair"):
+        set_impact(sc, "newton:0.5", body="nosuch")
+    with pytest.raises(ParameterError, match=r"^body/plane=\('stool', 'wall'\): matches no"):
+        set_impact(sc, "newton:0.5", body="stool", plane="wall")
