@@ -166,7 +166,11 @@ JAM = (True, 0.05464346518820669, 0.05787541383613949, 1.1, 0.1,
        "superball:0.0,-0.5704265035807196", 1.2785627215548745, 0.7701759400306547)
 
 
-def test_coupled_painleve_jam_is_a_located_stop_after_the_real_trajectory():
+def test_coupled_painleve_jam_is_a_located_stop_after_the_real_trajectory(monkeypatch):
+    # with the jam's impact off (engine.JAM_IMPACT; on by default, the next test): the
+    # trajectory up to the jam and the located stop there
+    import multifric.contact.engine as E
+    monkeypatch.setattr(E, "JAM_IMPACT", False)
     sc = _scene(*JAM)
     mu, mu_p = JAM[16], JAM[17]
     res = mf.contact.simulate(sc, GAP / JAM[10] + 0.01)
@@ -197,3 +201,76 @@ def test_coupled_painleve_jam_is_a_located_stop_after_the_real_trajectory():
     assert np.all(tf[:, 0] > 0)
     assert np.all(np.hypot(tf[:, 1], tf[:, 2]) <= mu_p * tf[:, 0] * (1 + 1e-12))
     assert res.energy_drift <= 1e-9                        # measured 3.8e-15
+
+
+def _impact_without_collision_checks(res, mus, t_jam):
+    """The jam's tangential impact(s) at ``t_jam``: normal impulses push, friction in its
+    cone (mus: contact -> mu), kinetic energy lost, not gained; then Coulomb goes on."""
+    tis = res.events_of("tangential impact")
+    assert tis and all(e.t == tis[0].t for e in tis)
+    assert tis[0].t == pytest.approx(t_jam, abs=1e-12)
+    for e in tis:
+        P = e.info["impulse"]
+        assert P[0] > 0.0
+        assert math.hypot(P[1], P[2]) <= mus[e.contact] * P[0] * (1 + 1e-9)
+        assert e.info["energy_lost"] >= 0.0
+        assert e.info["through"] == "stick"
+    assert res.status == "completed", res.message
+    scale = float(np.max(np.abs(res.E) + res.E_diss))
+    assert np.min(np.diff(res.E_diss)) >= -1e-10 * scale
+    assert res.energy_drift <= 1e-9
+    return tis
+
+
+def test_a_dynamic_jam_ends_in_an_impact_without_collision():
+    # the jam above (the slip's normal force growing as 1 / A_eff, 8.6e6 N at the stop)
+    # ends impulsively (Or & Rimon 2012): the inelastic Coulomb impulse of a tangential
+    # impact at the located jam, found here by the velocity-level search from sticking,
+    # after which the pair sticks and the run goes on to its end (measured: impulses
+    # 1.9e-3 and 2.3e-3 N s, 1.4e-5 J lost, 1,643 RHS, drift 3e-14)
+    import multifric.contact.engine as E
+    sc = _scene(*JAM)
+    E.JAM_IMPACT = False
+    try:
+        stop = mf.contact.simulate(sc, GAP / JAM[10] + 0.01)
+    finally:
+        E.JAM_IMPACT = True
+    assert stop.status == "painleve"
+    res = mf.contact.simulate(sc, GAP / JAM[10] + 0.01)
+    pair = sc.body_pairs[0].name
+    mus = {pair: JAM[16], "B/s@ground": JAM[17]}
+    tis = _impact_without_collision_checks(res, mus, stop.t_final)
+    assert {e.contact for e in tis} == {pair, "B/s@ground"}
+    # the trajectory up to the jam is the stopped run's, to the step
+    n = len(stop.t)
+    np.testing.assert_array_equal(res.t[:n - 1], stop.t[:n - 1])
+    assert any(e.kind == "stick" and e.contact == pair and e.t >= tis[0].t
+               for e in res.events)                        # the pair sticks after it
+    assert res.nfev <= 4000                                # measured 1,643
+
+
+def test_a_jam_the_search_leaves_without_impulse_takes_the_sticking_one():
+    # heavy-ball draw 82 (ground_pair_search.py --kinds heavy-ball): a 5.83 kg ball slipping
+    # on a 0.07 kg ellipsoid whose ground contact sticks jams at t = 0.01595 s; with no
+    # contact approaching, the velocity-level search returns the impulse-free answer, so
+    # the jam's impulse is the all-sticking one (island.jam_impact), on the pair's cone
+    # edge to the jam's location tolerance (measured 5.2e-7 over, clipped; JAM_CONE_RTOL
+    # 1e-5): the pair sticks, later slips and lifts off (measured 7,573 RHS, drift 1.1e-11)
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import ground_pair_search as g
+    import multifric.contact.island as isl
+    sc = g.start(g.heavy_ball_case(82))
+    res = mf.contact.simulate(sc, 0.05)
+    pair = sc.body_pairs[0].name
+    mus = {pair: sc.body_pairs[0].law.mu_s}
+    ti = res.events_of("tangential impact")
+    assert len(ti) == 1 and ti[0].contact == pair
+    assert 0.0 < ti[0].info["cone_excess_clipped"] <= isl.JAM_CONE_RTOL
+    _impact_without_collision_checks(res, mus, 0.015951111281355)
+    assert ti[0].info["impulse"][0] == pytest.approx(1.2391, rel=1e-3)
+    assert ti[0].info["energy_lost"] == pytest.approx(0.2727, rel=1e-3)
+    kinds = [e.kind for e in res.events if e.contact == pair and e.t > ti[0].t]
+    assert "stick" in kinds and "lift-off" in kinds       # sticks, later slips and leaves
+    assert res.nfev <= 15000                               # measured 7,573

@@ -165,6 +165,13 @@ class _Model:
     def rhs(self, t, y):
         if self.rhs_error is not None and not np.all(np.isfinite(y)):
             return np.full_like(y, math.nan)    # a later stage of a step already rejected
+        # a trial stage of a step far too long for a stiff slip onset (after a dynamic jam's
+        # impact: accelerations of 1e5 growing at ~1e6 /s) can overflow: its inf/NaN make
+        # the solver reject the step, and numpy's warnings about it are no news to the user
+        with np.errstate(over="ignore", invalid="ignore"):
+            return self._rhs(t, y)
+
+    def _rhs(self, t, y):
         dy = np.zeros_like(y)
         ediss = 0.0
         for b in range(self.scene.nb):
@@ -306,6 +313,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
     nfev = steps = 0
     status, message = "completed", ""
     n_at_instant, t_last = 0, -math.inf
+    t_jam = -math.inf           # the last dynamic jam resolved by an impact (once an instant)
     log = None
     try:
         for b in range(scene.nb):
@@ -366,9 +374,10 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             if meth in _IMPLICIT:
                 events = [_at_step_ends(ev, log) for ev in events]
             try:
-                sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
-                                events=events + [log], dense_output=True, max_step=max_step,
-                                **jac)
+                with np.errstate(over="ignore", invalid="ignore"):     # (_Model.rhs)
+                    sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
+                                    events=events + [log], dense_output=True,
+                                    max_step=max_step, **jac)
             except _Fallback:
                 nfev += calls[0]
                 if via_crawl:
@@ -384,9 +393,10 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                 model.rhs_error = None
                 log = _StepLog()
                 events = [_at_step_ends(ev.event, log) for ev in events]
-                sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
-                                events=events + [log], dense_output=True, max_step=max_step,
-                                **jac)
+                with np.errstate(over="ignore", invalid="ignore"):
+                    sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
+                                    events=events + [log], dense_output=True,
+                                    max_step=max_step, **jac)
             log = None
             nfev += sol.nfev if calls is None else calls[0]
             steps += max(len(sol.t) - 1, 0)
@@ -408,6 +418,26 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                     message = (f"{where}{e} - at t = {te:.12g} s, {te - sol.t[-1]:.3g} s past "
                                f"the last step (t = {sol.t[-1]:.12g} s); the integration "
                                f"cannot step on ({sol.message})")
+                    tj = float(sol.t[-1])
+                    if (jam is not None and JAM_IMPACT and len(sol.t) > 1
+                            and not tj - t_jam <= 1e-12 * max(1.0, abs(tj))):
+                        # dynamic jamming: its impact without collision, once per instant
+                        # (island.island_event, cause "jam"); the run goes on after it
+                        t_jam = tj
+                        where_ = {p.name: (len(scene.pairs) + p.index, (p.a, p.b))
+                                  for p in scene.body_pairs}
+                        where_.update({pr.name: (k, (pr.body,))
+                                       for k, pr in enumerate(scene.pairs)})
+                        key, bodies = where_[jam[0]]
+                        e.args = (message,)         # what the impact resolves (its event)
+                        try:
+                            y = _isl.island_event(model, law, sol.y[:, -1].copy(), tj, res,
+                                                  ("jam", key, e), bodies, event_at=_event_at)
+                        except SimulationError:
+                            break
+                        t, model.rhs_error = tj, None
+                        status, message = "completed", ""     # the run goes on
+                        continue
                     break
                 status, message = "failed", sol.message
                 break
@@ -1046,6 +1076,12 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
                                                    pair.plane.name, {}))
     return y
 
+
+#: a dynamic jam (an island's slip whose normal compliance falls to 0 during a segment,
+#: its normal force growing without bound) ends in an impact without collision, the
+#: tangential impact of :func:`island.island_event` (cause "jam"), and the run goes on;
+#: False: the run stops there with status "painleve" (the located stop of before)
+JAM_IMPACT = True
 
 #: mode-search failures a tangential impact may resolve (Painleve: a slip whose normal
 #: compliance A_nn <= 0, or no open / stick / slip assignment consistent)

@@ -746,6 +746,70 @@ def island_tangential_impact(model, ik, cand, y, t, res, err, isl):
     return y
 
 
+#: a dynamic jam's sticking impulse may leave its cone by this much (relative to mu P_n):
+#: the jam is located where the slip's normal compliance is <= JAM_RTOL (1e-6) of its own,
+#: not at 0, and the impulse that stops the slip there lies on the cone's edge to that
+#: order (heavy-ball draw 82: 5.2e-7); a larger excess is no jam's impulse: the stop stands
+JAM_CONE_RTOL = 1e-5
+
+
+def jam_impact(model, ik, cand, y, t, res, err, isl, key):
+    """``y`` after the impact without collision that ends a dynamic jam at contact ``key``,
+    or None.
+
+    At a dynamic jam (a slip whose normal compliance ``A_eff`` falls to 0, the island's
+    other closed contacts held) the normal force grows without bound and the slip can
+    only end impulsively (Or & Rimon 2012).  With ``A_eff = 0`` any normal impulse of the
+    slipping contact leaves its normal speed at 0, and the one that also brings its slip
+    to rest is the perfectly inelastic all-sticking impulse (``B^T J u+ = 0`` at every
+    candidate), whose friction lies on the cone's edge.  It is taken when every normal
+    impulse pushes and every friction impulse lies in its cone to :data:`JAM_CONE_RTOL`;
+    an excess is clipped to the cone and the residual slip (of the order of the jam's
+    location tolerance, below ``v_dir``) removed at rest as at any stick onset
+    (:func:`_zero_slip`, its energy to E_diss).  Logs a ``tangential impact`` event at
+    ``key`` (impulse N s on (n, t1, t2), ``through`` stick, the cone excess clipped, the
+    energy lost J).  The regular velocity-level search (:func:`island_tangential_impact`)
+    gives nothing here: with no contact approaching, the impulse-free answer solves it.
+    """
+    from .bodycontact import _impact_loss, _set_speeds
+    tol = model.tol
+    vk = velocity_view(ik, ik.u)
+    try:
+        sol = solve_island(vk, [(k, STICK, None) for k in cand])
+    except (SimulationError, np.linalg.LinAlgError):
+        return None
+    vmax = max(float(np.linalg.norm(ik.rows[k].vc)) for k in cand)
+    pmin = 1e-9 * ik.M * max(vmax, tol.v)
+    P = {k: np.array(sol.tau[k], float) for k in cand}
+    if float(P[key][0]) <= pmin or any(float(P[k][0]) < -pmin for k in cand):
+        return None
+    excess = 0.0
+    for k in cand:
+        mu = ik.rows[k].law.mu_s
+        pt = math.hypot(P[k][1], P[k][2])
+        if pt > mu * P[k][0]:
+            excess = max(excess, pt / (mu * P[k][0]) - 1.0 if mu * P[k][0] > 0 else math.inf)
+            if pt > 0:
+                P[k][1:] *= mu * P[k][0] / pt
+    if excess > JAM_CONE_RTOL:
+        return None
+    up = ik.u + ik.Winv @ sum(ik.rows[k].J.T @ (ik.rows[k].B @ P[k]) for k in cand)
+    y0, y1 = y, _set_speeds(y, ik, up)
+    dE = _impact_loss(model.scene, y0, y1, "tangential impact")
+    y1[-1] += dE
+    ik1 = IslandKin(model, isl, y1)         # (its own energy to E_diss)
+    y1 = _zero_slip(model, ik1, list(cand), {k: STICK for k in cand}, y1)
+    nm, bd, sf = event_names(model.scene, key)
+    res.events.append(ContactEvent(
+        t, "tangential impact", nm, bd, sf,
+        {"impulse": [float(x) for x in P[key]], "through": "stick",
+         "slip_speed": float(np.linalg.norm(ik.rows[key].vt)), "energy_lost": dE,
+         "cone_excess_clipped": excess, "island": [model.scene.bodies[b].name for b in isl],
+         "impulses": {ik.rows[k].name: [float(x) for x in P[k]] for k in cand},
+         "resolves": "dynamic jam: " + str(err)}))
+    return y1
+
+
 def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
     """The consistent mode by enumeration (the active-set search cycled).
 
@@ -1532,6 +1596,19 @@ def island_event(model, law, y, t, res, cause=None, bodies=None, initial=False, 
             # the contact, else the search's slip opposite to the sticking force
             phases[k] = (STICK, None)
             rest = k
+    if cause and cause[0] == "jam":
+        # dynamic jamming (engine.simulate: the integration cannot step past a frictional
+        # slip whose normal compliance, the island's other closed contacts held, fell to 0,
+        # its normal force growing without bound on the way): the jam ends in an impact
+        # without collision (Or & Rimon 2012), the inelastic Coulomb impulse of a
+        # tangential impact from the last integrated state; None of it: the stop stands
+        y2 = island_tangential_impact(model, ik, cand, y, t, res, cause[2], isl)
+        if y2 is None:
+            y2 = jam_impact(model, ik, cand, y, t, res, cause[2], isl, cause[1])
+        if y2 is None:
+            raise cause[2]
+        return island_event(model, law, y2, t, res, ("tangential", -1), bodies, initial,
+                            event_at)
     at_start = initial or cause is None or cause[0] in ("touch", "bbtouch", "tangential")
     try:
         # a run's start with every candidate at rest: the all-sticking mode when it holds
