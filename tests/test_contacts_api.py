@@ -136,3 +136,13 @@ def test_an_impact_law_for_no_pair_names_what_was_given():
         set_impact(sc, "newton:0.5", body="nosuch")
     with pytest.raises(ParameterError, match=r"^body/plane=\('stool', 'wall'\): matches no"):
         set_impact(sc, "newton:0.5", body="stool", plane="wall")
+
+
+def test_the_contact_results_dense_output_refuses_times_outside_the_run():
+    from multifric.contact import scenes as cs
+    res = mf.contact.simulate(cs.build("stool"), 0.5)
+    j = len(res.t) // 2                          # a stored sample: the dense output there
+    np.testing.assert_allclose(res.sol(res.t[j]), res.y[j], rtol=0, atol=1e-12)
+    for t in (0.6, -0.1, math.nan):
+        with pytest.raises(ParameterError, match=r"^t=.*must lie within the run's span \[0, 0.5\] s"):
+            res.sol(t)

@@ -147,11 +147,20 @@ class ContactResult:
 
     # ---- convenience -----------------------------------------------------
     def sol(self, t: float) -> np.ndarray:
-        """State at time t (s) from the segments' dense output (the later segment at an event)."""
+        """State at time t (s) from the segments' dense output (the later segment at an event).
+
+        Raises
+        ------
+        ParameterError
+            If ``t`` is NaN or outside the run's span (as ``multifric.Result.sol``).
+        """
         for t0, t1, dense, _, _ in reversed(self._dense):
             if t0 <= t <= t1 and dense is not None:
                 return dense(t)
-        raise ValueError(f"t = {t} outside [0, {self.t_final}]")
+        from ..errors import ParameterError
+        t0 = float(self.t[0]) if self.t.size else 0.0
+        raise ParameterError("t", t, f"must lie within the run's span [{t0:g}, "
+                             f"{self.t_final:g}] s")
 
     def body_state(self, body: int | str = 0):
         """(x (N,3), q (N,4), v (N,3), omega_B (N,3)) of one body."""
