@@ -148,16 +148,26 @@ def test_bad_input_names_parameter_value_and_rule(make, name, value, rule):
 
 
 def test_bad_input_raised_before_integration(monkeypatch):
-    """Validation happens before the first right-hand-side evaluation."""
+    """Validation happens before the first right-hand-side evaluation.
+
+    The counter wraps the right-hand side the integrator really calls (``rhs_function``'s
+    closure, called by scipy's DOP853; ``UnifiedSystem.rhs`` itself is never called, so a
+    counter there saw 0 calls even for a whole run), and a valid run is the control."""
     from multifric.system import UnifiedSystem
     calls = []
-    orig = UnifiedSystem.rhs
-    monkeypatch.setattr(UnifiedSystem, "rhs", lambda self, *a: calls.append(1) or orig(self, *a))
+    orig = UnifiedSystem.rhs_function
+
+    def rhs_function(self, phases):
+        f = orig(self, phases)
+        return lambda t, y: calls.append(1) or f(t, y)
+    monkeypatch.setattr(UnifiedSystem, "rhs_function", rhs_function)
     with pytest.raises(ParameterError):
-        mf.simulate(build("sphere", u4=0.1), 1.0)
+        mf.simulate(build("sphere", u4=0.1), 1.0, method="DOP853")
     with pytest.raises(ParameterError):
-        mf.simulate(build("sphere"), -1.0)
+        mf.simulate(build("sphere"), -1.0, method="DOP853")
     assert len(calls) == 0
+    res = mf.simulate(build("sphere"), 0.1, method="DOP853")     # the control: it counts
+    assert res.status == "completed" and len(calls) > 0
 
 
 def test_project_true_projects_normal_violation():

@@ -153,6 +153,34 @@ def test_stool_just_past_its_friction_angle_creeps_off_at_bounded_cost(nfeet):
     assert res.energy_drift <= 1e-8
 
 
+@pytest.mark.parametrize("nfeet", [3, 4])
+def test_stool_on_rolling_resistance_feet_creeps_off_at_bounded_cost(nfeet):
+    """The same creep with RollingSpin feet (rolling resistance mu_r = 0.1 mm): a body
+    with torque elements gets the stiff switch too, from the engine's own solve with its
+    couples (island._torque_body_slips).  Before: DOP853 at ~7e-8 s steps, 20,000 RHS for
+    the first 1.5-1.9 ms (and, with the switch alone, a rolling element slipping from rest
+    fired its rollstop at its own start for ever: its floor, engine._make_events).
+    Measured: 207 / 208 RHS for 2 s, the distance to 2.9e-6 / 5.3e-10 of the closed form
+    (the 3-foot stool turns at ~1e-9 rad/s under the rolling couples, 4e-12 m off)."""
+    import dataclasses
+    from multifric.contact import RollingSpin
+    mu_s = 0.5
+    alpha = math.degrees(math.atan(mu_s)) + 1e-4
+    sc = cs.build("stool", alpha=alpha, nfeet=nfeet, mu_s=mu_s, mu_k=mu_s)
+    for i, p in enumerate(sc.pairs):
+        sc.pairs[i] = dataclasses.replace(p, law=RollingSpin(mu_s, mu_s, mu_r=1e-4))
+    res = mf.contact.simulate(sc, 2.0, max_nfev=20_000)
+    assert res.status == "completed", res.message
+    assert res.nfev <= 1000
+    out = sc.outputs(res)
+    # the closed form (rolling couples do not change the translation while the stool does
+    # not turn): 1e-5 relative of a 3e-6 m creep is 3e-11 m
+    assert out["distance_rel_err"] <= 1e-5
+    assert out["max_omega"] <= 1e-8
+    assert sorted(e.kind for e in res.events) == ["roll-slip"] * nfeet + ["slip"] * nfeet
+    assert res.energy_drift <= 1e-8
+
+
 def test_four_feet_stick_decided_over_all_distributions():
     # Near the friction angle the minimum-norm force distribution of the redundant
     # four-foot stool leaves a cone (the tangential forces are spread evenly, the

@@ -45,6 +45,11 @@ def test_stool_at_rest_all_feet_stick_both_searches(nfeet):
     sc = cs.build("stool", nfeet=nfeet, alpha=20.0)          # tan 20 deg = 0.36 < mu_s 0.5
     tol, bk, cks, cand, a, (pe, se), (pa, sa) = _both(sc)
     assert a is not None
+    # the active-set search's own answer (find_mode falls back on the enumeration when
+    # that answer fails the check, so pa alone would not test it)
+    pact, sact = a
+    assert {k: p[0] for k, p in pact.items()} == {k: STICK for k in cand}
+    assert not mode_violations(sc, 0, bk, cks, cand, pact, sact, tol)
     assert {k: p[0] for k, p in pa.items()} == {k: STICK for k in cand}
     assert {k: p[0] for k, p in pe.items()} == {k: STICK for k in cand}
     assert not mode_violations(sc, 0, bk, cks, cand, pe, se, tol)
@@ -89,8 +94,9 @@ def test_tripod_lands_flat_three_contacts_close_at_once_velocity_level():
     y[7:10] = (-1.0, 0.0, 0.0)                                 # falling at 1 m/s
     tol, bk, cks, cand, act, (pe, se), (pa, sa) = _both(sc, "vel", y)
     assert act is not None
+    assert not mode_violations(sc, 0, bk, cks, cand, act[0], act[1], tol, "vel")
     M = sc.bodies[0].mass
-    for ph, sol in ((pa, sa), (pe, se)):
+    for ph, sol in (act, (pa, sa), (pe, se)):       # the active-set search's own answer too
         assert all(ph[k][0] != OPEN for k in cand)
         for k in cand:
             assert sol.tau[k][0] == pytest.approx(M / 3, rel=1e-9)

@@ -32,7 +32,9 @@ def test_a_fast_slip_is_opposed_along_its_own_velocity(e, d, speed):
     # b = v_dir^2 / (|v_t| + v_dir); the former weight b = v_dir gave v_dir/|v_t|
     vt = speed * d
     m = slip_axis(vt, e, V_DIR)
-    assert float(m @ vt) >= 0.0 or float(vt @ e) < 0.0     # along sign(v_t . e) v_t
+    # along sign(v_t . e) v_t: the -v_t branch too (slip_axis's friction axis flips with
+    # the slip's side of its reference, the held friction's sign)
+    assert np.sign(float(m @ vt)) == (1.0 if float(vt @ e) >= 0.0 else -1.0)
     bound = (V_DIR / speed) ** 2
     assert _angle(m, vt) <= bound * (1 + 1e-9) + 1e-15
 

@@ -41,7 +41,8 @@ gets ``STIFF_STEPS`` DOP853 steps (a run within them is unchanged), then
 ``STIFF_METHOD`` (LSODA) until the slip is fast (at once if the slip would keep DOP853 at
 its stability limit for more than ``STIFF_CRAWL`` steps); a single body switches too, in any scene
 (scenes without body pairs did not, before 2026-12-17: a stool 1e-4 deg past its friction
-angle crawled at ~1.5e-6 s steps), unless a contact of it has torque elements.  The implicit methods get their Jacobian
+angle crawled at ~1.5e-6 s steps), a body with torque elements at a contact too (its slips
+from the engine's own solve, :func:`island._torque_body_slips`).  The implicit methods get their Jacobian
 from :func:`_fd_jacobian` (steps a body at rest can feel, not scipy's ``sqrt(eps) atol``).
 """
 
@@ -825,8 +826,14 @@ def _make_events(model: _Model, y):
                     _tmargin(solved(b, t, yy)[2], k, mu, "roll", ell, tol.force), "rollslip", k)
             elif rph == SLIP and model.tnear[k]:   # omega_t reverses along the held d
                 d = model.tdir[k].copy()
-                add(lambda t, yy, b=b, k=k, d=d: float(solved(b, t, yy)[1][k].wt @ d),
-                    "rollstop", k)
+                # a roll slipping from rest starts at omega_t . d = 0 exactly: the first
+                # steps' round-off below 0 fired it at its own start for ever (a stool on
+                # RollingSpin feet, its slip by LSODA: "too many events" at t = 0); as
+                # slipstop's floor, 1e-14 rad/s below a start value <= 0
+                f0 = float(cks0[k].wt @ d) if k in cks0 else 1.0
+                floor = 0.0 if f0 > 0.0 else f0 - _isl.SLIPSTOP_FLOOR
+                add(lambda t, yy, b=b, k=k, d=d, fl=floor:
+                    float(solved(b, t, yy)[1][k].wt @ d) - fl, "rollstop", k)
             elif rph == SLIP:       # |omega_t| falls to W_NEAR: hold the direction
                 add(lambda t, yy, b=b, k=k: float(np.linalg.norm(solved(b, t, yy)[1][k].wt))
                     - W_NEAR, "rollnear", k)

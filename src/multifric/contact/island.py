@@ -1173,12 +1173,15 @@ def stiff_slips(model, y) -> list:
     # single bodies too (a body on its own, in any scene): a light spinning ellipsoid's
     # slow slip on the ground kept DOP853 at ~3e-7 s steps for its whole decay (71,000
     # RHS for 2 ms), a stool 1e-4 deg past its friction angle at ~1.5e-6 s (20,000
-    # RHS for 2 ms); not a body with torque elements at a contact (issue 11's RollingSpin:
-    # the islands' rows have no couples, and its spin or Contensou couple is not stiff so)
-    groups += [(b,) for b in range(model.scene.nb) if b not in joined
-               and any(model.phase[k] == SLIP for k in model.body_pairs[b])
-               and not any(any(torque_elements(model.scene.pairs[k].law))
-                           for k in model.body_pairs[b])]
+    # RHS for 2 ms); a body with torque elements at a contact (issue 11's RollingSpin)
+    # by the engine's own solve (the islands' rows have no couples): _torque_body_slips
+    single = [b for b in range(model.scene.nb) if b not in joined
+              and any(model.phase[k] == SLIP for k in model.body_pairs[b])]
+    couples = {b for b in single if any(any(torque_elements(model.scene.pairs[k].law))
+                                        for k in model.body_pairs[b])}
+    groups += [(b,) for b in single if b not in couples]
+    for b in sorted(couples):
+        out += _torque_body_slips(model, b, y)
     for bodies in groups:
         ik, sol = island_solve(model, bodies, y)
         for k, ph, e in sol.closed:
@@ -1195,6 +1198,35 @@ def stiff_slips(model, y) -> list:
             sp = float(np.linalg.norm(r.vt))
             if sp < v_sw and (sp <= model.v_dir or float(r.vt @ a) >= 0.0):
                 out.append((k, bodies, v_sw, _crawl_steps(model, r, a, a_f, sp, v_sw)))
+    return out
+
+
+def _torque_body_slips(model, b, y) -> list:
+    """:func:`stiff_slips` of a single body with torque elements at a contact (rolling
+    resistance, spin, Contensou): the same rule from the engine's own solve of the body,
+    couples included - ``G = B^T J W^-1 J^T B`` of the contact, its friction's
+    ``a_f = mu_k tau1 ||G_tt||`` and the contact point's acceleration ``J u_dot + bias``;
+    the slip is the law's generalised one (``ContactKin.w``: ``v_t`` but for Contensou).
+    A stool on RollingSpin feet 1e-4 deg past its friction angle crawled at ~7e-8 s
+    steps (20,000 RHS for 1.5 ms) without it."""
+    bk, cks, sol = model.solve(b, y)
+    Winv = np.zeros((6, 6))
+    Winv[:3, :3] = np.eye(3) / bk.M
+    Winv[3:, 3:] = bk.Iwinv
+    out = []
+    for k, ph, e in model.closed_list(b):
+        law = model.scene.pairs[k].law
+        if ph != SLIP or e is None or law.mu_k == 0.0 or k not in sol.tau:
+            continue
+        ck = cks[k]
+        J = jac(ck.r)
+        G = ck.B.T @ J @ Winv @ J.T @ ck.B
+        a_f = law.mu_k * max(float(sol.tau[k][0]), 0.0) * float(np.linalg.norm(G[1:, 1:], 2))
+        v_sw = a_f / STIFF_RATE
+        a = sol.udot[:3] + cross(sol.udot[3:], ck.r) + ck.bias
+        sp = float(np.linalg.norm(ck.w))
+        if sp < v_sw and (sp <= model.v_dir or float(ck.w @ a) >= 0.0):
+            out.append((k, (b,), v_sw, _crawl_steps(model, ck, a, a_f, sp, v_sw)))
     return out
 
 
