@@ -104,7 +104,7 @@ def test_tippe_top_contensou_inversion_converged_in_tolerance():
         assert outs[0][key] == pytest.approx(outs[1][key], rel=1e-6)
     assert outs[1]["theta_max_deg"] > 175.0               # spinning on its peg, nearly inverted
     # and converged in the held direction's v_dir (Coulomb's direction as v_dir -> 0): the
-    # default 1e-6 m/s against 1e-10 at rtol 1e-10, measured 1.1e-16 s and 6.3e-12 s (with
+    # default 1e-6 m/s against 1e-10 at rtol 1e-10, measured 1.1e-13 s and 6.3e-12 s (with
     # the former weight v_dir of d_ref, system.slip_axis: 1.9e-8 s and 5.0e-7 s)
     sc = cs.build("tippe-top", r_c=5e-4)
     res = mf.contact.simulate(sc, 2.5, rtol=1e-10, atol=1e-12, tol=Tolerances(v_dir=1e-10))

@@ -31,8 +31,9 @@ the slip speed is far below it: without it, the direction's dynamics
 The direction is exact when the slip does not turn; otherwise it differs from
 v_t/|v_t| by at most (v_dir/|v_t|)^2 rad (before 2026-12-17 the weight of d_ref was
 v_dir itself, v_dir/|v_t| rad: the tippe top's Contensou inversion came out 1.9e-8 s
-late at 90 deg and 5.0e-7 s late at its peg's touch-down, the spinning dumbbell's
-normal forces 4.3e-8 off; now within 1e-12 s and 6e-14 of the v_dir -> 0 limit).
+late at 90 deg and 5.0e-7 s early at its peg's touch-down, the spinning dumbbell's
+normal forces 4.3e-8 off; now 1.1e-13 s and 6.3e-12 s from the v_dir -> 0 limit, and the
+dumbbell's forces 5.6e-14 off its closed form).
 
 The direction's rate ``mu_k tau1 ||G_tt|| / max(|v_t|, v_dir)`` stays: a slow slip
 onset in an island (a body pair reaching its cone at a small rate) kept DOP853 at its

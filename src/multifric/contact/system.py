@@ -117,7 +117,7 @@ def slip_axis(vt, e, v_dir):
     through a zero of the slip up to the located stick event; off ``v_t/|v_t|`` by at
     most ``(v_dir/|v_t|)^2`` rad for a fast slip.  (Until 2026-12-17 ``b`` was ``v_dir``
     itself, off by ``v_dir/|v_t|`` rad: a slip that turns, as the tippe top's Contensou
-    ball, came out ~1e-5 rad off Coulomb's direction, its peg touch-down 5e-7 s late.)
+    ball, came out ~1e-5 rad off Coulomb's direction, its peg touch-down 5e-7 s early.)
     """
     return (vt if vt @ e >= 0.0 else -vt) + (v_dir * v_dir / (norm(vt) + v_dir)) * e
 
