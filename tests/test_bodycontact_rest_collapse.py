@@ -34,7 +34,7 @@ traded impacts at a steady 2.5-2.7e-6 / 5.3-5.6e-7 m/s: 10,000 events in 1.3 ms 
 
 ``island.rest_collapse`` (the body-pair Zeno guard at the velocity level): after an
 impact arriving slower than ``V_REST``, a touching contact it left separating slower
-than ``V_REST`` is closed at rest by one least-energy impulse (here -5.9e-6 N s at the
+than ``V_REST`` is closed at rest by one least-energy impulse (here -5.8e-6 N s at the
 ground, a pull of the contact's effective mass times its 4.9e-5 m/s), logged as a
 ``rest`` event with that impulse.  That the chatter was an artefact of resolving a
 continuous contact by impulses shows in what follows: with both contacts closed, the
@@ -82,7 +82,7 @@ def test_a_heavy_ball_on_a_light_turning_ellipsoid_rests_instead_of_chattering()
     assert [e.contact for e in rest] == ["B/pb@ground"]
     e = rest[0]
     # the closed contact's speed was a rest speed, and the impulse is that speed's worth of
-    # the lighter body's momentum at most (measured 4.9e-5 m/s, -5.9e-6 N s)
+    # the lighter body's momentum at most (measured 4.9e-5 m/s, -5.8e-6 N s)
     assert 1e-8 < e.info["v_sep"] < island.V_REST
     assert abs(e.info["impulse"]) <= MB * e.info["v_sep"]
     # afterwards both contacts carry the ball with positive normal forces to the end

@@ -186,12 +186,13 @@ def test_coupled_painleve_jam_is_a_located_stop_after_the_real_trajectory(monkey
     a_eff = float(res.message.split("A_nn = ")[1].split(" ")[0])
     own = float(res.message.split("own A_nn = ")[1].split(" ")[0])
     # reached to round-off: |A_eff| <= 1e-6 of the row's own (island.JAM_RTOL; measured
-    # -1.6e-8 of 12.9, +3.1e-7 since the slip's 60-degree re-aim 1e-6 s before the jam)
+    # -1.6e-8 of 12.9, +3.1e-7 since the slip's 60-degree re-aim 1e-6 s before the jam,
+    # +6.4e-9 since system.slip_axis)
     assert abs(a_eff) <= 1e-6 * own
     # on the way the forces grow without bound (tau1 ~ 1 / A_eff): dynamic jamming
     sl = res.bb_phase[:, 0] == "slip"
     tau1 = res.bb_tau[sl, 0, 0]
-    assert tau1[0] < 2.0 and tau1[-1] > 1e6                # N (measured 0.95 -> 8.6e6)
+    assert tau1[0] < 2.0 and tau1[-1] > 1e6                # N (measured 0.95 -> 4.4e6)
     assert res.nfev <= 4000                                # measured 1,564
     # Coulomb up to the stop: the pair slips with |F_t| = mu tau1, B sticks in its cone
     t = res.bb_tau[sl, 0]
@@ -223,7 +224,7 @@ def _impact_without_collision_checks(res, mus, t_jam):
 
 
 def test_a_dynamic_jam_ends_in_an_impact_without_collision():
-    # the jam above (the slip's normal force growing as 1 / A_eff, 8.6e6 N at the stop)
+    # the jam above (the slip's normal force growing as 1 / A_eff, 4.4e6 N at the stop)
     # ends impulsively (Or & Rimon 2012): the inelastic Coulomb impulse of a tangential
     # impact at the located jam, found here by the velocity-level search from sticking,
     # after which the pair sticks and the run goes on to its end (measured: impulses

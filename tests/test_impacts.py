@@ -73,8 +73,9 @@ def test_bouncing_ball_apexes_impacts_and_rest():
     assert res.status == "completed"
     cf = cs.bouncing_ball.closed_form(sc.params)
     ap = cs.bouncing_ball.apex_heights(res, sc.params["r"])
-    # issue 10: the first 10 apex heights h0 e^(2k) to 1e-9 relative (measured ~1e-11:
-    # touch-down events located to round-off on an exact ballistic polynomial)
+    # issue 10: the first 10 apex heights h0 e^(2k) to 1e-9 relative (measured 2.1e-10 at
+    # the 10th, 3.8e-6 m high, 8e-16 m: touch-down events located to round-off on an
+    # exact ballistic polynomial)
     assert len(ap) >= 10
     for a, c in zip(ap[:10], cf["apex_heights"][:10]):
         assert abs(a - c) <= 1e-9 * c
