@@ -96,8 +96,9 @@ def test_simulate_names_its_record_rate(engine, tmp_path):
     from multifric.contact import scenes as cs
     run = (lambda **kw: mf.simulate(mf.scenes.build("sphere"), 1.0, **kw)) if engine == "paper" \
         else (lambda **kw: mf.contact.simulate(cs.build("stool"), 1.0, **kw))
-    for rate in (0, -1.0, float("nan"), True):
-        with pytest.raises(ParameterError, match=r"^record_rate=.*must be a finite number > 0"):
+    for rate, rule in ((0, "must be > 0"), (-1.0, "must be > 0"),
+                       (float("nan"), "must be finite"), (True, "must be a number")):
+        with pytest.raises(ParameterError, match=r"^record_rate=.*: " + rule):
             run(record=str(tmp_path / "x.rrd"), record_rate=rate)
     with pytest.raises(ParameterError, match=r"^t_end=.*at most 1,000,000"):
         (mf.simulate(mf.scenes.build("sphere"), 1e5, record=str(tmp_path / "x.rrd"))

@@ -99,11 +99,8 @@ def check_record_rate(rate, t_end: float, name: str = "record_rate",
         than :data:`MAX_RECORD_SAMPLES` samples over ``[0, t_end]``.
     """
     import math
-    import numbers
-    if isinstance(rate, bool) or not isinstance(rate, numbers.Real) or not (
-            math.isfinite(rate) and rate > 0):
-        raise ParameterError(name, rate, "must be a finite number > 0 (Hz)")
-    rate = float(rate)
+    from .errors import check_positive
+    rate = check_positive(name, rate)
     if max_rate is not None and rate > max_rate:
         raise ParameterError(name, rate, f"must be <= {max_rate:g} samples per second")
     n = math.floor(rate * float(t_end) + 1e-9) + 1

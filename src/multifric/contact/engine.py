@@ -167,13 +167,6 @@ class _Model:
     def rhs(self, t, y):
         if self.rhs_error is not None and not np.all(np.isfinite(y)):
             return np.full_like(y, math.nan)    # a later stage of a step already rejected
-        # a trial stage of a step far too long for a stiff slip onset (after a dynamic jam's
-        # impact: accelerations of 1e5 growing at ~1e6 /s) can overflow: its inf/NaN make
-        # the solver reject the step, and numpy's warnings about it are no news to the user
-        with np.errstate(over="ignore", invalid="ignore"):
-            return self._rhs(t, y)
-
-    def _rhs(self, t, y):
         dy = np.zeros_like(y)
         ediss = 0.0
         for b in range(self.scene.nb):
@@ -376,7 +369,11 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             if meth in _IMPLICIT:
                 events = [_at_step_ends(ev, log) for ev in events]
             try:
-                with np.errstate(over="ignore", invalid="ignore"):     # (_Model.rhs)
+                # a trial stage of a step far too long for a stiff slip onset (after a
+                # dynamic jam's impact: accelerations of 1e5 growing at ~1e6 /s) can
+                # overflow: its inf/NaN make the solver reject the step, and numpy's
+                # warnings about it (in the RHS and in solve_ivp) are no news to the user
+                with np.errstate(over="ignore", invalid="ignore"):
                     sol = solve_ivp(fun, (t, t_end), y, method=meth, rtol=rtol, atol=atol,
                                     events=events + [log], dense_output=True,
                                     max_step=max_step, **jac)
@@ -426,15 +423,11 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
                         # dynamic jamming: its impact without collision, once per instant
                         # (island.island_event, cause "jam"); the run goes on after it
                         t_jam = tj
-                        where_ = {p.name: (len(scene.pairs) + p.index, (p.a, p.b))
-                                  for p in scene.body_pairs}
-                        where_.update({pr.name: (k, (pr.body,))
-                                       for k, pr in enumerate(scene.pairs)})
-                        key, bodies = where_[jam[0]]
                         e.args = (message,)         # what the impact resolves (its event)
                         try:
                             y = _isl.island_event(model, law, sol.y[:, -1].copy(), tj, res,
-                                                  ("jam", key, e), bodies, event_at=_event_at)
+                                                  ("jam", jam[3], e), e.bodies,
+                                                  event_at=_event_at)
                         except SimulationError:
                             break
                         t, model.rhs_error = tj, None

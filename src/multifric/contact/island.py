@@ -335,7 +335,8 @@ def solve_island(ik: IslandKin, closed, conic: bool = False) -> IslandSolution:
     if np.linalg.norm(res) > 1e-8 * (np.linalg.norm(rhsA) + ik.scale / ik.M):
         msg, jam = _inconsistent_message(ik, closed, offsets, A, s, res, rhsA)
         err = SimulationError("inconsistent", msg)
-        err.painleve_at = jam           # (contact name, effective A_nn, own A_nn) or None
+        err.painleve_at = jam           # (contact name, effective A_nn, own A_nn, key) or None
+        err.bodies = ik.bodies          # the island (engine.simulate: a jam's impact)
         raise err
     sol.udot = ik.wQ + WX @ lam
     sol.lam, sol.offsets, sol.A = lam, offsets, A
@@ -386,7 +387,8 @@ def _inconsistent_message(ik, closed, offsets, A, s, res, rhsA) -> tuple:
     ``A_nn - A_no A_oo^+ A_on`` (1/kg): <= 0 is the Painleve-like case of the coupled
     system (the slip's friction makes the normal force unable to hold the gap shut,
     though the slipping row's own ``A_nn`` is positive).  Returns ``(message, jam)``,
-    ``jam = (name, effective A_nn, own A_nn)`` of the first such frictional slip, or None.
+    ``jam = (name, effective A_nn, own A_nn, key)`` of the first such frictional slip, or
+    None.
     """
     jam = None
     names = ", ".join(f"{ik.rows[k].name} ({PHASE_NAMES[int(p)]})" for k, p, _ in closed)
@@ -406,7 +408,7 @@ def _inconsistent_message(ik, closed, offsets, A, s, res, rhsA) -> tuple:
                      f"{a_eff:.3g} 1/kg" + (" <= 0: no consistent normal force" if jammed
                                             else ""))
         if jammed and ik.rows[k].law.mu_k > 0 and jam is None:
-            jam = (ik.rows[k].name, float(a_eff), float(A[o, o]))
+            jam = (ik.rows[k].name, float(a_eff), float(A[o, o]), k)
     return "; ".join(p for p in parts if p), jam
 
 
@@ -703,6 +705,12 @@ def _jam(model, ik, cand, y, t, res, err, isl, cause):
     return y2
 
 
+def _impulse_floor(ik, cand, tol) -> float:
+    """N s: a tangential impact's normal impulse below this is none at all."""
+    vmax = max(float(np.linalg.norm(ik.rows[k].vc)) for k in cand)
+    return 1e-9 * ik.M * max(vmax, tol.v)
+
+
 def island_tangential_impact(model, ik, cand, y, t, res, err, isl):
     """``y`` after a tangential impact of the island's closed contacts, or None.
 
@@ -727,8 +735,7 @@ def island_tangential_impact(model, ik, cand, y, t, res, err, isl):
     except SimulationError:
         return None
     imp = {k: sol.tau[k] for k, _, _ in sol.closed}
-    vmax = max(float(np.linalg.norm(ik.rows[k].vc)) for k in cand)
-    pmin = 1e-9 * ik.M * max(vmax, tol.v)          # N s: below it, no impulse at all
+    pmin = _impulse_floor(ik, cand, tol)
     hit = [k for k in sorted(imp) if float(imp[k][0]) > pmin]
     if not hit:
         return None
@@ -778,8 +785,7 @@ def jam_impact(model, ik, cand, y, t, res, err, isl, key):
         sol = solve_island(vk, [(k, STICK, None) for k in cand])
     except (SimulationError, np.linalg.LinAlgError):
         return None
-    vmax = max(float(np.linalg.norm(ik.rows[k].vc)) for k in cand)
-    pmin = 1e-9 * ik.M * max(vmax, tol.v)
+    pmin = _impulse_floor(ik, cand, tol)
     P = {k: np.array(sol.tau[k], float) for k in cand}
     if float(P[key][0]) <= pmin or any(float(P[k][0]) < -pmin for k in cand):
         return None
