@@ -27,8 +27,24 @@ def _slsqp_closest(c, ax, R=np.eye(3), centre=np.zeros(3)):
                  constraints=[{"type": "eq", "fun": con,
                                "jac": lambda y: 2 * A2inv @ (y - centre)}],
                  options={"ftol": 1e-16, "maxiter": 500})
-    nrm = A2inv @ (r.x - centre)
-    return r.x, nrm / np.linalg.norm(nrm)
+    # SLSQP stops on the objective, flat to first order along the surface at the minimum:
+    # its point is good to ~sqrt(ftol) only (1.8e-10 of the largest axis on one sample with
+    # scipy 1.17.1).  Polished by Newton's method on the KKT conditions of the same problem,
+    # 2 (y - c) + 2 lam A2inv (y - centre) = 0 and con(y) = 0 (in y and lam together: the
+    # engine's search is a scalar root in its multiplier instead)
+    y = r.x.copy()
+    lam = -float((y - c) @ (A2inv @ (y - centre))) / float((A2inv @ (y - centre)) @ (A2inv @ (y - centre)))
+    for _ in range(8):
+        g = A2inv @ (y - centre)
+        F = np.concatenate([2 * (y - c) + 2 * lam * g, [con(y)]])
+        K = np.zeros((4, 4))
+        K[:3, :3] = 2 * np.eye(3) + 2 * lam * A2inv
+        K[:3, 3] = 2 * g
+        K[3, :3] = 2 * g
+        step = np.linalg.solve(K, -F)
+        y, lam = y + step[:3], lam + step[3]
+    nrm = A2inv @ (y - centre)
+    return y, nrm / np.linalg.norm(nrm)
 
 
 def test_closest_point_and_normal_match_a_constrained_minimisation():
@@ -42,8 +58,8 @@ def test_closest_point_and_normal_match_a_constrained_minimisation():
         n += 1
         x, lam, it = ellipsoid_closest(c, ax)
         y, nrm = _slsqp_closest(c, ax)
-        # 1e-9 of the largest axis (SLSQP stops at ftol 1e-16 on |y - c|^2: measured <= 2e-11)
-        assert np.abs(x - y).max() <= 1e-9 * ax.max()
+        # 1e-12 of the largest axis (the polished KKT point: measured 1.5e-15 relative)
+        assert np.abs(x - y).max() <= 1e-12 * ax.max()
         # the normal at x is along c - x (the root's condition) and along SLSQP's one
         d = (c - x) / np.linalg.norm(c - x)
         assert np.abs(d - nrm).max() <= 1e-8 and lam > 0 and it <= 100
