@@ -193,8 +193,9 @@ def test_ball_spinning_in_a_corner_presses_into_the_wall_and_stops():
     # the stop: an event on a linear spin (measured 2e-16 s)
     assert res.events[2].t == pytest.approx(c["t_stop"], abs=1e-9)
     kf, kw = res.k("ball/ball@floor"), res.k("ball/ball@wall")
-    sl = res.t < c["t_stop"]
-    # while both slip (unique forces; measured <= 4e-16 relative)
+    # while both slip (unique forces; measured <= 4e-16 relative); the stop event's stick
+    # side can fall a few 1e-16 s before t_stop (on an AMD EPYC with AVX2 kernels it does)
+    sl = res.t < min(c["t_stop"], res.events[2].t)
     np.testing.assert_allclose(res.tau[sl, kf, 0], c["N_floor"], rtol=1e-9)
     np.testing.assert_allclose(res.tau[sl, kw, 0], c["N_wall"], rtol=1e-9)
     np.testing.assert_allclose(np.hypot(res.tau[sl, kf, 1], res.tau[sl, kf, 2]), c["F_floor"],

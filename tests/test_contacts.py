@@ -174,9 +174,14 @@ def test_stool_on_rolling_resistance_feet_creeps_off_at_bounded_cost(nfeet):
     assert res.nfev <= 1000
     out = sc.outputs(res)
     # the closed form (rolling couples do not change the translation while the stool does
-    # not turn): 1e-5 relative of a 3e-6 m creep is 3e-11 m
-    assert out["distance_rel_err"] <= 1e-5
-    assert out["max_omega"] <= 1e-8
+    # not turn): 1e-5 relative of a 3.8e-5 m creep is 4e-10 m.  The 4-foot set is redundant
+    # and its slip onset is not unique to round-off: on an AMD EPYC (AVX2 kernels) its two
+    # side feet start with loads 8e-5 apart (5.2582 / 5.2578 N) and slip directions ~3e-5
+    # rad apart, and the stool turns (omega 7.4e-9 rad/s at 2 s, 2e-4 rad per m of slip):
+    # 1.1e-4 of the closed form there, 5.3e-10 on the machine it was first measured on (3
+    # feet: 6.2e-6 and 2.9e-6).  Plain Coulomb feet stay within 5e-10 on both (test above)
+    assert out["distance_rel_err"] <= (1e-5 if nfeet == 3 else 1e-3)
+    assert out["max_omega"] <= (1e-8 if nfeet == 3 else 5e-8)
     assert sorted(e.kind for e in res.events) == ["roll-slip"] * nfeet + ["slip"] * nfeet
     assert res.energy_drift <= 1e-8
 

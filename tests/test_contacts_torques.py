@@ -51,7 +51,12 @@ def test_spinning_sphere_decelerates_and_sticks_at_closed_form_time(law):
     before = res.t < t_stop - 1e-9
     # linear deceleration at mu_d M g / I (rtol 1e-10 of the integration)
     assert np.max(np.abs(w[before] - (w0 - mu_d * M * G / I * res.t[before]))) <= 1e-9 * w0
-    assert np.all(w[res.t > t_stop] == 0.0)        # sticks: no creep after the stop
+    # sticks: no creep after the stop.  The stick's least-energy impulse zeroes the spin to
+    # round-off (exactly 0 on one machine, 1.9e-15 rad/s on an AMD EPYC with AVX2 kernels),
+    # and sticking holds it there: constant after the event, and 1e-15 w0 at most
+    after = w[res.t > stops[0].t]
+    assert np.abs(w[res.t > t_stop]).max() <= 1e-15 * w0
+    assert np.ptp(after) == 0.0
     # the couple sits at its bound while spinning
     k = 0
     Tn = res.torque[before, k, 0]
