@@ -20,7 +20,11 @@ event              function (crosses 0 downwards)       pairs
 
 At an event the state is kept (or jumps at an impact, the ImpactLaw), and
 :func:`system.find_mode` chooses the new consistent mode; the number of
-events at one instant is bounded (``max_events_at_instant``).  Inside a
+events at one instant is bounded (``max_events_at_instant``).  An impact
+arriving slower than ``island.V_REST`` that lifts another contact of the body
+off its plane slower than ``V_REST`` closes that contact at rest
+(:func:`_rest_collapse_body`, a ``rest`` event: the Zeno guard of a two-point
+rocking sequence, whose limit has both contacts at rest).  Inside a
 slipping segment the friction direction is continued smoothly through a
 zero of the slip speed as the unit vector along
 ``sign(v_t . d_ref) v_t + v_dir^2/(|v_t| + v_dir) d_ref`` (:func:`system.slip_axis`)
@@ -955,6 +959,11 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
                         {"approach_speed": -approach[k], "v_rest": info.get("v_rest"),
                          "why": "approach speed below v_rest: the contact closes (Zeno guard)"}))
         bk, cks = model.kin(b, y, all_pairs=True)
+        if REST_COLLAPSE_BODY and -vmin < _isl.V_REST:
+            rest_at = [k for k in cand if approach[k] >= -tol.v]
+            if rest_at:
+                y = _rest_collapse_body(model, b, y, t, res, rest_at, cand)
+                bk, cks = model.kin(b, y, all_pairs=True)
     # ---- candidates: touching and not separating (a contact leaving its plane with a
     # normal speed, e.g. after an impact elsewhere on the body, is open)
     cand = [k for k in model.body_pairs[b]
@@ -1076,6 +1085,54 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
                     res.events.append(ContactEvent(t, f"{nm}-{PHASE_NAMES[n]}", pair.name, body.name,
                                                    pair.plane.name, {}))
     return y
+
+
+#: the single-body Zeno guard of :func:`_rest_collapse_body` on (False: the impact's own
+#: velocities stand; a test compares)
+REST_COLLAPSE_BODY = True
+
+
+def _rest_collapse_body(model, b, y, t, res, rest_at, touching):
+    """After an impact of body ``b`` arriving slower than ``island.V_REST`` (1e-3 m/s): the
+    contacts ``rest_at`` that were at rest on their planes (closed or touching, normal speed
+    within ``Tolerances.v``) and that the impulse left separating slower than ``V_REST``
+    are closed at rest.  One least-energy impulse on the body
+    (:func:`island.least_energy_impulse`, normal rows only) sets their normal speeds to 0
+    and holds those of the other ``touching`` contacts; the kinetic energy it takes
+    (``1/2 lam^T G lam >= 0``, G the rows' effective inverse mass) goes to E_diss.  Returns
+    the new state and logs a ``rest`` event per contact with its impulse (N s; it may pull,
+    by at most the contact's effective mass times its speed).
+
+    The single-body counterpart of :func:`island.rest_collapse`: a two-point rocking Zeno
+    sequence.  The tippe top lying on its side after inverting (ball and peg on the ground,
+    both slipping): each inelastic impact of the ball lifted the peg *faster* than the ball
+    arrived (1.11x, the friction impulse's lever) and the peg's impact lifted the ball
+    (0.75x); the approach speeds fell by only 0.84 per cycle, down to ~5e-8 m/s where the
+    event tolerances held them, and the run ended ``too many events`` (10,000 events,
+    135,090 RHS, 176 s) at 3.338 s.  The limit of such a sequence has both contacts at rest;
+    from there the mode search decides from the accelerations whether one opens.  Contacts
+    that arrived with speed keep their own impact law's rebound (a bouncing body's
+    ``v_rest``)."""
+    tol = model.tol
+    ik = _isl.IslandKin(model, (b,), y, keys=set(model.body_pairs[b]))
+    touch = [k for k in touching if k in ik.rows]
+    vn = {k: float(ik.rows[k].n @ ik.rows[k].vc) for k in touch}
+    sep = [k for k in rest_at if k in vn and tol.v < vn[k] < _isl.V_REST]
+    if not sep:
+        return y
+    J = np.array([ik.rows[k].n @ ik.rows[k].J for k in touch])
+    y1, lam = _isl.least_energy_impulse(model, ik, J, [-vn[k] if k in sep else 0.0
+                                                       for k in touch], y)
+    scene = model.scene
+    for i, k in enumerate(touch):
+        if k in sep:
+            pair = scene.pairs[k]
+            res.events.append(ContactEvent(t, "rest", pair.name, scene.bodies[b].name,
+                                           pair.plane.name, {
+                "v_sep": vn[k], "impulse": float(lam[i]),
+                "why": "left separating slower than V_REST by a rest-speed impact elsewhere "
+                       "on the body: closed at rest (Zeno guard)"}))
+    return y1
 
 
 #: a dynamic jam (an island's slip whose normal compliance falls to 0 during a segment,
