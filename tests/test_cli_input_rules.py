@@ -39,7 +39,7 @@ def _refused(capsys, argv, *words):
     (["run", "sphere", "--rrd", "/proc/x.rrd"], "--rrd"),
     (["run", "stool", "--json", "/proc/x"], "--json"),           # the contact engine's run
     (["compare", "sphere", "--md", "/proc/x"], "--md"),
-    (["compare", "sphere", "--rrd", "/proc/x"], "--rrd"),
+    (["compare", "sphere", "--rrd", "/proc/x.rrd"], "--rrd"),
     (["reproduce", "table3", "--out", "/proc/x"], "--out"),
     (["bench", "sphere", "--quick", "--out", "/proc/x"], "--out"),
 ])
@@ -230,3 +230,40 @@ def test_the_law_options_a_law_takes_still_run(capsys):
 def test_strings_and_bools_are_not_numbers(make, name):
     with pytest.raises(ParameterError, match=r"^" + name.replace("(", r"\(") + ": must be a number"):
         make()
+
+
+# ---- found by an adversarial review (2026-12-17) -----------------------------------------
+@pytest.mark.parametrize("argv", [["run", "sphere", "--t-end", "0.1"],
+                                  ["run", "stool", "--t-end", "0.01"]])
+def test_a_recording_must_be_named_rrd(capsys, tmp_path, argv):
+    # --rrd x.json wrote a rerun recording under a JSON name, beside the JSON summary
+    line = _refused(capsys, argv + ["--rrd", str(tmp_path / "x.json")], "--rrd", ".rrd")
+    assert "x.json" in line
+    assert not (tmp_path / "x.json").exists()
+    with pytest.raises(ParameterError, match="record"):
+        mf.simulate(mf.scenes.build("sphere"), 0.1, record=str(tmp_path / "y.json"))
+
+
+def test_tippe_top_released_past_90_degrees_reports_its_outputs(capsys):
+    # theta0 in (pi/2, 2.448) is allowed; its outputs' brentq for the 90-degree crossing had
+    # no sign change (the first sample is past it): a traceback after the run, exit 1
+    rc = cli.main(["run", "tippe-top", "--set", "theta0=1.6", "--t-end", "0.02"])
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    assert "t_theta_90: 0" in out and "Traceback" not in err
+
+
+@pytest.mark.parametrize("kw", [{"max_steps": 2.5}, {"max_steps": True},
+                                {"event_substeps": 1.5}])
+def test_integer_options_of_simulate_refuse_non_integers(kw):
+    # 2.5 steps was taken as 2 (the contact engine refused max_nfev=2.5 already)
+    name = next(iter(kw))
+    with pytest.raises(ParameterError, match=f"{name}.*integer"):
+        mf.simulate(mf.scenes.build("sphere"), 0.1, **kw)
+
+
+def test_a_capsule_of_zero_length_is_refused():
+    from multifric.contact import CapsulePart
+    # two end spheres at one point: two contacts, each impact logged twice
+    with pytest.raises(ParameterError, match="SpherePart"):
+        CapsulePart((0.1, 0, 0), (0.1, 0, 0), 0.05)

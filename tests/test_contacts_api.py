@@ -146,3 +146,23 @@ def test_the_contact_results_dense_output_refuses_times_outside_the_run():
     for t in (0.6, -0.1, math.nan):
         with pytest.raises(ParameterError, match=r"^t=.*must lie within the run's span \[0, 0.5\] s"):
             res.sol(t)
+
+
+def test_the_contact_runs_wall_time_is_the_whole_call_with_its_split(tmp_path):
+    # wall_s covers the event loop, the output samples (a force solve per sample) and the
+    # recording, as the paper engine's does; before 2026-12-17 it stopped before the samples
+    # (7-16 % low) and the recording (a ladder with record=: 0.13 s reported, 1.05 s waited)
+    import time
+    from multifric.contact import scenes as cs
+    sc = cs.build("ladder")
+    t0 = time.perf_counter()
+    res = mf.contact.simulate(sc, 0.2, record=tmp_path / "ladder.rrd")
+    outside = time.perf_counter() - t0
+    tm = res.timing
+    assert set(tm) == {"integration", "results", "recording", "total"}
+    assert all(v > 0 for v in tm.values())
+    assert res.wall_s == tm["total"]
+    assert tm["total"] == pytest.approx(tm["integration"] + tm["results"] + tm["recording"],
+                                        rel=1e-12)
+    assert res.wall_s <= outside                      # inside the call, all of it
+    assert res.summary()["timing"] == tm

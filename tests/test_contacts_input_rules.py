@@ -259,3 +259,23 @@ def test_max_nfev_bounds_a_run_and_keeps_what_was_finished():
     n = len(res.t)
     assert n > 0 and np.array_equal(res.t, full.t[:n]) and np.array_equal(res.y, full.y[:n])
     refused(lambda: mf.contact.simulate(sc, 1.0, max_nfev=0), "max_nfev=0")
+
+
+def test_a_slip_under_infinite_friction_is_refused_in_one_line():
+    # Coulomb(inf) (rolling without slipping) on a ball started sliding at 2 m/s: the slip's
+    # friction direction times mu = inf made a NaN matrix and numpy's "SVD did not converge"
+    # (found by an adversarial review); started rolling, the same law runs
+    import multifric as mf
+    from multifric.contact import CompositeBody, ContactScene, Coulomb, SpherePart
+
+    def scene(**kw):
+        sc = ContactScene()
+        sc.add_plane("ground", (0, 0, 0), (1, 0, 0))
+        sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="b")], name="ball"),
+               position=(0, 0, 0), resting_on="ground", law=Coulomb(float("inf")), **kw)
+        return sc
+    with pytest.raises(ParameterError, match=r"ball/b@ground.*slips at 2 m/s with mu = inf"):
+        mf.contact.simulate(scene(velocity=(0, 2, 0)), 0.2)
+    res = mf.contact.simulate(scene(omega=(0, 0, -20), rolling=True), 0.2)
+    assert res.status == "completed"
+    np.testing.assert_allclose(res.body_state(0)[2][-1], [0, -2.0, 0], atol=1e-12)

@@ -644,7 +644,7 @@ def _check_outputs(args):
     for opt in OUTPUT_FILES.get(args.cmd, ()):
         v = getattr(args, opt, None)
         if v is not None:
-            check_output_file(v, f"--{opt}")
+            check_output_file(v, f"--{opt}", suffix=".rrd" if opt == "rrd" else None)
     for opt in OUTPUT_DIRS.get(args.cmd, ()):
         v = getattr(args, opt, None)
         if v is not None:

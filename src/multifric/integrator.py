@@ -26,6 +26,7 @@ until it has really come back, so events are never duplicated.
 from __future__ import annotations
 
 import math
+import numbers
 import os
 import sys
 import time
@@ -209,7 +210,7 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
     atol = check_positive("atol", atol)
     if record is not None:   # before the run: a mistyped path must not cost the run
         from .io import check_output_file, check_record_rate
-        check_output_file(record, "record")
+        check_output_file(record, "record", suffix=".rrd")
         record_rate = check_record_rate(record_rate, t_end)
     if not scene.placements:
         raise ParameterError("scene", scene.name, "has no bodies: call scene.add(...) first")
@@ -221,11 +222,11 @@ def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
         raise ParameterError("max_step", max_step, "must be > 0")
     for pl in scene.placements:  # a law may need a step cap (e.g. output-step switching)
         max_step = min(max_step, float(getattr(pl.law, "max_step_hint", math.inf)))
-    if int(max_steps) < 1:
-        raise ParameterError("max_steps", max_steps, "must be >= 1")
+    for nm, v in (("max_steps", max_steps), ("event_substeps", event_substeps)):
+        # an integer (2.5 was taken as 2; the contact engine refused it already)
+        if not (isinstance(v, numbers.Integral) and not isinstance(v, bool) and v >= 1):
+            raise ParameterError(nm, v, "must be an integer >= 1")
     event_tol = check_positive("event_tol", event_tol)
-    if int(event_substeps) < 1:
-        raise ParameterError("event_substeps", event_substeps, "must be >= 1")
     if t_eval is not None:
         t_eval = check_finite("t_eval", t_eval).ravel()
         if t_eval.size == 0 or np.any(np.diff(t_eval) < 0) or t_eval[0] < 0 or t_eval[-1] > t_end:

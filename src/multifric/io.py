@@ -61,13 +61,14 @@ def _abs(name, value, what):
     return os.path.abspath(path)
 
 
-def check_output_file(value, name: str) -> str:
+def check_output_file(value, name: str, suffix: str = None) -> str:
     """Check, before any work, that a file can be written at ``value``; its absolute path.
 
     ``value`` is not an existing directory, and its parent exists as a writable
     directory or can be made (its nearest existing ancestor is one: the missing
     folders are created when the file is written, :func:`atomic_path`).  Nothing is
-    left behind.
+    left behind.  With ``suffix`` (e.g. ``".rrd"``) the name must end in it (a rerun
+    recording named ``x.json`` would be taken for the JSON summary).
 
     Raises
     ------
@@ -77,6 +78,9 @@ def check_output_file(value, name: str) -> str:
     path = _abs(name, value, "file")
     if os.path.isdir(path):
         raise ParameterError(name, value, "must be a file path; it is an existing directory")
+    if suffix and not path.lower().endswith(suffix):
+        raise ParameterError(name, value, f"must be a {suffix} file (a rerun recording)"
+                             if suffix == ".rrd" else f"must end in {suffix}")
     _probe_creatable(name, value, path, "written", "its folder")
     return path
 

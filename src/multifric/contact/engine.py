@@ -288,7 +288,7 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
     if record is not None:
         from ..io import check_output_file, check_record_rate
         from .recording import MAX_RATE
-        check_output_file(record, "record")
+        check_output_file(record, "record", suffix=".rrd")
         record_rate = check_record_rate(record_rate, t_end, max_rate=MAX_RATE)
     if tol is not None:
         if not isinstance(tol, Tolerances):
@@ -508,13 +508,21 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             # solver: linear between them)
             steps += len(log.t) - 1
             res._add_segment(log.t, np.array(log.y).T, model, log.dense())
-    res._finish(status, message, nfev, steps, time.perf_counter() - wall0, t)
-    if progress:
-        print(f"  done: {status} at t={res.t_final:.6g} s  nfev={nfev}  "
-              f"events={len(res.events)}  wall={res.wall_s:.3g} s", file=sys.stderr, flush=True)
+    wall1 = time.perf_counter()
+    res._finish(status, message, nfev, steps, wall1 - wall0, t)
+    wall2 = time.perf_counter()
     if record is not None:
         from .recording import record_contact
         record_contact(res, record, rate=record_rate)
+    wall3 = time.perf_counter()
+    # the whole call, as the paper engine's Result.wall_s: the event loop, the output
+    # samples (one force solve per sample, not counted in nfev) and the recording
+    res.wall_s = wall3 - wall0
+    res.timing = {"integration": wall1 - wall0, "results": wall2 - wall1,
+                  "recording": wall3 - wall2, "total": wall3 - wall0}
+    if progress:
+        print(f"  done: {status} at t={res.t_final:.6g} s  nfev={nfev}  "
+              f"events={len(res.events)}  wall={res.wall_s:.3g} s", file=sys.stderr, flush=True)
     return res
 
 
@@ -969,6 +977,20 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
     cand = [k for k in model.body_pairs[b]
             if (model.phase[k] != OPEN or cks[k].gap <= tol.gap)
             and float(cks[k].n @ cks[k].vc) <= tol.v]
+    # ---- a slip where friction is unbounded (mu_k = inf: rolling without slipping) has no
+    # finite force; at an impact it sticks through, but a contact closed while slipping
+    # with no approach speed would need an impulse with no normal part (outside every cone
+    # but the infinite one, inf * 0): refused with the contact's name, not a NaN solve
+    for k in cand:
+        lw = scene.pairs[k].law
+        sp = float(np.linalg.norm(cks[k].w))
+        if lw.kind == "coulomb" and math.isinf(lw.mu_k) and sp > tol.v:
+            msg = (f"contact {scene.pairs[k].name!r} slips at {sp:.3g} m/s with mu = inf: "
+                   f"unbounded friction has no force on a slip (start it without slip, "
+                   f"e.g. add(..., rolling=True), or give a finite mu)")
+            if initial:
+                raise ParameterError("law", f"Coulomb(mu_s={lw.mu_s}, mu_k={lw.mu_k})", msg)
+            raise SimulationError("infinite friction", msg)
     # ---- mode search at the acceleration level
     phases = {}
     for k in cand:

@@ -387,6 +387,11 @@ class CapsulePart:
         L = float(np.linalg.norm(self.b - self.a))
         if L > _SIZE_MAX:
             raise ParameterError(f"part {name!r} length", L, f"must be <= {_SIZE_MAX:g} m")
+        if L == 0.0:
+            # its two end spheres would be two contacts at one point (each impact logged
+            # twice, the pair's forces split between them): a ball is a SpherePart
+            raise ParameterError(f"part {name!r} length |b - a|", L,
+                                 "must be > 0 m (a = b is a ball: use SpherePart)")
         self.mass = None if mass is None else _mass(name, mass)
 
     def __repr__(self):

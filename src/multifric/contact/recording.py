@@ -388,7 +388,7 @@ def record_contact_results(results, path, rate: float = 240.0, *, blueprint: boo
     if rate > MAX_RATE:
         raise ParameterError("rate", rate, f"must be <= {MAX_RATE:g} samples per second")
     from ..io import check_output_file
-    check_output_file(path, "path")
+    check_output_file(path, "path", suffix=".rrd")
     single = list(results) == [""]
     names = list(results)
     roots = [""] if single else [entity_root(n) for n in names]

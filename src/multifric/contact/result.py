@@ -70,13 +70,18 @@ class ContactResult:
                                          impact, rest, stick, slip, hand-over, and the
                                          rolling / spin elements' roll-*, spin-* (issue 11)
     nfev, steps, n_events : int          RHS evaluations, accepted steps, events
-    wall_s : float                       s, the whole run
+    wall_s : float                       s, the whole ``simulate`` call: the event loop, the
+                                         output samples (a force solve each, not in
+                                         ``nfev``) and the recording
+    timing : dict                        s: ``integration`` (the event loop, from the
+                                         checks on), ``results``, ``recording``, ``total``
     status, message : str                how it ended ("completed", ...) and why
     t_final : float                      s, the last time reached
     """
 
     def __init__(self, scene):
         self.scene = scene
+        self.timing = {}
         self.contacts = [p.name for p in scene.pairs]
         self.events: list[ContactEvent] = []
         self._segs = []
@@ -232,6 +237,7 @@ class ContactResult:
         return {"scene": self.scene.name, "status": self.status, "message": self.message,
                 "t_final": self.t_final, "nfev": self.nfev, "steps": self.steps,
                 "n_events": self.n_events, "wall_s": self.wall_s,
+                "timing": dict(self.timing),
                 "energy_drift": self.energy_drift,
                 "E_diss": float(self.E_diss[-1]) if self.E_diss.size else 0.0,
                 "events": [e.to_dict() for e in self.events]}

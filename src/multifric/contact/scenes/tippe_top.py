@@ -96,7 +96,9 @@ def outputs(res) -> dict:
     st = [e for e in res.events if e.kind == "stick"]
     out["t_stick"] = st[0].t if st else None
     i = np.nonzero(th > math.pi / 2)[0]
-    if i.size:
+    if i.size and i[0] == 0:
+        out["t_theta_90"] = 0.0         # released past 90 deg (theta0 > pi/2): no crossing
+    elif i.size:
         from scipy.optimize import brentq
         from ...rotation import quat_to_C
         f = lambda t: quat_to_C(res.sol(t)[3:7])[0, 0]  # noqa: E731  cos(theta)
