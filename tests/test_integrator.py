@@ -138,3 +138,29 @@ def test_state_names_label_sol():
     assert y0[names.index("b.u5 (m/s)")] == pytest.approx(2.0)
     assert y0[names.index("a.u5 (m/s)")] == pytest.approx(0.5)
     assert names[-2:] == ["E_diss[a contact] (J)", "E_diss[b contact] (J)"]
+
+
+# ---- method="auto" for tiny eps_v (an adversarial review: runs that never finished) ----
+@pytest.mark.parametrize("law, eps_v, method", [
+    ("continuous", 1e-3, "DOP853c"), ("continuous", 1e-5, "Radau5c"),
+    ("continuous", 1e-7, "Radau5c"), ("continuous", 1e-8, "BDF"), ("continuous", 1e-9, "BDF"),
+    ("two-phase", 1e-7, "DOP853c"), ("two-phase", 1e-11, "DOP853c"),
+    ("two-phase", 1e-12, "Radau5c")])
+def test_auto_picks_a_method_that_finishes(law, eps_v, method):
+    from multifric.integrator import choose_method
+    assert choose_method(mf.scenes.build("sphere", law=law, eps_v=eps_v), "auto") == method
+
+
+@pytest.mark.parametrize("law, eps_v", [("two-phase", 1e-12), ("continuous", 1e-9)])
+def test_tiny_eps_v_sphere_runs_finish_under_auto(law, eps_v):
+    # DOP853c (two-phase 1e-12: 43 million RHS) and Radau5c (continuous 1e-9: 7.9 million)
+    # ended "max steps" at the slip-to-roll instant t* = 2 v0 / (7 mu g); now 3,222 and
+    # 2,739 RHS.  The two-phase law's slip duration is the closed form's to 1e-8 %
+    res = mf.simulate(mf.scenes.build("sphere", law=law, eps_v=eps_v), 1.0, rtol=1e-10,
+                      atol=1e-10)
+    assert res.status == "completed" and res.nfev < 20_000
+    out = res.outputs
+    if law == "two-phase":
+        assert abs(out["slip_duration_error_pct"]) < 1e-8
+    # rolling after t*: the contact path has no drift beyond the integration's (m)
+    assert out["path_max_deviation_m"] < 1e-8

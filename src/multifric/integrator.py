@@ -115,19 +115,40 @@ class _ContactLost:
         return view.tau[0]
 
 
+#: eps_v (m/s) at and below which the continuous law goes to scipy's BDF under "auto":
+#: the compiled Radau IIA's Newton iteration does not get past the law's kink at v = 0
+#: (width eps_v) there - the sphere at eps_v = 1e-8 and 1e-9 ended "max steps" at t* after
+#: 7.9 million RHS, the rattleback at 1e-9 at t = 1.3e-4 s - while BDF completes (the
+#: sphere in 1,775 / 2,739 RHS, the rattleback in 1.67 million); at 1e-7 Radau5c completes
+#: (37,483 RHS, 0.66 s; BDF 1,604 RHS but 1.45 s of Python steps) and keeps it
+AUTO_BDF_EPS_V = 1e-8
+#: eps_v (m/s) below which the two-phase law goes to Radau5c under "auto": below the
+#: default atol (1e-10) the slip's last ~eps_v of speed is not resolved and the compiled
+#: DOP853 stalled at the sphere's slip-to-roll instant at eps_v = 1e-12 (43 million RHS,
+#: "max steps"); Radau5c: 3,222 RHS, t* to 4.6e-10 %.  (The rattleback was fine either
+#: way: 50,231 RHS DOP853c, 446,227 Radau5c.)  The paper's tables use eps_v >= 1e-7
+AUTO_RADAU_TWO_PHASE_EPS_V = 1e-11
+
+
 def choose_method(scene, method: str) -> str:
     """Resolve ``method="auto"``: the compiled Radau IIA (``"Radau5c"``,
-    :mod:`multifric.stiff`) when a contact uses the continuous law
-    everywhere with a small eps_v (stiff), the compiled DOP853 (``"DOP853c"``,
-    :mod:`multifric.fastsolve`) otherwise."""
+    :mod:`multifric.stiff`) when a contact uses the continuous law with a small eps_v
+    (stiff), scipy's ``"BDF"`` when that eps_v is at most :data:`AUTO_BDF_EPS_V`,
+    Radau5c for the two-phase law below :data:`AUTO_RADAU_TWO_PHASE_EPS_V`, and the
+    compiled DOP853 (``"DOP853c"``, :mod:`multifric.fastsolve`) otherwise."""
     if method != "auto":
         return method
+    out = "DOP853c"
     for pl in scene.placements:
+        if pl.law.name == "continuous" and pl.law.eps_v <= AUTO_BDF_EPS_V:
+            return "BDF"
         if pl.law.name == "continuous" and pl.law.eps_v < 1e-3:
             # measured (eps_v = 1e-5 rattleback, equal q1 error ~1e-4 deg): 0.39 s
             # Radau5c at 1e-6 vs 2.1 s LSODAc at 1e-8 (scipy Radau: 15 s)
-            return "Radau5c"
-    return "DOP853c"
+            out = "Radau5c"
+        elif pl.law.name == "two-phase" and pl.law.eps_v < AUTO_RADAU_TWO_PHASE_EPS_V:
+            out = "Radau5c"
+    return out
 
 
 def simulate(scene, t_end, *, rtol=1e-9, atol=1e-9, method="auto", t_eval=None,
