@@ -393,3 +393,25 @@ def test_rattleback_ellipsoid_part_agrees_with_paper_engine():
     # the normal force of both
     assert res.tau[-1, 0, 0] == pytest.approx(ref.tau[-1, 0, 0], rel=1e-7)
     assert res.energy_drift <= 1e-8
+
+
+@pytest.mark.parametrize("eps_v", [1e-4, 1e-6, 1e-9])
+def test_a_regularised_slip_with_a_small_eps_v_finishes(eps_v):
+    # a ball sliding at 2 m/s under -mu tau1 v/(|v| + eps_v): near v = 0 the friction's rate
+    # is ~mu g / eps_v and DOP853 sat at its stability limit (1e-4: 74,516 RHS; 1e-6 and
+    # below: max_nfev 200,000 near t*, an adversarial review).  Such segments go to LSODA
+    # (engine.REG_STIFF_EPS_V): measured 839 / 801 / 2,478 RHS, 5/7 v0 to 3e-15
+    from multifric.contact import CompositeBody, ContactScene, Regularised, SpherePart
+    sc = ContactScene()
+    sc.add_plane("ground", (0, 0, 0), (1, 0, 0))
+    sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="b")], name="ball"),
+           position=(0, 0, 0), resting_on="ground", velocity=(0, 2, 0),
+           law=Regularised(0.3, eps_v=eps_v))
+    res = mf.contact.simulate(sc, 0.5, max_nfev=20_000)
+    assert res.status == "completed"
+    assert res.nfev <= 5_000
+    v = res.body_state(0)[2][-1]
+    # rolling at 5/7 v0 after t* = 2 v0 / (7 mu g) = 0.194 s; the regularised law creeps at
+    # ~eps_v there, so 5/7 v0 to 1e-9 + eps_v
+    assert abs(v[1] - 2.0 * 5 / 7) <= 1e-9 + eps_v
+    assert res.energy_drift <= 1e-9

@@ -5,7 +5,8 @@ The case: Leine & Glocker's tippe top with Contensou friction (``tippe-top --set
 r_c=5e-4``) lies on its side after inverting, ball and peg on the ground, both slipping.
 Each inelastic impact of the ball lifted the peg faster than the ball arrived, the peg's
 impact lifted the ball, and the approach speeds fell by only ~0.84 per cycle: without the
-guard the run ends ``too many events`` at 3.338 s (10,000 events, 135,090 RHS, ~3 min; the
+guard the run ends ``too many events`` at 3.332 s (10,000 events, 95,382 RHS, ~2-3 min,
+with the Contensou impulses of IMPACT_CONTENSOU; 3.338 s and 135,090 RHS without them; the
 slow test below runs it).
 """
 
@@ -43,7 +44,8 @@ def test_rocking_ends_at_rest_on_two_contacts(tippe):
     # the impulse may pull, by at most the peg's effective mass (the body's mass 6 g, with
     # the ball's row held: up to a few times that) times its speed
     assert abs(ev.info["impulse"]) <= 3 * 6e-3 * ev.info["v_sep"]
-    assert abs(ev.t - 3.3214057) < 1e-6          # the ball's 6th impact after inverting
+    # the ball's 6th impact after inverting (its 5th is 4.3 ms before)
+    assert abs(ev.t - 3.3212614) < 1e-4
     # after it: no more impacts, both contacts closed to the end, pressing, in their cones
     assert not [e for e in r.events if e.t > ev.t and e.kind in ("impact", "touch-down")]
     after = r.t > ev.t + 1e-9
@@ -81,11 +83,11 @@ def test_guard_takes_kinetic_energy_never_gives_it(tippe):
 @pytest.mark.slow
 def test_guard_against_the_resolved_rocking_sequence():
     """The guard's state against the rocking sequence resolved event by event (guard off)
-    just before that run's event budget ends (3.33805 s, ~5e-8 m/s approach speeds: its
-    Zeno limit to that speed): the sequence's remaining ~16 ms of micro-impacts are replaced
-    by one collapse at 3.3214 s."""
+    just before that run's event budget ends (10,000 events at 3.33203 s, ~5e-8 m/s
+    approach speeds: its Zeno limit to that speed): the sequence's remaining ~11 ms of
+    micro-impacts are replaced by one collapse at 3.3213 s."""
     sc = build("tippe-top", r_c=5e-4)
-    t1 = 3.33805
+    t1 = 3.332
     on = E.simulate(sc, t1, rtol=1e-8, atol=1e-8)
     try:
         E.REST_COLLAPSE_BODY = False
@@ -94,7 +96,7 @@ def test_guard_against_the_resolved_rocking_sequence():
         E.REST_COLLAPSE_BODY = True
     assert on.status == "completed" and off.status == "completed"
     assert len(off.events) > 9000 and len(on.events) < 60
-    assert off.nfev > 5 * on.nfev
+    assert off.nfev > 3 * on.nfev                 # measured 70,527 vs 19,057 RHS
     ya, yb = on.y[-1], off.y[-1]
     # positions (m) and quaternion, velocities (m/s, rad/s)
     dpos = np.abs(ya[0:3] - yb[0:3]).max()
@@ -104,7 +106,8 @@ def test_guard_against_the_resolved_rocking_sequence():
     print(f"guard vs resolved sequence at {t1} s: pos {dpos:.3g} m, q {dq:.3g}, v {dv:.3g} m/s, "
           f"w {dw:.3g} rad/s; RHS {on.nfev} vs {off.nfev}, events {len(on.events)} vs "
           f"{len(off.events)}")
-    # measured 1.8e-6 m, 2.2e-4, 2.7e-4 m/s, 0.019 rad/s (of 76), E_diss 1.2e-6 J (of 9e-3):
-    # the guard is off the sequence's limit by O(V_REST) = 1e-3 m/s in the speeds it zeroes
+    # measured 2.1e-6 m, 1.6e-4, 9.7e-5 m/s, 0.031 rad/s (of 76) (without the Contensou
+    # impulses, at 3.33805 s: 1.8e-6 m, 2.2e-4, 2.7e-4 m/s, 0.019 rad/s, E_diss 1.2e-6 J of
+    # 9e-3): the guard is off the sequence's limit by O(V_REST) = 1e-3 m/s in what it zeroes
     assert dpos < 1e-5 and dq < 1e-3 and dv < 1e-3 and dw < 0.1
     assert abs(on.E_diss[-1] - off.E_diss[-1]) < 1e-5

@@ -68,7 +68,7 @@ from .impacts import law_of_scene, make as make_impact
 from .bodycontact import _impact_loss, bb_event_gap, bb_impact, bb_kin, gate_out
 from . import island as _isl    # issue 10: persistent body-body contact (islands)
 from .result import ContactEvent, ContactResult
-from .system import (cross, OPEN, PHASE_NAMES, SLIP, STICK, BodyKin, ContactKin, Tolerances,
+from .system import (cross, OPEN, PHASE_NAMES, REG, SLIP, STICK, BodyKin, ContactKin, Tolerances,
                      _margins, find_mode, initial_phase, slip_axis, solve_body, stick_dir, switch_kinds,
                      torque_elements)
 from .world import BODY_STATES, ContactScene
@@ -323,9 +323,11 @@ def simulate(scene: ContactScene, t_end: float, rtol: float = 1e-10, atol: float
             events, meta = _make_events(model, y)
             meth = method
             via_crawl = False
+            if method == "DOP853" and _regularised_stiff(model):
+                meth = STIFF_METHOD     # a regularised slip with eps_v < REG_STIFF_EPS_V
             # (nothing slipping, nothing is stiff: stiff_slips flags slipping contacts only,
             # plane contacts and body pairs alike, whose phases are all in model.phase)
-            if method == "DOP853" and bool(np.any(model.phase == SLIP)):
+            if meth == "DOP853" and bool(np.any(model.phase == SLIP)):
                 # issue 10: a slowly slipping island contact makes the slip direction stiff
                 # (island.stiff_slips): DOP853 for at most STIFF_STEPS steps (runs within
                 # them are unchanged), then STIFF_METHOD until each such slip reaches 2 v_sw
@@ -578,6 +580,27 @@ STIFF_CRAWL_CALLS = 3_000
 #: a STIFF_METHOD segment past this many RHS calls is redone with STIFF_FALLBACK (LSODA's
 #: segments took <= ~3,000 on every measured case; one crawled at ~3.5e-10 s per call)
 STIFF_FALLBACK_CALLS = 6_000
+
+#: a closed contact under the regularised law (friction -mu tau1 v/(|v| + eps_v)) with
+#: eps_v below this (m/s) makes its segment STIFF_METHOD's when the method is DOP853: near
+#: v = 0 the friction's rate is ~mu g/eps_v, and DOP853 sat at its stability limit there.
+#: A ball sliding at 2 m/s (Regularised(0.3, eps_v)): eps_v = 1e-4 took 74,516 RHS and
+#: 37 s under DOP853, 839 RHS under LSODA; 1e-6 and below ended at max_nfev 200,000 near t*
+#: (an adversarial review), now 801 (1e-6) and 2,478 (1e-9) RHS, 5/7 v0 to 2e-15.  At
+#: 1e-3 LSODA also wins (807 against 7,988 RHS) but the threshold keeps today's runs of
+#: eps_v >= 1e-3 (the tests' and the README's) as they are
+REG_STIFF_EPS_V = 1e-3
+
+
+def _regularised_stiff(model) -> bool:
+    """Whether a closed contact slips under the regularised law with eps_v < REG_STIFF_EPS_V."""
+    scene = model.scene
+    nc = len(scene.pairs)
+    for k in np.nonzero(model.phase == REG)[0]:
+        law = (scene.pairs[k].law if k < nc else scene.body_pairs[k - nc].law)
+        if float(getattr(law, "eps_v", math.inf)) < REG_STIFF_EPS_V:
+            return True
+    return False
 STIFF_FALLBACK = "BDF"
 
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import system as _system
 from .system import OPEN, SLIP, STICK, find_mode
 
 __all__ = ["ImpactLaw", "InelasticCoulomb"]
@@ -73,8 +74,11 @@ class InelasticCoulomb(ImpactLaw):
             if law.kind == "coulomb" and law.mu_s > 0:
                 phases[k] = (STICK, None)
             else:
-                sp = float(np.linalg.norm(ck.vt))
-                e = ck.vt / sp if (sp > tol.v and law.mu_k > 0) else None
+                # a Contensou contact slides through along its generalised slip w (v_t and
+                # r_c omega_n, system.IMPACT_CONTENSOU); w is v_t for any other law
+                w = ck.w if _system.IMPACT_CONTENSOU else ck.vt
+                sp = float(np.linalg.norm(w))
+                e = w / sp if (sp > tol.v and law.mu_k > 0) else None
                 phases[k] = (SLIP, e)
         phases, sol = find_mode(scene, b, bk, cks, cand, phases, tol, level="vel")
         imp = {k: sol.tau[k] for k, ph, e in sol.closed}

@@ -226,6 +226,14 @@ class BodySolution:
         return self.N is not None
 
 
+#: an impact of a Contensou contact (``RollingSpin(..., r_c > 0)``) carries the spin impulse:
+#: sticking through it ends with v_t+ = 0 and omega_n+ = 0, (P_t, P_s / r_c) in the ball
+#: mu_s P_n; sliding through it, (P_t, P_s / r_c) = -mu_k P_n w+/|w+| with w+ = (v_t+,
+#: r_c omega_n+) (Leine & Glocker's law at the velocity level).  False: plain Coulomb at
+#: impacts (the spin untouched), as before 2026-12-17
+IMPACT_CONTENSOU = True
+
+
 def _fdir(pair, ck, phase, e, rc=0.0):
     if rc and e is not None and phase == SLIP:
         # Contensou (issue 11): e = e_t + e_s n over (v_t, r_c omega_n); force tau1 (n - mu e_t)
@@ -283,9 +291,12 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
         pair = scene.pairs[k]
         J = jac(ck.r)
         base = ck.bias if level == "acc" else J @ bk.u
-        mu_r, mu_d, rc = torque_elements(pair.law) if acc else (0.0, 0.0, 0.0)
+        if acc:
+            mu_r, mu_d, rc = torque_elements(pair.law)
+        else:   # an impact: Contensou's spin impulse (IMPACT_CONTENSOU), no rolling/spin ones
+            mu_r, mu_d, rc = 0.0, 0.0, (torque_elements(pair.law)[2] if IMPACT_CONTENSOU else 0.0)
         tc = None
-        if acc and (mu_r or mu_d or rc):
+        if mu_r or mu_d or rc:
             tc = np.zeros(3)
             rph, rdir, sph, ssign = tq.get(k, (0, None, 0, 0.0)) if tq else (0, None, 0, 0.0)
             if rph == SLIP:
@@ -312,7 +323,7 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
             offsets.append(off)
             off += 3
         else:
-            f = _fdir(pair, ck, phase, e, rc if acc else 0.0)
+            f = _fdir(pair, ck, phase, e, rc)
             xk = J.T @ f
             if tc is not None:
                 xk[3:] += tc
@@ -325,7 +336,9 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
         col = np.concatenate([np.zeros(3), ax])
         cols.append(col[:, None])
         rows.append(col[None, :])
-        rhs.append(np.zeros(1))
+        # acc: the rate held at 0; vel (a Contensou contact sticking through an impact): the
+        # post-impact spin r_c n . omega+ = 0
+        rhs.append(np.zeros(1) if acc else np.array([-float(col @ bk.u)]))
     X = np.hstack(cols)
     Y = np.vstack(rows)
     R = np.concatenate(rhs)
@@ -367,7 +380,7 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
         tau[k] = t
         F[k] = ck.B @ t
     sol = BodySolution(udot, closed, lam, offsets, A, N, scale, tau, F)
-    if acc and (tslip or extra):
+    if tslip or extra:
         sol.T, sol.roll, sol.spin, sol.sigma = {}, {}, {}, {}
         for (k, phase, e), o in zip(closed, offsets):
             if k in tslip:
@@ -474,9 +487,34 @@ def _refine_directions(scene, b, bk, cks, phases, tol, level, atol, tq=None):
     if not ks:
         return None
     T = {k: (scene.pairs[k].plane.t1, scene.pairs[k].plane.t2) for k in ks}
+    # an impact's Contensou contacts (IMPACT_CONTENSOU): e on the unit sphere of the
+    # generalised slip w = (v_t, r_c omega_n) (e = e_t + e_s n), two unknowns (a, b) in the
+    # chart e = (e0 + a u1 + b u2) / |...| around the start e0 (u1, u2 orthonormal, across
+    # e0): no pole, where angles would be singular (a fast spin: e0 near n)
+    rcs = {k: (torque_elements(scene.pairs[k].law)[2] if level == "vel" and IMPACT_CONTENSOU
+               else 0.0) for k in ks}
+    slots, pos, chart = {}, 0, {}
+    for k in ks:
+        slots[k] = pos
+        pos += 2 if rcs[k] else 1
+        if rcs[k]:
+            e0 = phases[k][1] / float(np.linalg.norm(phases[k][1]))
+            a = T[k][0] if abs(float(T[k][0] @ e0)) < 0.9 else T[k][1]
+            u1 = a - e0 * float(a @ e0)
+            u1 = u1 / float(np.linalg.norm(u1))
+            chart[k] = (e0, u1, cross(e0, u1))
 
     def dirs(th):
-        return {k: T[k][0] * math.cos(t) + T[k][1] * math.sin(t) for k, t in zip(ks, th)}
+        out = {}
+        for k in ks:
+            if rcs[k]:
+                e0, u1, u2 = chart[k]
+                e = e0 + th[slots[k]] * u1 + th[slots[k] + 1] * u2
+                out[k] = e / float(np.linalg.norm(e))
+            else:
+                t = th[slots[k]]
+                out[k] = T[k][0] * math.cos(t) + T[k][1] * math.sin(t)
+        return out
 
     def motion(th):
         ph = dict(phases)
@@ -487,7 +525,10 @@ def _refine_directions(scene, b, bk, cks, phases, tol, level, atol, tq=None):
         out = {}
         for k in ks:
             a = contact_acc(sol, cks[k], level)
-            out[k] = a - cks[k].n * (cks[k].n @ a)
+            n = cks[k].n
+            out[k] = a - n * (n @ a)
+            if rcs[k]:      # + r_c omega_n+ n: the post-impact generalised slip w+
+                out[k] = out[k] + (rcs[k] * float(n @ sol.udot[3:])) * n
         return out
 
     def resid(th):
@@ -496,11 +537,22 @@ def _refine_directions(scene, b, bk, cks, phases, tol, level, atol, tq=None):
         r = []
         for k in ks:
             at = m[k]
-            # sine of the angle from e_k to a_t (scaled by |a_t|: smooth at a_t -> 0)
-            r.append(float(cross(d[k], at) @ cks[k].n))
+            n = cks[k].n
+            if rcs[k]:
+                # w+ along e: its part across e, on the chart's two directions
+                _, u1, u2 = chart[k]
+                across = at - d[k] * float(d[k] @ at)
+                r += [float(u1 @ across), float(u2 @ across)]
+            else:
+                # sine of the angle from e_k to a_t (scaled by |a_t|: smooth at a_t -> 0)
+                r.append(float(cross(d[k], at) @ n))
         return np.array(r)
 
-    th0 = np.array([math.atan2(phases[k][1] @ T[k][1], phases[k][1] @ T[k][0]) for k in ks])
+    th0 = np.zeros(pos)
+    for k in ks:
+        if not rcs[k]:
+            e = phases[k][1]
+            th0[slots[k]] = math.atan2(e @ T[k][1], e @ T[k][0])
     m0 = motion(th0)
     d0 = dirs(th0)
     lim = atol if level == "acc" else tol.v
@@ -518,7 +570,7 @@ def _refine_directions(scene, b, bk, cks, phases, tol, level, atol, tq=None):
         if float(np.linalg.norm(m[k])) > lim and float(d[k] @ m[k]) < 0.0:
             if level == "vel":
                 return "stick", k
-            th[ks.index(k)] += math.pi     # the root on the wrong branch: turn round
+            th[slots[k]] += math.pi     # the root on the wrong branch: turn round (acc only)
     if not sol.success and np.max(np.abs(resid(th))) > 1e-9 * (1.0 + lim):
         raise SimulationError("no consistent mode",
                               f"body {scene.bodies[b].name!r}: slip directions at slip onset "
@@ -602,6 +654,10 @@ def mode_violations(scene, b, bk, cks, cand, phases, sol, tol, level="acc") -> l
             out.append((k, "sticks but slips"))
         if ph == SLIP and e is not None and (level == "vel" or float(np.linalg.norm(cks[k].vt))
                                              <= tol.v):
+            if level == "vel" and IMPACT_CONTENSOU and torque_elements(scene.pairs[k].law)[2]:
+                n = cks[k].n   # the generalised post-impact slip w+ = v_t+ + r_c omega_n+ n
+                at = at + (torque_elements(scene.pairs[k].law)[2]
+                           * float(n @ sol.udot[3:])) * n
             if float(np.linalg.norm(at)) > atol and float(at @ e) < 0.0:
                 out.append((k, "slides against its friction"))
     for k in cand:
@@ -670,10 +726,8 @@ def exhaustive_mode(scene, b, bk, cks, cand, phases, tol, level="acc", prefer_op
                 closed = [(k, p_, e) for k, (p_, e) in sorted(ph_st.items()) if p_ != OPEN]
                 s0 = solve_body(scene, b, bk, cks, closed, level, want_margin=False, tq=tq)
                 for k in onset:
-                    t_ = s0.tau[k]
-                    Ft = scene.pairs[k].plane.t1 * t_[1] + scene.pairs[k].plane.t2 * t_[2]
-                    nf = float(np.linalg.norm(Ft))
-                    ph[k] = (SLIP, -Ft / nf if nf > 0 else scene.pairs[k].plane.t1.copy())
+                    e_ = stick_dir(scene, s0, k)   # with a Contensou law: (F_t, sigma)
+                    ph[k] = (SLIP, e_ if e_ is not None else scene.pairs[k].plane.t1.copy())
                 atol = (tol.acc * max(float(np.linalg.norm(scene.gravity)), 1.0)
                         if level == "acc" else tol.v)
                 r = _refine_directions(scene, b, bk, cks, ph, tol, level, atol, tq)
