@@ -415,3 +415,28 @@ def test_a_regularised_slip_with_a_small_eps_v_finishes(eps_v):
     # ~eps_v there, so 5/7 v0 to 1e-9 + eps_v
     assert abs(v[1] - 2.0 * 5 / 7) <= 1e-9 + eps_v
     assert res.energy_drift <= 1e-9
+
+
+@pytest.mark.parametrize("rel, outside", [(1e-7, True), (-1e-7, False)])
+def test_the_consistency_check_flags_a_stick_force_just_outside_its_cone(rel, outside):
+    # mode_violations, the independent check of every mode found: a 3-foot stool with tan
+    # alpha = mu_s (1 + rel) asked to stick needs |F_t| = mu_s tau1 (1 + rel) at its feet,
+    # 1e-7 of the force scale outside (inside) the cone; the check's tolerance is 1e-9 of
+    # it (Tolerances.force).  A mutation audit loosened it 1000x unnoticed: the active-set
+    # search decides by its own margin, so no run could see it
+    from multifric.contact.system import mode_violations
+    mu_s = 0.5
+    alpha = math.degrees(math.atan(mu_s * (1 + rel)))
+    sc = cs.build("stool", alpha=alpha, nfeet=3, mu_s=mu_s)
+    m = _Model(sc, Tolerances())
+    y = sc.initial_state()
+    bk, cks = m.kin(0, y, all_pairs=True)
+    feet = [k for k in m.body_pairs[0] if "foot" in sc.pairs[k].name]
+    phases = {k: (STICK, None) for k in feet}
+    sol = solve_body(sc, 0, bk, cks, [(k, STICK, None) for k in feet], "acc",
+                     want_margin=True)
+    viol = mode_violations(sc, 0, bk, cks, feet, phases, sol, Tolerances(), "acc")
+    flagged = [k for k, why in viol if why == "outside its cone"]
+    assert bool(flagged) == outside
+    if outside:
+        assert sorted(flagged) == sorted(feet)         # each foot at the same ratio

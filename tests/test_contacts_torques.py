@@ -35,8 +35,9 @@ def _sphere(law, v=(0.0, 0.0, 0.0), w=(0.0, 0.0, 0.0), plane=None):
     return sc
 
 
-@pytest.mark.parametrize("law", [RollingSpin(0.5, mu_d=2e-3), RollingSpin(0.5, r_c=4e-3)],
-                         ids=["mu_d", "contensou"])
+@pytest.mark.parametrize("law", [RollingSpin(0.5, mu_d=2e-3), RollingSpin(0.5, r_c=4e-3),
+                                 RollingSpin(0.7, 0.5, r_c=4e-3)],
+                         ids=["mu_d", "contensou", "contensou-mu_s>mu_k"])
 def test_spinning_sphere_decelerates_and_sticks_at_closed_form_time(law):
     w0 = 10.0
     mu_d = law.mu_d or law.mu_k * law.r_c          # the spin couple bound / tau1, m
@@ -120,3 +121,23 @@ def test_rolling_spin_bad_input_is_one_line(kw, name):
     with pytest.raises(ParameterError) as ei:
         RollingSpin(0.5, **kw)
     assert name in str(ei.value) and "\n" not in str(ei.value)
+
+
+@pytest.mark.parametrize("v0", [1e-6, 1e-4])
+def test_a_slow_slip_starts_slipping_and_stops_at_the_closed_form_time(v0):
+    # a ball started sliding at v0 (no spin) on the floor: slip, then roll at 5/7 v0 from
+    # t = 2 v0 / (7 mu g).  A slip of 1e-6 m/s is far above the stick test's Tolerances.v
+    # (1e-8 m/s) and must start as a slip (a mutation audit: a 1e3 x looser stick test at
+    # the start went unnoticed; it would start this ball sticking, rolling at v0)
+    from multifric.contact import Coulomb
+    mu = 0.3
+    res = mf.contact.simulate(_sphere(Coulomb(mu, mu), v=(0.0, v0, 0.0)), 1e-3)
+    assert res.status == "completed"
+    kinds = [(e.kind, e.t) for e in res.events]
+    assert kinds[0] == ("slip", 0.0)
+    t_cf = 2 * v0 / (7 * mu * G)
+    st = [t for k, t in kinds if k == "stick"]
+    # measured 2e-11 (v0 = 1e-6, the slip held along its direction below v_dir) and 5e-16
+    assert len(st) == 1 and st[0] == pytest.approx(t_cf, rel=1e-9)
+    v = res.body_state(0)[2][-1]
+    assert v[1] == pytest.approx(5 / 7 * v0, rel=1e-12)

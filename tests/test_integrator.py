@@ -164,3 +164,29 @@ def test_tiny_eps_v_sphere_runs_finish_under_auto(law, eps_v):
         assert abs(out["slip_duration_error_pct"]) < 1e-8
     # rolling after t*: the contact path has no drift beyond the integration's (m)
     assert out["path_max_deviation_m"] < 1e-8
+
+
+@pytest.mark.parametrize("scene", ["sphere", "rattleback"])
+@pytest.mark.parametrize("method", ["RK45", "DOP853", "LSODA"])
+def test_nfev_equals_an_independent_count_of_the_kernel_calls(monkeypatch, scene, method):
+    # Result.nfev against the calls of the compiled right-hand side counted from outside (a
+    # mutation audit: nfev - 1 went unnoticed, every other test bounds it or reads it back)
+    import multifric.system as S
+    calls = [0]
+    orig = S._K.rhs
+
+    def counted(*a):
+        calls[0] += 1
+        return orig(*a)
+    monkeypatch.setattr(S._K, "rhs", counted)
+    res = mf.simulate(mf.scenes.build(scene), 0.5, method=method)
+    assert res.status == "completed" and res.nfev > 100
+    assert res.nfev == calls[0]
+
+
+def test_the_compiled_dop853_counts_as_scipys():
+    # DOP853c is scipy's DOP853 step for step (README, Performance): on the sphere, whose
+    # events are located on the dense output alike, the same steps and the same nfev
+    a = mf.simulate(mf.scenes.build("sphere"), 1.0, method="DOP853")
+    b = mf.simulate(mf.scenes.build("sphere"), 1.0, method="DOP853c")
+    assert (a.steps, a.nfev) == (b.steps, b.nfev)
