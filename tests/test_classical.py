@@ -229,3 +229,19 @@ def test_slip_to_stick_goes_on_to_transition_when_sticking_is_impossible():
     assert law.initial_phase(outside).name == "transition"
     assert law.initial_phase(inside).name == "stick"
     assert law.initial_phase(SimpleNamespace(speed=1e-3)).name == "slip"
+
+
+@pytest.mark.parametrize("ratio, phase", [(0.35, "stick"), (0.45, "transition")])
+def test_a_contact_at_rest_sticks_while_its_force_is_inside_the_static_cone(ratio, phase):
+    # Kane & Levinson's start (Ref. 6, Fig. 3): at rest (|v| <= eps1) the contact sticks iff
+    # the sticking force lies in the mu_s cone; mu_k < |F_t| / tau1 < mu_s must stick (a
+    # mutation audit: the cone taken with mu_k went unnoticed: no scene starts at rest with
+    # a tangential load).  A view at rest whose sticking force has |F_t| = ratio tau1
+    class View:
+        speed = 0.0
+
+        @staticmethod
+        def stick_tau():
+            return [2.0, 2.0 * ratio * 0.6, 2.0 * ratio * 0.8]    # N on (n, t1, t2)
+    law = ClassicalKaneLevinson(0.4, 0.3)
+    assert law.initial_phase(View()).name == phase
