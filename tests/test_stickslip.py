@@ -280,3 +280,28 @@ def test_near_miss_is_reported():
     t, k, name, val = res.min_event_margin
     assert name == "in" and k == 0
     assert abs(t - c) < 1e-4 and abs(val - d) < 1e-9   # minimum d at c (xatol-limited t)
+
+
+@pytest.mark.parametrize("ratio, sticks", [(0.25, True), (0.35, False), (0.45, False)])
+def test_coulomb_two_phase_resticks_from_its_transition_only_inside_the_kinetic_cone(
+        ratio, sticks):
+    # CoulombTwoPhase (issue 15): a contact that has broken away (transition) sticks again
+    # at |v| < eps_v only if the sticking force lies in the mu_k cone: with mu_k < |F_t| /
+    # tau1 < mu_s it must go on slipping (no friction above mu_k tau1 once slipping: the
+    # law's Coulomb limit).  A mutation audit took that cone with mu_s unnoticed.  Both the
+    # Python event function and its compiled descriptor are checked
+    from multifric.laws import CoulombTwoPhase
+    from multifric.laws.base import TRANSITION, Phase, cone_margin
+
+    class View:
+        speed = 0.0
+
+        @staticmethod
+        def stick_tau():
+            return [2.0, 2.0 * ratio * 0.6, 2.0 * ratio * 0.8]    # N on (n, t1, t2)
+    law = CoulombTwoPhase(0.4, 0.3, eps_v=1e-5)
+    spec = {e.name: e for e in law.events(Phase(TRANSITION, (0.0, 1.0, 0.0)))}["stick"]
+    assert (spec.fn(View()) > 0) == sticks
+    kind, eps, mu = spec.numeric
+    assert (kind, eps, mu) == ("stick", 1e-5, 0.3)
+    assert min(eps - View.speed, cone_margin(mu, View.stick_tau())) == spec.fn(View())
