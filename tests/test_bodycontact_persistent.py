@@ -298,3 +298,31 @@ def test_capsule_sliding_crosswise_along_a_capsule_ridge_then_rolling():
     lost = 0.5 * m * V * V - 0.5 * m * v_roll**2 - 0.5 * Ia * (v_roll / r) ** 2
     assert res.E_diss[-1] == pytest.approx(lost, rel=1e-8)
     assert _drift(res, 0.5 * m * V * V) <= 1e-8
+
+
+@pytest.mark.parametrize("eps_v", [0.02, 0.005])
+def test_ball_sliding_along_a_capsule_ridge_under_the_regularised_law(eps_v):
+    # the ridge run above with a body pair under the regularised law -mu tau1 v/(|v| +
+    # eps_v) (a mutation audit: the island's regularised friction was never run).  The
+    # contact's slip s = v_y - R w_z obeys ds/dt = -7/2 mu g s/(s + eps_v), so the time to
+    # reach s is t(s) = ((V - s) + eps_v ln(V/s)) / (7/2 mu g); tau1 = m g
+    from multifric.contact import Regularised
+    rc, Lc, R, m, V, mu = 0.05, 0.5, 0.03, 0.2, 0.5, 0.3
+    sc = ContactScene()
+    sc.add_plane("ground", point=(-rc, 0, 0))
+    sc.add(CompositeBody([CapsulePart((0, -Lc, 0), (0, Lc, 0), rc, mass=10.0, name="c")],
+                         name="cap"), position=(0, 0, 0), law=Coulomb(math.inf))
+    sc.add(_ball(R, m, "ball"), position=(rc + R, -0.3, 0), velocity=(0, V, 0))
+    add_body_contact(sc, "cap", "ball", law=Regularised(mu, eps_v=eps_v))
+    res = mf.contact.simulate(sc, 0.1)
+    assert res.status == "completed"
+    s = res.y[:, 13 + 8] - R * res.y[:, 13 + 12]
+    use = s > 1e-3
+    assert use.sum() > 10
+    t_cf = ((V - s[use]) + eps_v * np.log(V / s[use])) / (3.5 * mu * G)
+    # measured 1.4e-11 s (the integration's tolerance on a smooth slip); forces 4e-14
+    assert np.max(np.abs(t_cf - res.t[use])) <= 1e-8
+    assert np.allclose(res.bb_tau[use, 0, 0], m * G, rtol=1e-9)
+    ft = np.hypot(res.bb_tau[use, 0, 1], res.bb_tau[use, 0, 2])
+    assert np.allclose(ft, mu * m * G * s[use] / (s[use] + eps_v), rtol=1e-8)
+    assert np.abs(res.y[:, 7:13]).max() <= 1e-12               # the capsule stays put
