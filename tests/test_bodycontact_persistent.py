@@ -118,17 +118,30 @@ def test_ball_leaves_a_stationary_ball_at_the_closed_form_angle(law, ratio):
     assert res.events_of("impact", "top/s@ground")
 
 
-def test_ball_sliding_along_a_capsule_ridge_then_rolling():
-    # a ball launched along the top of a capsule lying on the ground (held by its two
-    # sticking end contacts): kinetic friction mu_k m g brings it to rolling after
-    # t = 2 V / (7 mu g) at 5/7 V, exactly as on a plane; the capsule does not move
-    rc, Lc, R, m, V, mu = 0.05, 0.5, 0.03, 0.2, 0.5, 0.3
+#: a ball launched along the top of a capsule lying on the ground (capsule radius rc and
+#: half length Lc, ball radius R and mass m, speed V; m, m/s, kg)
+RIDGE = dict(rc=0.05, Lc=0.5, R=0.03, m=0.2, V=0.5)
+
+
+def _ridge(pair_law):
+    """The ridge scene: the capsule held by its two end contacts (Coulomb(inf)), the ball
+    on its top moving along it at V, their pair under ``pair_law``."""
+    rc, Lc, R, m, V = (RIDGE[k] for k in ("rc", "Lc", "R", "m", "V"))
     sc = ContactScene()
     sc.add_plane("ground", point=(-rc, 0, 0))
     sc.add(CompositeBody([CapsulePart((0, -Lc, 0), (0, Lc, 0), rc, mass=10.0, name="c")],
                          name="cap"), position=(0, 0, 0), law=Coulomb(math.inf))
     sc.add(_ball(R, m, "ball"), position=(rc + R, -0.3, 0), velocity=(0, V, 0))
-    add_body_contact(sc, "cap", "ball", law=Coulomb(mu))
+    add_body_contact(sc, "cap", "ball", law=pair_law)
+    return sc
+
+
+def test_ball_sliding_along_a_capsule_ridge_then_rolling():
+    # a ball launched along the top of a capsule lying on the ground (held by its two
+    # sticking end contacts): kinetic friction mu_k m g brings it to rolling after
+    # t = 2 V / (7 mu g) at 5/7 V, exactly as on a plane; the capsule does not move
+    R, m, V, mu = RIDGE["R"], RIDGE["m"], RIDGE["V"], 0.3
+    sc = _ridge(Coulomb(mu))
     res = mf.contact.simulate(sc, 0.2)
     assert res.status == "completed"
     st = res.events_of("stick", "cap/c~ball/s")
@@ -307,14 +320,8 @@ def test_ball_sliding_along_a_capsule_ridge_under_the_regularised_law(eps_v):
     # contact's slip s = v_y - R w_z obeys ds/dt = -7/2 mu g s/(s + eps_v), so the time to
     # reach s is t(s) = ((V - s) + eps_v ln(V/s)) / (7/2 mu g); tau1 = m g
     from multifric.contact import Regularised
-    rc, Lc, R, m, V, mu = 0.05, 0.5, 0.03, 0.2, 0.5, 0.3
-    sc = ContactScene()
-    sc.add_plane("ground", point=(-rc, 0, 0))
-    sc.add(CompositeBody([CapsulePart((0, -Lc, 0), (0, Lc, 0), rc, mass=10.0, name="c")],
-                         name="cap"), position=(0, 0, 0), law=Coulomb(math.inf))
-    sc.add(_ball(R, m, "ball"), position=(rc + R, -0.3, 0), velocity=(0, V, 0))
-    add_body_contact(sc, "cap", "ball", law=Regularised(mu, eps_v=eps_v))
-    res = mf.contact.simulate(sc, 0.1)
+    R, m, V, mu = RIDGE["R"], RIDGE["m"], RIDGE["V"], 0.3
+    res = mf.contact.simulate(_ridge(Regularised(mu, eps_v=eps_v)), 0.1)
     assert res.status == "completed"
     s = res.y[:, 13 + 8] - R * res.y[:, 13 + 12]
     use = s > 1e-3

@@ -580,13 +580,14 @@ STIFF_CRAWL_CALLS = 3_000
 #: a STIFF_METHOD segment past this many RHS calls is redone with STIFF_FALLBACK (LSODA's
 #: segments took <= ~3,000 on every measured case; one crawled at ~3.5e-10 s per call)
 STIFF_FALLBACK_CALLS = 6_000
+STIFF_FALLBACK = "BDF"
 
 #: a closed contact under the regularised law (friction -mu tau1 v/(|v| + eps_v)) with
 #: eps_v below this (m/s) makes its segment STIFF_METHOD's when the method is DOP853: near
 #: v = 0 the friction's rate is ~mu g/eps_v, and DOP853 sat at its stability limit there.
 #: A ball sliding at 2 m/s (Regularised(0.3, eps_v)): eps_v = 1e-4 took 74,516 RHS and
 #: 37 s under DOP853, 839 RHS under LSODA; 1e-6 and below ended at max_nfev 200,000 near t*
-#: (an adversarial review), now 801 (1e-6) and 2,478 (1e-9) RHS, 5/7 v0 to 2e-15.  At
+#: (an adversarial review), now 801 (1e-6) and 2,478 (1e-9) RHS, 5/7 v0 to 3e-15.  At
 #: 1e-3 LSODA also wins (807 against 7,988 RHS) but the threshold keeps today's runs of
 #: eps_v >= 1e-3 (the tests' and the README's) as they are
 REG_STIFF_EPS_V = 1e-3
@@ -601,7 +602,6 @@ def _regularised_stiff(model) -> bool:
         if float(getattr(law, "eps_v", math.inf)) < REG_STIFF_EPS_V:
             return True
     return False
-STIFF_FALLBACK = "BDF"
 
 
 #: the stiff segments' Jacobian (:func:`_fd_jacobian`): scipy's own rule for its implicit
@@ -993,7 +993,7 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
         if REST_COLLAPSE_BODY and -vmin < _isl.V_REST:
             rest_at = [k for k in cand if approach[k] >= -tol.v]
             if rest_at:
-                y = _rest_collapse_body(model, b, y, t, res, rest_at, cand)
+                y = _rest_collapse_body(model, b, y, t, res, rest_at)
                 bk, cks = model.kin(b, y, all_pairs=True)
     # ---- candidates: touching and not separating (a contact leaving its plane with a
     # normal speed, e.g. after an impact elsewhere on the body, is open)
@@ -1006,8 +1006,10 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
     # but the infinite one, inf * 0): refused with the contact's name, not a NaN solve
     for k in cand:
         lw = scene.pairs[k].law
+        if not (lw.kind == "coulomb" and math.isinf(lw.mu_k)):
+            continue
         sp = float(np.linalg.norm(cks[k].w))
-        if lw.kind == "coulomb" and math.isinf(lw.mu_k) and sp > tol.v:
+        if sp > tol.v:
             msg = (f"contact {scene.pairs[k].name!r} slips at {sp:.3g} m/s with mu = inf: "
                    f"unbounded friction has no force on a slip (start it without slip, "
                    f"e.g. add(..., rolling=True), or give a finite mu)")
@@ -1137,47 +1139,27 @@ def _event_at(model: _Model, law, b, y, t, res, cause, initial=False, island_ok=
 REST_COLLAPSE_BODY = True
 
 
-def _rest_collapse_body(model, b, y, t, res, rest_at, touching):
+def _rest_collapse_body(model, b, y, t, res, rest_at):
     """After an impact of body ``b`` arriving slower than ``island.V_REST`` (1e-3 m/s): the
     contacts ``rest_at`` that were at rest on their planes (closed or touching, normal speed
     within ``Tolerances.v``) and that the impulse left separating slower than ``V_REST``
-    are closed at rest.  One least-energy impulse on the body
-    (:func:`island.least_energy_impulse`, normal rows only) sets their normal speeds to 0
-    and holds those of the other ``touching`` contacts; the kinetic energy it takes
-    (``1/2 lam^T G lam >= 0``, G the rows' effective inverse mass) goes to E_diss.  Returns
-    the new state and logs a ``rest`` event per contact with its impulse (N s; it may pull,
-    by at most the contact's effective mass times its speed).
+    are closed at rest (:func:`island.close_at_rest`, the islands' guard on the body alone:
+    one least-energy normal impulse, its kinetic energy ``1/2 lam^T G lam >= 0`` to E_diss,
+    a ``rest`` event per contact; the impulse may pull, by at most the contact's effective
+    mass times its speed).
 
-    The single-body counterpart of :func:`island.rest_collapse`: a two-point rocking Zeno
-    sequence.  The tippe top lying on its side after inverting (ball and peg on the ground,
-    both slipping): each inelastic impact of the ball lifted the peg *faster* than the ball
-    arrived (1.11x, the friction impulse's lever) and the peg's impact lifted the ball
-    (0.75x); the approach speeds fell by only 0.84 per cycle, down to ~5e-8 m/s where the
-    event tolerances held them, and the run ended ``too many events`` (10,000 events,
-    135,090 RHS, 176 s) at 3.338 s.  The limit of such a sequence has both contacts at rest;
-    from there the mode search decides from the accelerations whether one opens.  Contacts
-    that arrived with speed keep their own impact law's rebound (a bouncing body's
-    ``v_rest``)."""
-    tol = model.tol
-    ik = _isl.IslandKin(model, (b,), y, keys=set(model.body_pairs[b]))
-    touch = [k for k in touching if k in ik.rows]
-    vn = {k: float(ik.rows[k].n @ ik.rows[k].vc) for k in touch}
-    sep = [k for k in rest_at if k in vn and tol.v < vn[k] < _isl.V_REST]
-    if not sep:
-        return y
-    J = np.array([ik.rows[k].n @ ik.rows[k].J for k in touch])
-    y1, lam = _isl.least_energy_impulse(model, ik, J, [-vn[k] if k in sep else 0.0
-                                                       for k in touch], y)
-    scene = model.scene
-    for i, k in enumerate(touch):
-        if k in sep:
-            pair = scene.pairs[k]
-            res.events.append(ContactEvent(t, "rest", pair.name, scene.bodies[b].name,
-                                           pair.plane.name, {
-                "v_sep": vn[k], "impulse": float(lam[i]),
-                "why": "left separating slower than V_REST by a rest-speed impact elsewhere "
-                       "on the body: closed at rest (Zeno guard)"}))
-    return y1
+    A two-point rocking Zeno sequence.  The tippe top lying on its side after inverting
+    (ball and peg on the ground, both slipping): each inelastic impact of the ball lifted
+    the peg *faster* than the ball arrived (1.11x, the friction impulse's lever) and the
+    peg's impact lifted the ball (0.75x); the approach speeds fell by only 0.84 per cycle,
+    down to ~5e-8 m/s where the event tolerances held them, and the run ended ``too many
+    events`` (10,000 events, 135,090 RHS, 176 s) at 3.338 s.  The limit of such a sequence
+    has both contacts at rest; from there the mode search decides from the accelerations
+    whether one opens.  Contacts that arrived with speed keep their own impact law's
+    rebound (a bouncing body's ``v_rest``)."""
+    return _isl.close_at_rest(model, y, t, res, (b,), eligible=rest_at,
+                              why="left separating slower than V_REST by a rest-speed impact "
+                                  "elsewhere on the body: closed at rest (Zeno guard)")
 
 
 #: a dynamic jam (an island's slip whose normal compliance falls to 0 during a segment,

@@ -1501,11 +1501,22 @@ def rest_collapse(model, y, t, res, bodies):
     closed now, and the mode search decides from the accelerations whether one opens."""
     if not REST_COLLAPSE:
         return y
+    return close_at_rest(model, y, t, res, bodies, why="left separating slower than V_REST "
+                         "by a rest-speed impact: closed at rest (body-pair Zeno guard)")
+
+
+def close_at_rest(model, y, t, res, bodies, eligible=None, why=""):
+    """The velocity-level Zeno guard shared by :func:`rest_collapse` and the single-body
+    ``engine._rest_collapse_body``: the touching contacts of ``bodies`` (closed, or open
+    within ``Tolerances.gap``) separating slower than ``V_REST`` - those in ``eligible``
+    if given - get their normal speeds set to 0 by one least-energy impulse that holds the
+    other touching contacts' normal speeds; its kinetic energy goes to E_diss.  Logs a
+    ``rest`` event per contact (``v_sep`` m/s, ``impulse`` N s, ``why``); returns the state."""
     tol = model.tol
     ik = IslandKin(model, bodies, y)
     touch = [k for k, r in ik.rows.items() if model.phase[k] != OPEN or r.gap <= tol.gap]
     vn = {k: float(ik.rows[k].n @ ik.rows[k].vc) for k in touch}
-    sep = [k for k in touch if tol.v < vn[k] < V_REST]
+    sep = [k for k in touch if tol.v < vn[k] < V_REST and (eligible is None or k in eligible)]
     if not sep:
         return y
     J = np.array([ik.rows[k].n @ ik.rows[k].J for k in touch])
@@ -1517,9 +1528,7 @@ def rest_collapse(model, y, t, res, bodies):
             continue
         name, body, surf = event_names(scene, k)
         res.events.append(ContactEvent(t, "rest", name, body, surf, {
-            "v_sep": vn[k], "impulse": float(lam[i]),
-            "why": "left separating slower than V_REST by a rest-speed impact: closed at rest "
-                   "(body-pair Zeno guard)"}))
+            "v_sep": vn[k], "impulse": float(lam[i]), "why": why}))
     return y1
 
 

@@ -234,6 +234,21 @@ class BodySolution:
 IMPACT_CONTENSOU = True
 
 
+def impact_rc(law) -> float:
+    """The Contensou radius ``r_c`` (m) a contact's impacts use: its law's with
+    :data:`IMPACT_CONTENSOU`, else 0 (plain Coulomb at impacts)."""
+    return torque_elements(law)[2] if IMPACT_CONTENSOU else 0.0
+
+
+def _post_slip(sol, ck, rc):
+    """The post-impact generalised slip ``w+ = v_t+ + r_c (n . omega+) n`` (m/s) of a
+    contact: its tangential post-impact velocity, plus the spin part for ``rc > 0``."""
+    a = contact_acc(sol, ck, "vel")
+    n = ck.n
+    w = a - n * (n @ a)
+    return w + (rc * float(n @ sol.udot[3:])) * n if rc else w
+
+
 def _fdir(pair, ck, phase, e, rc=0.0):
     if rc and e is not None and phase == SLIP:
         # Contensou (issue 11): e = e_t + e_s n over (v_t, r_c omega_n); force tau1 (n - mu e_t)
@@ -294,7 +309,7 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
         if acc:
             mu_r, mu_d, rc = torque_elements(pair.law)
         else:   # an impact: Contensou's spin impulse (IMPACT_CONTENSOU), no rolling/spin ones
-            mu_r, mu_d, rc = 0.0, 0.0, (torque_elements(pair.law)[2] if IMPACT_CONTENSOU else 0.0)
+            mu_r, mu_d, rc = 0.0, 0.0, impact_rc(pair.law)
         tc = None
         if mu_r or mu_d or rc:
             tc = np.zeros(3)
@@ -491,8 +506,7 @@ def _refine_directions(scene, b, bk, cks, phases, tol, level, atol, tq=None):
     # generalised slip w = (v_t, r_c omega_n) (e = e_t + e_s n), two unknowns (a, b) in the
     # chart e = (e0 + a u1 + b u2) / |...| around the start e0 (u1, u2 orthonormal, across
     # e0): no pole, where angles would be singular (a fast spin: e0 near n)
-    rcs = {k: (torque_elements(scene.pairs[k].law)[2] if level == "vel" and IMPACT_CONTENSOU
-               else 0.0) for k in ks}
+    rcs = {k: (impact_rc(scene.pairs[k].law) if level == "vel" else 0.0) for k in ks}
     slots, pos, chart = {}, 0, {}
     for k in ks:
         slots[k] = pos
@@ -524,11 +538,11 @@ def _refine_directions(scene, b, bk, cks, phases, tol, level, atol, tq=None):
         sol = solve_body(scene, b, bk, cks, closed, level, tq=tq)
         out = {}
         for k in ks:
-            a = contact_acc(sol, cks[k], level)
-            n = cks[k].n
-            out[k] = a - n * (n @ a)
-            if rcs[k]:      # + r_c omega_n+ n: the post-impact generalised slip w+
-                out[k] = out[k] + (rcs[k] * float(n @ sol.udot[3:])) * n
+            if rcs[k]:      # the post-impact generalised slip w+
+                out[k] = _post_slip(sol, cks[k], rcs[k])
+            else:
+                a = contact_acc(sol, cks[k], level)
+                out[k] = a - cks[k].n * (cks[k].n @ a)
         return out
 
     def resid(th):
@@ -654,10 +668,9 @@ def mode_violations(scene, b, bk, cks, cand, phases, sol, tol, level="acc") -> l
             out.append((k, "sticks but slips"))
         if ph == SLIP and e is not None and (level == "vel" or float(np.linalg.norm(cks[k].vt))
                                              <= tol.v):
-            if level == "vel" and IMPACT_CONTENSOU and torque_elements(scene.pairs[k].law)[2]:
-                n = cks[k].n   # the generalised post-impact slip w+ = v_t+ + r_c omega_n+ n
-                at = at + (torque_elements(scene.pairs[k].law)[2]
-                           * float(n @ sol.udot[3:])) * n
+            rc = impact_rc(scene.pairs[k].law) if level == "vel" else 0.0
+            if rc:
+                at = _post_slip(sol, cks[k], rc)   # with the spin part, r_c omega_n+ n
             if float(np.linalg.norm(at)) > atol and float(at @ e) < 0.0:
                 out.append((k, "slides against its friction"))
     for k in cand:
