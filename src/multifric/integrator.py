@@ -120,7 +120,8 @@ class _ContactLost:
 #: (width eps_v) there - the sphere at eps_v = 1e-8 and 1e-9 ended "max steps" at t* after
 #: 7.9 million RHS, the rattleback at 1e-9 at t = 1.3e-4 s - while BDF completes (the
 #: sphere in 1,775 / 2,739 RHS, the rattleback in 1.67 million); at 1e-7 Radau5c completes
-#: (37,483 RHS, 0.66 s; BDF 1,604 RHS but 1.45 s of Python steps) and keeps it
+#: (37,483 RHS, 0.17 s; BDF 1,604 RHS, 0.21 s in the same run) and keeps it
+#: (``benchmarks/stiff_and_rocking_checks.py``)
 AUTO_BDF_EPS_V = 1e-8
 #: eps_v (m/s) below which the two-phase law goes to Radau5c under "auto": below the
 #: default atol (1e-10) the slip's last ~eps_v of speed is not resolved and the compiled

@@ -590,6 +590,7 @@ STIFF_FALLBACK = "BDF"
 #: (an adversarial review), now 801 (1e-6) and 2,478 (1e-9) RHS, 5/7 v0 to 3e-15.  At
 #: 1e-3 LSODA also wins (807 against 7,988 RHS) but the threshold keeps today's runs of
 #: eps_v >= 1e-3 (the tests' and the README's) as they are
+#: (``benchmarks/stiff_and_rocking_checks.py``)
 REG_STIFF_EPS_V = 1e-3
 
 
