@@ -339,8 +339,13 @@ def test_pancake_ellipsoid_dropped_on_a_resting_ellipsoid_settles_and_slips():
     # each rebound leaves at ~e_n of the approach; the next approach is a bit slower
     # (the low body has taken some of the energy): ratios 0.30-0.31, measured
     assert all(0.29 <= b / a <= 0.31 for a, b in zip(v, v[1:])), v
+    # the rebounds go on while the approach is at least V_REST; the first slower one closes
+    # the pair (6 or 7 impacts: the 6th arrives within 0.4 % of V_REST = 1e-3 m/s, 0.99e-3
+    # before the restitution had its own friction, 1.0035e-3 since)
+    from multifric.contact.island import V_REST
+    assert min(v[:-1]) >= V_REST > v[-1] and 6 <= len(v) <= 7, v
     pair = "low/e~top/e"
-    assert kinds == ([("stick", "low/e@ground")] + [("impact", pair)] * 6
+    assert kinds == ([("stick", "low/e@ground")] + [("impact", pair)] * len(v)
                      + [("touch-down", pair), ("stick", pair), ("slip", pair)])
     closed = res.bb_phase[:, 0] != "open"
     assert closed.sum() > 100 and "stick" in set(res.bb_phase[:, 0])

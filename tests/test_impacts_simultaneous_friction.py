@@ -1,43 +1,216 @@
-"""A known limitation (xfail, strict): friction during the restitution of a simultaneous
-impact of one body at several contacts (``newton:E`` with E > 0).
+"""Friction during the restitution of a simultaneous impact of one body at several contacts
+(``newton:E`` with E > 0): ``impacts.core.restitution_friction``.
 
-Found by an adversarial review: a ball driven into a corner (ground and wall, both struck
-at the same instant, mu = 0.3, e_n = 1) leaves at exactly (1, 1, 0) m/s with no spin and
-E_diss = 6e-16 J, the frictionless answer: the simultaneous branch of
-``impacts/_body.py`` scales the compression's impulses by (1 + e_n) (Poisson), and at the
-end of compression both normal speeds are 0 and nothing slips, so no friction acts; but
-the ground's restitution impulse and the wall's then make each contact slide along the
-other's normal while both still press.  With the wall 1e-9 m further (two impacts in a
-row, each by Stronge's law) the ball leaves at (0.918, 0.714) m/s, spinning at 9.18
-rad/s, 0.1545 J lost: the answer jumps with a 1e-9 m change of the geometry.  A fix needs
-the restitution phase solved with its own friction (a velocity-level mode search with the
-restitution's normal impulses), not done.
+Found by an adversarial review: a ball driven into a corner (ground and wall struck at the
+same instant, zero gravity) left at exactly (1, 1, 0) m/s with no spin, whatever mu: the
+restitution scaled the compression's impulses by (1 + e_n), and at the end of compression
+both normal speeds are 0 and nothing slips, so the compression has no friction to scale;
+but the ground's restitution impulse then makes the wall contact slide up the wall (and the
+wall's makes the ground contact slide along the ground) while both still press, with no
+friction at all.  Now each contact's restitution friction obeys Coulomb's law with its
+known normal impulse ``e_n P_c,n``, against the slip after the restitution.
+
+Closed form (ball of mass m = 1 kg, radius r = 0.1 m, I = 2/5 m r^2 = 0.004 kg m^2, at
+(-1, -1, 0) m/s into the ground x = 0 (normal +x) and the wall y = -1 (normal +y), e_n = 1):
+compression stops the ball (u_c = 0, impulse 1 N s on each normal, no friction needed), the
+restitution adds 1 N s on each normal.  By the symmetry x <-> y the friction impulses are
+``f`` along -y at the ground and along -x at the wall; they put no spin on the ball (their
+moments about z cancel: r_g x (0, f, 0) + r_w x (f, 0, 0) = 0.1 f (-z + z)), so each
+contact's slip after is ``1 + f`` m/s (the centre's speed along the wall).  Sticking needs
+``f = -1``: inside the cone only if mu >= 1, then the ball stops (v+ = 0, all 1 J lost);
+else it slides, ``f = -mu``, and leaves at ``(1 - mu, 1 - mu, 0)`` m/s with no spin,
+losing ``1 - (1 - mu)^2`` J.
+
+The answer differs from two impacts in a row (the wall 1e-9 m further: Stronge's law at the
+ground, then at the wall, (0.918, 0.714) m/s and 9.18 rad/s for mu = 0.3): a simultaneous
+impact of rigid bodies is a different problem from a sequence of impacts, and its answer
+depends on the model (Poisson's ratios here); what must hold in both is Coulomb's law.
 """
+
+import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
+from scipy.optimize import minimize
 
 import multifric as mf
 from multifric.contact import CompositeBody, ContactScene, Coulomb, SpherePart
+from multifric.contact.bodycontact import add_body_contact
+from multifric.contact.impacts.core import restitution_friction
+from multifric.contact.system import jac
 
 
-def _corner(off):
+def _corner(off, mu=0.3):
     sc = ContactScene(gravity=(0, 0, 0))
     sc.add_plane("ground", (0, 0, 0), (1, 0, 0))
     sc.add_plane("wall", (0, -1 - off, 0), (0, 1, 0))
     sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="b")], name="ball"),
-           position=(0.2, -0.8, 0), velocity=(-1, -1, 0), law=Coulomb(0.3))
+           position=(0.2, -0.8, 0), velocity=(-1, -1, 0), law=Coulomb(mu))
     res = mf.contact.simulate(sc, 0.3, impact_law="newton:1")
     assert res.status == "completed"
     return res
 
 
-@pytest.mark.xfail(strict=True, reason="friction in a simultaneous impact's restitution "
-                   "phase is not solved (impacts/_body.py scales the compression impulses)")
-def test_a_simultaneous_corner_impact_has_friction_in_its_restitution():
-    sim, seq = _corner(0.0), _corner(1e-9)
-    # the sequential answer (two one-contact Stronge impacts 1e-9 m apart) has friction
-    assert seq.E_diss[-1] > 0.1
-    # the simultaneous one should be close to it, not frictionless
-    assert sim.E_diss[-1] > 0.05
-    np.testing.assert_allclose(sim.body_state(0)[2][-1], seq.body_state(0)[2][-1], atol=0.1)
+@pytest.mark.parametrize("mu", [0.0, 0.3, 0.6, 0.9, 1.2, 1.5])
+def test_a_ball_into_a_corner_leaves_by_the_closed_form(mu):
+    res = _corner(0.0, mu)
+    imp = res.events_of("impact")
+    assert len(imp) == 2 and {e.info["simultaneous"] for e in imp} == {2}
+    _, _, v, w = res.body_state(0)
+    # The compression's impulses are unique only up to a squeeze along the line joining
+    # the two contact points (the 6 contact rows on the ball's 6 speeds have rank 5): any
+    # normal N with friction f = 1 - N inside the cone stops the ball, so N is anywhere in
+    # [1/(1 + mu), 1/(1 - mu)] N s (mu < 1).  The mode search takes N = 1, f = 0 here; the
+    # closed form is written for the N it took: the restitution adds N at each normal and
+    # the ball leaves at (1 - mu) N along x and y (mu < 1) or stops (mu >= 1).
+    P = np.array([e.info["impulse"] for e in imp])           # (n, t1, t2), N s
+    N = P[0, 0] / 2.0                                        # compression = restitution
+    assert P[1, 0] == pytest.approx(P[0, 0], rel=1e-12)      # x <-> y symmetry
+    s = max(1.0 - mu, 0.0) * N
+    if mu < 1.0:
+        assert 1.0 / (1.0 + mu) - 1e-12 <= N <= 1.0 / (1.0 - mu) + 1e-12
+    # 1e-12 m/s and J: a few sweeps of 2 x 2 solves and one circle root, round-off only
+    np.testing.assert_allclose(v[-1], [s, s, 0.0], atol=1e-12)
+    np.testing.assert_allclose(w[-1], 0.0, atol=1e-10)      # rad/s: 25 (f_x - f_y) = 0
+    assert res.E_diss[-1] == pytest.approx(1.0 - s * s, abs=1e-12)
+    for Pk, e in zip(P, imp):
+        assert math.hypot(Pk[1], Pk[2]) <= mu * Pk[0] * (1 + 1e-12)
+        want = "none" if mu == 0.0 else ("slip" if mu < 1.0 else "stick")
+        assert e.info["restitution"] == want
+
+
+def test_two_impacts_in_a_row_are_a_different_problem():
+    # the wall 1e-9 m further: Stronge at the ground, then at the wall.  Closed form: a
+    # friction impulse F at either contact changes its own slip by F (the centre) + r^2 F / I
+    # (the spin) = 3.5 F.  Ground: slip -1 m/s along y, friction +mu dp, sticks at
+    # p1 = 1 / (3.5 mu) N s (< 2 N s, its whole normal impulse), v_y = -(1 - mu p1),
+    # omega_z = -25 mu p1 rad/s.  Wall: slip v_x + r omega_z = 1 - 2.5 mu p1 along +x,
+    # sticks at p2 = (1 - 2.5 mu p1) / (3.5 mu), v_x = 1 - mu p2, omega_z -= 25 mu p2,
+    # and v_y changes sign (e_n = 1, no normal-tangential coupling for a ball)
+    mu = 0.3
+    seq = _corner(1e-9, mu)
+    p1 = 1.0 / (3.5 * mu)
+    p2 = (1.0 - 2.5 * mu * p1) / (3.5 * mu)
+    v_ref = np.array([1.0 - mu * p2, 1.0 - mu * p1, 0.0])
+    wz_ref = -25.0 * mu * (p1 + p2)
+    _, _, v, w = seq.body_state(0)
+    np.testing.assert_allclose(v[-1], v_ref, atol=1e-12)
+    assert w[-1][2] == pytest.approx(wz_ref, abs=1e-10)
+    E = 1.0 - 0.5 * v_ref @ v_ref - 0.5 * 0.004 * wz_ref ** 2
+    assert seq.E_diss[-1] == pytest.approx(E, abs=1e-12)
+    # 0.9184 / 0.7143 m/s, 0.1545 J, against the simultaneous impact's 0.7 / 0.7, 0.51 J
+    assert abs(v_ref[0] - (1.0 - mu)) > 0.2
+
+
+# -- the solver against an independent computation: least kinetic energy over the disks --
+
+def _random_body(rng):
+    m = rng.uniform(0.1, 5.0)
+    a = rng.uniform(0.2, 1.0, 3)
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    Iw = Q @ np.diag(m * 0.01 * a) @ Q.T
+    Wi = np.zeros((6, 6))
+    Wi[:3, :3] = np.eye(3) / m
+    Wi[3:, 3:] = np.linalg.inv(Iw)
+    return Wi
+
+
+def _rows(rng, k):
+    Gs = []
+    for _ in range(k):
+        n = rng.normal(size=3)
+        n /= np.linalg.norm(n)
+        t1 = np.cross(n, rng.normal(size=3))
+        t1 /= np.linalg.norm(t1)
+        t2 = np.cross(n, t1)
+        r = rng.uniform(-0.3, 0.3, 3)
+        Gs.append(np.column_stack([n, t1, t2]).T @ jac(r))
+    return Gs
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(2, 4))
+def test_restitution_friction_is_the_least_kinetic_energy_over_the_cones(seed, k):
+    # mu_s = mu_k: Coulomb with known normal impulses = the KKT conditions of
+    # min T(u_c + W^-1 sum G_c^T R_c) over |R_t,c| <= mu_c R_n,c (strictly convex in u)
+    rng = np.random.default_rng(seed)
+    Wi = _random_body(rng)
+    W = np.linalg.inv(Wi)
+    Gs = _rows(rng, k)
+    u_c = rng.normal(size=6)
+    Rn = rng.uniform(0.0, 2.0, k)
+    mu = rng.uniform(0.05, 1.2, k)
+    R, modes, sweeps = restitution_friction(Gs, Wi, u_c, Rn, mu, mu)
+    assert sweeps <= 1000
+    G = np.vstack(Gs)
+
+    def u_of(x):
+        RR = np.column_stack([Rn, x.reshape(k, 2)])
+        return u_c + Wi @ G.T @ RR.ravel()
+
+    def T(x):
+        u = u_of(x)
+        return 0.5 * u @ W @ u
+    cons = [{"type": "ineq", "fun": (lambda x, i=i: (mu[i] * Rn[i]) ** 2
+                                     - x[2 * i] ** 2 - x[2 * i + 1] ** 2)} for i in range(k)]
+    ref = minimize(T, np.zeros(2 * k), constraints=cons, method="SLSQP",
+                   options={"ftol": 1e-15, "maxiter": 500})
+    # the least energy is unique; SLSQP reaches it to ~1e-9 J of a ~1 J problem
+    assert T(R[:, 1:].ravel()) <= T(ref.x) + 1e-9 * (1.0 + abs(T(ref.x)))
+    # and Coulomb holds at every contact: in its cone, opposite to its slip when sliding
+    w = G @ u_of(R[:, 1:].ravel())
+    for i in range(k):
+        pt, wt = R[i, 1:], w[3 * i + 1:3 * i + 3]
+        assert math.hypot(*pt) <= mu[i] * Rn[i] * (1 + 1e-12) + 1e-300
+        if modes[i] == "stick":
+            assert math.hypot(*wt) <= 1e-10 * (1.0 + np.abs(w).max())
+        elif modes[i] == "slip":
+            assert math.hypot(*pt) == pytest.approx(mu[i] * Rn[i], rel=1e-12)
+            # opposite: pt . wt = -|pt| |wt|
+            assert pt @ wt <= -(1 - 1e-9) * math.hypot(*pt) * math.hypot(*wt)
+
+
+def test_restitution_friction_sticks_within_mu_s_and_slides_at_mu_k():
+    # one contact at the centre of mass of a ball (no moment): the slip needs a friction
+    # impulse of m |w_t| = 0.5 N s to stop; R_n = 1 N s
+    Wi = np.diag([1.0] * 3 + [250.0] * 3)
+    G = [np.eye(3, 6)]
+    u_c = np.array([0.0, 0.5, 0.0, 0, 0, 0])
+    R, modes, _ = restitution_friction(G, Wi, u_c, [1.0], [0.6], [0.4])
+    assert modes == ["stick"] and R[0, 1:] == pytest.approx([-0.5, 0.0], abs=1e-15)
+    R, modes, _ = restitution_friction(G, Wi, u_c, [1.0], [0.45], [0.4])
+    assert modes == ["slip"] and R[0, 1:] == pytest.approx([-0.4, 0.0], abs=1e-15)
+    R, modes, _ = restitution_friction(G, Wi, u_c, [0.0], [0.6], [0.4])
+    assert modes == ["none"] and not np.any(R)
+
+
+def test_an_island_impact_has_the_same_restitution_friction():
+    # the corner's wall replaced by a free ball B of 1e6 kg: the impact is then an island's
+    # (a body pair and a plane contact in one problem, impacts/pairs.py).  Its compression
+    # picks another member of the squeeze family (N + f = 1 N s, see above): N = 7/9 N s
+    # with friction 2/9 N s pushing A off both; the restitution then adds N at each contact
+    # with friction mu N against the slip it makes, so A leaves at (1 - mu) N along x and y
+    # (B's 1e-6 of A's mass moves it by ~1e-6 m/s)
+    mu = 0.3
+    sc = ContactScene(gravity=(0, 0, 0))
+    sc.add_plane("ground", (0, 0, 0), (1, 0, 0))
+    sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="a")], name="A"),
+           position=(0.2, -0.8, 0), velocity=(-1, -1, 0), law=Coulomb(mu))
+    sc.add(CompositeBody([SpherePart(0.05, mass=1e6, name="b")], name="B"),
+           position=(0.1, -1.05, 0), law=Coulomb(mu))
+    add_body_contact(sc, "A", "B", law=Coulomb(mu), impact="newton:1")
+    res = mf.contact.simulate(sc, 0.3, impact_law="newton:1")
+    assert res.status == "completed"
+    imp = res.events_of("impact")
+    assert len(imp) == 2
+    info = imp[0].info
+    assert info["restitution"] == {"A/a@ground": "slip", "A/a~B/b": "slip"}
+    _, _, v, w = res.body_state(0)
+    for name, axis in (("A/a@ground", 0), ("A/a~B/b", 1)):
+        P = np.array(info["impulses"][name])
+        N = P[0] / 2.0                                   # compression = restitution (e_n 1)
+        assert 1.0 / (1.0 + mu) - 1e-9 <= N <= 1.0 / (1.0 - mu) + 1e-9
+        assert math.hypot(P[1], P[2]) <= mu * P[0] * (1 + 1e-12)
+        assert v[-1][axis] == pytest.approx((1.0 - mu) * N, abs=1e-5)
+    np.testing.assert_allclose(w[-1], 0.0, atol=1e-4)

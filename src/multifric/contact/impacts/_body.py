@@ -8,7 +8,8 @@ import numpy as np
 
 from ..impact import InelasticCoulomb
 from ..system import SLIP, STICK, cross, jac
-from .core import delta_T, inelastic_passes, restitution_scale, stronge
+from .core import (delta_T, inelastic_passes, restitution_friction, restitution_scale,
+                   stronge)
 
 __all__ = ["contact_G", "body_Winv", "resolve_body"]
 
@@ -90,17 +91,22 @@ def resolve_body(law, scene, b, bk, cks, cand, tol, single):
             return u1, ph1, imp1
         law.info = {}
     # several candidates of one body: compression = the inelastic Coulomb impact,
-    # restitution = e_n times its impulses (Poisson), then inelastic passes if needed
+    # restitution = e_n times its normal impulses (Poisson) with their own Coulomb friction
+    # (core.restitution_friction), then inelastic passes if needed
     u_c, ph, imp_c = InelasticCoulomb().resolve(scene, b, bk, cks, cand, tol)
     T0, Tc = _ke(bk, bk.u), _ke(bk, u_c)
-    G = {k: contact_G(cks[k]) for k in imp_c}
-    R = sum((G[k].T @ (e_n * imp_c[k]) for k in imp_c), np.zeros(6))
-    du = Wi @ R
+    keys = list(imp_c)
+    G = {k: contact_G(cks[k]) for k in keys}
+    Rr, r_modes, sweeps = restitution_friction(
+        [G[k] for k in keys], Wi, u_c, [e_n * float(imp_c[k][0]) for k in keys],
+        [scene.pairs[k].law.mu_s for k in keys], [scene.pairs[k].law.mu_k for k in keys])
+    Rr, r_modes = dict(zip(keys, Rr)), dict(zip(keys, r_modes))
+    du = Wi @ sum((G[k].T @ Rr[k] for k in keys), np.zeros(6))
     # T(u_c + s du) <= T0: quadratic in s, take the largest s in [0, 1]
     bq = float(u_c[:3] @ du[:3]) * bk.M + float(u_c[3:] @ np.linalg.solve(bk.Iwinv, du[3:]))
     s = restitution_scale(T0, Tc, _ke(bk, du), bq)
     u = u_c + s * du
-    imp = {k: (1.0 + s * e_n) * imp_c[k] for k in imp_c}
+    imp = {k: imp_c[k] + s * Rr[k] for k in keys}
 
     def approaching(uu):
         _, c2 = with_u(bk, cks, uu)
@@ -116,7 +122,8 @@ def resolve_body(law, scene, b, bk, cks, cand, tol, single):
     u, passes, _ = inelastic_passes(u, approaching, resolve, 10)
     for k in imp:
         law.info[k] = {"law": law.spec, "simultaneous": len(imp), "restitution_scale": s,
-                       "passes": passes}
+                       "passes": passes, "restitution": r_modes.get(k, "none"),
+                       "restitution_sweeps": sweeps}
     return u, ph, imp
 
 

@@ -24,6 +24,10 @@ matrix).  For any impulse the kinetic-energy change is exactly
   ``v_t+ = -e_t v_t-`` in one algebraic step, accepted only when it is
   admissible (``P_n >= 0``, inside the ``mu_s`` cone, no energy gained);
   otherwise the contact cannot grip and the impact is Stronge's sliding one.
+* :func:`restitution_friction` - the friction impulses of a simultaneous
+  impact's restitution phase, whose normal impulses are known (Poisson's
+  ``e_n`` times the compression's): Coulomb's law with known normal
+  impulses, each contact sticking or sliding against its post-impact slip.
 * :func:`normal_lcp` - the frictionless simultaneous-impact complementarity
   problem ``w = D P + v_n >= 0, P >= 0, w . P = 0`` (solved exactly as a
   non-negative least-squares problem).
@@ -37,7 +41,8 @@ import numpy as np
 
 from ...errors import SimulationError
 
-__all__ = ["delta_T", "stronge", "garwin", "normal_lcp", "poisson_simultaneous"]
+__all__ = ["delta_T", "stronge", "garwin", "normal_lcp", "poisson_simultaneous",
+           "restitution_friction"]
 
 
 def delta_T(P, v_minus, v_plus) -> float:
@@ -300,6 +305,124 @@ def normal_lcp(D, vn):
     b = -(U.T @ vn) / np.sqrt(sc)
     P, _ = nnls(A, b, maxiter=50 * max(len(vn), 1))
     return P
+
+
+def _disk_min(A, b, rho):
+    """``argmin 1/2 x A x + b x`` over ``|x| <= rho`` for a 2 x 2 SPD ``A`` (on the circle).
+
+    Called when the unconstrained minimiser ``-A^-1 b`` lies outside the disk: then
+    ``x = -(A + lam E)^-1 b`` with the ``lam >= 0`` at which ``|x| = rho`` (Moré and
+    Sorensen's secular equation ``1/|x(lam)| = 1/rho``, Newton's method from ``lam = 0``,
+    which converges monotonically for it), solved for ``b / |b|`` so that nothing
+    overflows.  ``A x + b = -lam x``: the slip ``A x + b`` is opposite to the impulse
+    ``x``, which is Coulomb's sliding law.
+    """
+    nb = math.hypot(float(b[0]), float(b[1]))
+    if not rho > 0.0 or nb == 0.0:
+        return np.zeros(2)
+    a, Q = np.linalg.eigh(A)
+    a_max = float(a.max())
+    if rho * a_max <= 1e-13 * nb:
+        # lam ~ |b| / rho >> |A|: x = -rho b / |b| to a relative 1e-13 (the next term of
+        # (A + lam E)^-1 b = b / lam - A b / lam^2 + ...)
+        return -rho * np.asarray(b, float) / nb
+    a = np.maximum(a, 1e-15 * a_max)
+    c = Q.T @ (np.asarray(b, float) / nb)
+    r = rho / nb                                  # |y| = r for y = x / |b|
+    lam = 0.0
+    for _ in range(200):
+        d = a + lam
+        y = c / d
+        ny = math.hypot(float(y[0]), float(y[1]))
+        # phi(lam) = 1/|y| - 1/r; phi' = sum(c^2 / d^3) / |y|^3
+        dphi = float(np.sum(y * y / d)) / (ny * ny * ny)
+        step = (1.0 / r - 1.0 / ny) / dphi           # Newton: -phi / phi'
+        lam += step
+        if abs(step) <= 1e-15 * max(lam, a_max):
+            break
+    return -nb * (Q @ (c / (a + lam)))
+
+
+def restitution_friction(Gs, Winv, u_c, R_n, mu_s, mu_k, fixed=None,
+                         max_sweeps: int = 1000):
+    """Friction impulses of a restitution phase with known normal impulses.
+
+    The restitution of a simultaneous impact adds normal impulses ``R_n`` (Poisson:
+    ``e_n`` times the compression's) to the state ``u_c`` at the end of compression.
+    While a contact presses (``R_n > 0``) its friction obeys Coulomb's law with that
+    known normal impulse, against the slip ``w_t`` *after* the restitution:
+
+        w_t = 0 and |R_t| <= mu_s R_n      (sticks), or
+        R_t = -mu_k R_n w_t / |w_t|        (slides).
+
+    With ``mu_s = mu_k`` these are the optimality conditions of the least kinetic
+    energy after the phase over ``|R_t,c| <= mu R_n,c`` (maximal dissipation with known
+    normals, a strictly convex problem in the speeds), solved by block Gauss-Seidel: each
+    contact in turn takes the exact minimiser of its 2 x 2 block (stick if inside its
+    ``mu_s`` disk, else the ``mu_k`` circle, :func:`_disk_min`) given the others.
+
+    Parameters
+    ----------
+    Gs : list of m arrays (3, n)
+        Contact velocity rows ``(n, t1, t2)`` on the generalised speeds (n,), m/s per
+        unit of u.
+    Winv : ndarray (n, n)
+        Inverse mass matrix.
+    u_c : ndarray (n,)
+        Generalised speeds at the end of compression.
+    R_n : array (m,)
+        Restitution normal impulses, N s (>= 0).
+    mu_s, mu_k : arrays (m,)
+        Friction coefficients (``inf``: the contact sticks whatever it takes).
+    fixed : dict index -> ndarray (3,), optional
+        Contacts whose whole restitution impulse is prescribed (Garwin's ``e_t``
+        grip); they enter the others' slip but are not solved.
+
+    Returns
+    -------
+    R : ndarray (m, 3)
+        Restitution impulses on ``(n, t1, t2)``, N s: ``R[:, 0] = R_n``.
+    modes : list of m str
+        ``"stick"``, ``"slip"`` (on the ``mu_k`` circle), ``"fixed"`` or ``"none"``
+        (no normal impulse or no friction: no friction impulse).
+    sweeps : int
+        Gauss-Seidel sweeps taken (``max_sweeps`` + 1 if it did not settle to 1e-13 of
+        the largest normal impulse; the impulses are still inside their cones).
+    """
+    m = len(Gs)
+    fixed = fixed or {}
+    R = np.zeros((m, 3))
+    R[:, 0] = np.asarray(R_n, float)
+    for i, P in fixed.items():
+        R[i] = P
+    G = np.vstack(Gs)                                   # (3 m, n)
+    D = G @ Winv @ G.T                                  # (3 m, 3 m) Delassus
+    w = G @ u_c + D @ R.ravel()                         # (3 m,) contact velocities after
+    solve = [i for i in range(m) if i not in fixed and R[i, 0] > 0.0 and mu_s[i] > 0.0]
+    modes = ["fixed" if i in fixed else "none" for i in range(m)]
+    scale = max(float(np.max(np.abs(R))), 1e-300)
+    sweep = 0
+    while sweep <= max_sweeps:
+        sweep += 1
+        moved = 0.0
+        for i in solve:
+            t = slice(3 * i + 1, 3 * i + 3)
+            A = D[t, t]
+            b = w[t] - A @ R[i, 1:]                     # slip without this friction
+            ev, Q = np.linalg.eigh(A)                   # SPD; floored against round-off
+            x = -(Q @ ((Q.T @ b) / np.maximum(ev, 1e-15 * max(float(ev.max()), 1e-300))))
+            modes[i] = "stick"
+            if not (math.hypot(x[0], x[1]) <= mu_s[i] * R[i, 0]):
+                x = _disk_min(A, b, mu_k[i] * R[i, 0])
+                modes[i] = "slip"
+            d = x - R[i, 1:]
+            if np.any(d):
+                w += D[:, t] @ d
+                R[i, 1:] = x
+                moved = max(moved, float(np.max(np.abs(d))))
+        if moved <= 1e-13 * scale:
+            break
+    return R, modes, sweep
 
 
 def restitution_scale(T0: float, Tc: float, a: float, bq: float) -> float:

@@ -35,13 +35,17 @@ of balls): the Poisson-Coulomb simultaneous impact of the stool
 1. compression: the perfectly inelastic Coulomb impact of all candidates
    (:func:`..island.island_impulse`: open / stick / slip with friction
    opposite to the *post-impact* slip, the velocity-level mode search);
-2. restitution: each contact adds ``e_n,c`` times its compression impulse
-   (normal and friction alike, so it stays in its cone); a contact that stuck
-   through compression and whose law has ``e_t`` adds ``e_t`` times its
-   tangential compression impulse instead (Garwin's grip), reduced where the
-   total would leave the ``mu_s`` cone; the whole restitution impulse is
-   scaled by the largest ``s`` in [0, 1] that does not raise the kinetic
-   energy above its pre-impact value;
+2. restitution: each contact adds ``e_n,c`` times its compression's normal
+   impulse (Poisson), with a friction impulse of its own by Coulomb's law with
+   that known normal impulse, against the slip *after* the restitution
+   (:func:`.core.restitution_friction`: stick, or slide on the ``mu_k``
+   circle; a ball driven into a corner slides along each wall while the other
+   pushes it off); a contact that stuck through compression and whose law has
+   ``e_t`` adds ``e_n,c`` times its normal and ``e_t`` times its tangential
+   compression impulse instead (Garwin's grip), reduced where the total would
+   leave the ``mu_s`` cone; the whole restitution impulse is scaled by the
+   largest ``s`` in [0, 1] that does not raise the kinetic energy above its
+   pre-impact value;
 3. inelastic passes (step 1 again) while any contact still approaches.
 
 Why it cannot gain energy: step 1's change is ``-1/2 P D P + P . v+`` with
@@ -62,7 +66,8 @@ import numpy as np
 
 from ...errors import SimulationError
 from ..impact import InelasticCoulomb
-from .core import delta_T, inelastic_passes, restitution_scale, stronge
+from .core import (delta_T, inelastic_passes, restitution_friction, restitution_scale,
+                   stronge)
 
 __all__ = ["pair_law", "plane_law", "coefficients", "frictional", "island_impact"]
 
@@ -174,11 +179,11 @@ def island_impact(model, ik, laws, zeno_v):
     # 1. compression: the inelastic Coulomb impact of every candidate
     u_c, Pc = island_impulse(model, ik, u0, keys)
     T0, Tc = _ke(ik, u0), _ke(ik, u_c)
-    # 2. restitution
-    R = {}
-    for k, P in Pc.items():
+    # 2. restitution: e_n times the normal impulses with their own friction
+    fixed = {}
+    for i, k in enumerate(keys):
+        P = Pc.get(k, np.zeros(3))
         e_n, e_t, _ = coef[k]
-        Rk = e_n * P
         pt = float(math.hypot(P[1], P[2]))
         w_c = G[k] @ u_c
         stuck = pt > 0.0 and float(math.hypot(w_c[1], w_c[2])) <= model.tol.v
@@ -187,9 +192,12 @@ def island_impact(model, ik, laws, zeno_v):
             mu = ik.rows[k].law.mu_s
             if math.isfinite(mu) and (1.0 + f) * pt > mu * (1.0 + e_n) * P[0]:
                 f = mu * (1.0 + e_n) * P[0] / pt - 1.0      # >= e_n: on the cone
-            Rk = np.array([e_n * P[0], f * P[1], f * P[2]])
-        if np.any(Rk):
-            R[k] = Rk
+            fixed[i] = np.array([e_n * P[0], f * P[1], f * P[2]])
+    Rm, r_modes, sweeps = restitution_friction(
+        [G[k] for k in keys], ik.Winv, u_c,
+        [coef[k][0] * float(Pc.get(k, np.zeros(3))[0]) for k in keys],
+        [ik.rows[k].law.mu_s for k in keys], [ik.rows[k].law.mu_k for k in keys], fixed)
+    R = {k: Rm[i] for i, k in enumerate(keys) if np.any(Rm[i])}
     s = 1.0
     up = u_c
     if R:
@@ -212,4 +220,5 @@ def island_impact(model, ik, laws, zeno_v):
         raise SimulationError("impact", f"island {ik.bodies}: contacts still approach after "
                               f"{passes - 1} inelastic passes")
     return up, P, {"law": "simultaneous poisson-coulomb", "passes": passes,
-                   "restitution_scale": s}
+                   "restitution_scale": s, "restitution_sweeps": sweeps,
+                   "restitution": dict(zip(keys, r_modes))}
