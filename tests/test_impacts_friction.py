@@ -133,10 +133,15 @@ def test_billiards_with_ball_ball_friction_throws_the_striker_up(e_n, mu):
     assert imp["object/ball@cloth"][0] == pytest.approx(f, rel=1e-12)
     assert math.hypot(*imp["object/ball@cloth"][1:]) == pytest.approx(mc * f, rel=1e-12)
     assert imp["striker/ball@cloth"] == [0.0, 0.0, 0.0]          # lifted off: open
-    # restitution adds e_n x the pair's compression impulse (its friction presses the struck
-    # ball in again) and 0 x the cloth's (inelastic plane law), so a second inelastic pass
-    # stops the struck ball at the cloth: the totals are still (1 + e_n) x compression
-    assert hit[0].info["restitution_scale"] == 1.0 and hit[0].info["passes"] == 2
+    # restitution adds e_n x the pair's compression normal impulse, whose friction (sliding,
+    # mu) presses the struck ball into the cloth again; the cloth's (inelastic plane law,
+    # Poisson's 0) rises just enough to hold it (impacts.core.restitution_friction), with
+    # its own sliding friction, so no inelastic pass follows (until 2026-12-17 a second
+    # pass did it): the totals are still (1 + e_n) x compression
+    assert hit[0].info["restitution_scale"] == 1.0 and hit[0].info["passes"] == 1
+    assert hit[0].info["restitution"] == {"striker/ball~object/ball": "slip",
+                                          "object/ball@cloth": "slip",
+                                          "striker/ball@cloth": "none"}
     i = int(np.searchsorted(res.t, th, side="right")) - 1
     o = 13
     for got, want in ((res.y[i, 7], f / M), (res.y[i, 8], V - Pn / M),

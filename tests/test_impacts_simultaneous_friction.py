@@ -129,21 +129,54 @@ def _rows(rng, k):
     return Gs
 
 
+def _coulomb_holds(Gs, Wi, u_c, Rn, mu_s, mu_k, R, modes):
+    """The conditions restitution_friction solves, checked on its answer (round-off)."""
+    G = np.vstack(Gs)
+    w = G @ (u_c + Wi @ G.T @ R.ravel())
+    sw = 1.0 + np.abs(w).max()
+    for i in range(len(Gs)):
+        pt, wt = R[i, 1:], w[3 * i + 1:3 * i + 3]
+        # normal: at least Poisson's, more only where the contact would be driven in
+        assert R[i, 0] >= Rn[i]
+        assert w[3 * i] >= -1e-10 * sw
+        assert (R[i, 0] - Rn[i]) * w[3 * i] <= 1e-10 * sw * (1.0 + R[i, 0])
+        assert math.hypot(*pt) <= mu_s[i] * R[i, 0] * (1 + 1e-12) + 1e-300
+        if modes[i] == "stick":
+            assert math.hypot(*wt) <= 1e-9 * sw
+        elif modes[i] == "slip":
+            assert math.hypot(*pt) == pytest.approx(mu_k[i] * R[i, 0], rel=1e-12)
+            # opposite: pt . wt = -|pt| |wt| (unless it barely slips: on the circle and
+            # at rest to round-off, the stick-slip boundary, where any direction holds)
+            if math.hypot(*wt) > 1e-9 * sw:
+                assert pt @ wt <= -(1 - 1e-9) * math.hypot(*pt) * math.hypot(*wt)
+        else:
+            assert not np.any(pt)
+    return w
+
+
 @settings(max_examples=60, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.integers(2, 4))
-def test_restitution_friction_is_the_least_kinetic_energy_over_the_cones(seed, k):
-    # mu_s = mu_k: Coulomb with known normal impulses = the KKT conditions of
-    # min T(u_c + W^-1 sum G_c^T R_c) over |R_t,c| <= mu_c R_n,c (strictly convex in u)
+@given(st.integers(0, 2**32 - 1), st.integers(2, 4), st.booleans())
+def test_restitution_friction_is_the_least_kinetic_energy_over_the_cones(seed, k, rough_static):
+    # Coulomb with known normal impulses, checked on the answer; with mu_s = mu_k and no
+    # normal raised these are the KKT conditions of min T(u_c + W^-1 sum G_c^T R_c) over
+    # |R_t,c| <= mu_c R_n,c (strictly convex in u), solved independently by SLSQP
     rng = np.random.default_rng(seed)
     Wi = _random_body(rng)
     W = np.linalg.inv(Wi)
     Gs = _rows(rng, k)
-    u_c = rng.normal(size=6)
-    Rn = rng.uniform(0.0, 2.0, k)
-    mu = rng.uniform(0.05, 1.2, k)
-    R, modes, sweeps = restitution_friction(Gs, Wi, u_c, Rn, mu, mu)
-    assert sweeps <= 1000
     G = np.vstack(Gs)
+    # speeds of some impulses at the contacts (pressing normals): mostly leaving, some
+    # contacts driven in by the others (then their normal impulse rises)
+    lam = np.column_stack([rng.uniform(0.0, 2.0, k), rng.normal(size=(k, 2))]).ravel()
+    u_c = Wi @ G.T @ lam
+    Rn = rng.uniform(0.0, 2.0, k)
+    mu_k = rng.uniform(0.05, 1.2, k)
+    mu_s = mu_k * (rng.uniform(1.0, 2.0, k) if rough_static else 1.0)
+    R, modes, sweeps = restitution_friction(Gs, Wi, u_c, Rn, mu_s, mu_k)
+    assert sweeps <= 500 + 5000
+    _coulomb_holds(Gs, Wi, u_c, Rn, mu_s, mu_k, R, modes)
+    if rough_static or np.any(R[:, 0] > Rn):
+        return
 
     def u_of(x):
         RR = np.column_stack([Rn, x.reshape(k, 2)])
@@ -152,23 +185,74 @@ def test_restitution_friction_is_the_least_kinetic_energy_over_the_cones(seed, k
     def T(x):
         u = u_of(x)
         return 0.5 * u @ W @ u
-    cons = [{"type": "ineq", "fun": (lambda x, i=i: (mu[i] * Rn[i]) ** 2
+    cons = [{"type": "ineq", "fun": (lambda x, i=i: (mu_k[i] * Rn[i]) ** 2
                                      - x[2 * i] ** 2 - x[2 * i + 1] ** 2)} for i in range(k)]
     ref = minimize(T, np.zeros(2 * k), constraints=cons, method="SLSQP",
                    options={"ftol": 1e-15, "maxiter": 500})
     # the least energy is unique; SLSQP reaches it to ~1e-9 J of a ~1 J problem
     assert T(R[:, 1:].ravel()) <= T(ref.x) + 1e-9 * (1.0 + abs(T(ref.x)))
-    # and Coulomb holds at every contact: in its cone, opposite to its slip when sliding
-    w = G @ u_of(R[:, 1:].ravel())
-    for i in range(k):
-        pt, wt = R[i, 1:], w[3 * i + 1:3 * i + 3]
-        assert math.hypot(*pt) <= mu[i] * Rn[i] * (1 + 1e-12) + 1e-300
-        if modes[i] == "stick":
-            assert math.hypot(*wt) <= 1e-10 * (1.0 + np.abs(w).max())
-        elif modes[i] == "slip":
-            assert math.hypot(*pt) == pytest.approx(mu[i] * Rn[i], rel=1e-12)
-            # opposite: pt . wt = -|pt| |wt|
-            assert pt @ wt <= -(1 - 1e-9) * math.hypot(*pt) * math.hypot(*wt)
+
+
+def test_a_restitution_that_would_cycle_with_mu_s_above_mu_k_is_solved_at_mu_k():
+    # found by a review: a ball into a wedge of two planes, Coulomb(0.6, 0.3), e_n 0.5,
+    # zero gravity; the stick test at mu_s made the sweeps cycle (stick, slide, stick...)
+    # and after 1,000 sweeps a contact was reported sticking while it slid at 0.42 m/s
+    ns = [np.array([-0.4793, 0.0597, 0.8756]), np.array([0.9929, 0.0613, 0.102])]
+    ns = [n / np.linalg.norm(n) for n in ns]
+    v0, w0, r = np.array([-0.1765, 1.1209, -0.7147]), np.array([0.4037, 0.4776, -0.081]), 0.3461
+    sc = ContactScene(gravity=(0, 0, 0))
+    for i, n in enumerate(ns):
+        sc.add_plane(f"p{i}", -r * n, n)
+    sc.add(CompositeBody([SpherePart(r, mass=0.0014, name="b")], name="ball"),
+           position=-v0 * 0.05, velocity=v0, omega=w0, law=Coulomb(0.6, 0.3))
+    import multifric.contact.impacts._body as B
+    seen = []
+    orig = B.restitution_friction
+
+    def spy(*a, **kw):
+        out = orig(*a, **kw)
+        seen.append((a, out))
+        return out
+    B.restitution_friction = spy
+    try:
+        res = mf.contact.simulate(sc, 0.1, impact_law="newton:0.5")
+    finally:
+        B.restitution_friction = orig
+    assert res.status == "completed" and len(seen) == 1
+    (Gs, Wi, u_c, Rn, mu_s, mu_k), (R, modes, sweeps) = seen[0]
+    assert 500 < sweeps < 500 + 5000                  # fell back to mu_k, and settled
+    assert modes == ["slip", "slip"]
+    _coulomb_holds(Gs, Wi, u_c, Rn, mu_s, mu_k, R, modes)
+
+
+@pytest.mark.parametrize("mu", [0.1, 0.3, 2.0])
+def test_a_restitution_friction_that_drives_a_contact_in_raises_its_normal_impulse(mu):
+    # The corner's ball (m 1 kg, r 0.1 m) at rest on both planes but spinning at
+    # omega_z = -10 rad/s, with a restitution normal impulse of 1 N s at the ground only.
+    # The ground contact slips along +y at 1 m/s, so its friction -mu N s along y would
+    # drive the ball into the wall at mu m/s: the wall's normal impulse rises to mu N s
+    # (v_y = 0), and the wall contact, slipping along +x, takes -mu^2 N s.  Closed form:
+    # v = (1 - mu^2, 0, 0), omega_z = -10 + 25 (mu - mu^2) (25 = r / I; the slips
+    # -r omega_z along y and v_x + r omega_z along x stay > 0 for mu <= 0.3).  At mu = 2
+    # both stick and the ball stops (a jam: its impulses are unique only up to a squeeze)
+    m, r = 1.0, 0.1
+    Wi = np.diag([1 / m] * 3 + [1 / (0.4 * m * r * r)] * 3)
+    Gg = np.column_stack([[1, 0, 0], [0, 1, 0], [0, 0, 1]]).T @ jac(np.array([-r, 0, 0]))
+    Gw = np.column_stack([[0, 1, 0], [0, 0, 1], [1, 0, 0]]).T @ jac(np.array([0, -r, 0]))
+    u_c = np.array([0, 0, 0, 0, 0, -10.0])
+    Rn = [1.0, 0.0]
+    R, modes, sweeps = restitution_friction([Gg, Gw], Wi, u_c, Rn, [mu] * 2, [mu] * 2)
+    w = _coulomb_holds([Gg, Gw], Wi, u_c, Rn, [mu] * 2, [mu] * 2, R, modes)
+    u = u_c + Wi @ np.vstack([Gg, Gw]).T @ R.ravel()
+    if mu < 1.0:
+        assert modes == ["slip", "slip"]
+        np.testing.assert_allclose(R, [[1.0, -mu, 0.0], [mu, 0.0, -mu * mu]], atol=1e-13)
+        np.testing.assert_allclose(u, [1 - mu * mu, 0, 0, 0, 0, -10 + 25 * (mu - mu * mu)],
+                                   atol=1e-12)
+    else:
+        assert modes == ["stick", "stick"]
+        np.testing.assert_allclose(u, 0.0, atol=1e-11)
+    assert w[3] == pytest.approx(0.0, abs=1e-12) and R[1, 0] > 0.0     # raised, not in
 
 
 def test_restitution_friction_sticks_within_mu_s_and_slides_at_mu_k():

@@ -330,8 +330,10 @@ def test_reversal_map_example(client, tmp_path):
 
 # ---- Ctrl-C at the command line ---------------------------------------------------------
 def test_ctrl_c_keeps_finished_rows(client, tmp_path):
-    # 80 rattleback runs of 3 s: long enough that the sweep is still running when the first
-    # part file appears (30 runs of 1 s could finish before the signal on a fast machine).
+    # 80 rattleback runs of 12 s: long enough that the sweep is still running when the first
+    # part file appears (30 runs of 1 s could finish before the signal on a fast machine;
+    # runs of 3 s finished before it in all 3 attempts twice on 2026-12-17, on a 2-core
+    # AMD EPYC beside another job).
     # On a loaded machine the driver can be starved while the worker computes, then write
     # every part at once and exit before the signal: such an attempt proves nothing and is
     # repeated (at most 3; the Ctrl-C path must be met by one of them)
@@ -339,7 +341,7 @@ def test_ctrl_c_keeps_finished_rows(client, tmp_path):
     for attempt in range(3):
         out = tmp_path / f"c{attempt}.parquet"
         cmd = [sys.executable, "-m", "multifric.cli", "sweep", "rattleback", *grid,
-               "--t-end", "3", "--out", str(out), "--scheduler", client.scheduler.address,
+               "--t-end", "12", "--out", str(out), "--scheduler", client.scheduler.address,
                "--batch-size", "1", "--quiet"]
         p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         t0 = time.time()
@@ -353,7 +355,7 @@ def test_ctrl_c_keeps_finished_rows(client, tmp_path):
     assert p.returncode == 130 and "multifric: interrupted" in err, (attempt, err)
     kept = sw.read(out)
     assert 1 <= len(kept) < 80 and (kept["status"] == "completed").all()
-    df = mf.sweep("rattleback", grid={"u1": "2:6:40", "I23": [1e-5, 2e-5]}, t_end=3.0,
+    df = mf.sweep("rattleback", grid={"u1": "2:6:40", "I23": [1e-5, 2e-5]}, t_end=12.0,
                   client=client, out=out, progress=False)
     assert df.attrs["reused"] == len(kept) and df.attrs["computed"] == 80 - len(kept)
     assert len(df) == 80 and df["run_id"].is_unique

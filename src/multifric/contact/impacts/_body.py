@@ -91,8 +91,9 @@ def resolve_body(law, scene, b, bk, cks, cand, tol, single):
             return u1, ph1, imp1
         law.info = {}
     # several candidates of one body: compression = the inelastic Coulomb impact,
-    # restitution = e_n times its normal impulses (Poisson) with their own Coulomb friction
-    # (core.restitution_friction), then inelastic passes if needed
+    # restitution = e_n times its normal impulses (Poisson; more where a contact would be
+    # driven in) with their own Coulomb friction (core.restitution_friction), then
+    # inelastic passes if needed
     u_c, ph, imp_c = InelasticCoulomb().resolve(scene, b, bk, cks, cand, tol)
     T0, Tc = _ke(bk, bk.u), _ke(bk, u_c)
     keys = list(imp_c)

@@ -344,22 +344,30 @@ def _disk_min(A, b, rho):
 
 
 def restitution_friction(Gs, Winv, u_c, R_n, mu_s, mu_k, fixed=None,
-                         max_sweeps: int = 1000):
-    """Friction impulses of a restitution phase with known normal impulses.
+                         max_sweeps: int = 5000, stick_sweeps: int = 500):
+    """Restitution impulses of a simultaneous impact: Poisson's normals with their friction.
 
-    The restitution of a simultaneous impact adds normal impulses ``R_n`` (Poisson:
-    ``e_n`` times the compression's) to the state ``u_c`` at the end of compression.
-    While a contact presses (``R_n > 0``) its friction obeys Coulomb's law with that
-    known normal impulse, against the slip ``w_t`` *after* the restitution:
+    The restitution adds to the state ``u_c`` at the end of compression at least the
+    normal impulses ``R_n`` (Poisson: ``e_n`` times the compression's), more only where a
+    contact would otherwise be driven in (``w_n >= 0`` after it, complementary to the
+    excess ``x_n - R_n >= 0``: the friction of one wall can push a ball into the other),
+    and friction by Coulomb's law with the normal impulse ``x_n`` it has, against the
+    slip ``w_t`` *after* the restitution:
 
-        w_t = 0 and |R_t| <= mu_s R_n      (sticks), or
-        R_t = -mu_k R_n w_t / |w_t|        (slides).
+        w_t = 0 and |x_t| <= mu_s x_n      (sticks), or
+        x_t = -mu_k x_n w_t / |w_t|        (slides).
 
-    With ``mu_s = mu_k`` these are the optimality conditions of the least kinetic
-    energy after the phase over ``|R_t,c| <= mu R_n,c`` (maximal dissipation with known
-    normals, a strictly convex problem in the speeds), solved by block Gauss-Seidel: each
-    contact in turn takes the exact minimiser of its 2 x 2 block (stick if inside its
-    ``mu_s`` disk, else the ``mu_k`` circle, :func:`_disk_min`) given the others.
+    With ``mu_s = mu_k`` and no contact driven in, these are the optimality conditions
+    of the least kinetic energy after the phase over ``|x_t,c| <= mu x_n,c`` (maximal
+    dissipation with known normals, a strictly convex problem in the speeds).  Solved by
+    projected block Gauss-Seidel: each contact in turn takes the least normal impulse
+    ``>= R_n`` that leaves ``w_n >= 0``, then the exact minimiser of its 2 x 2 friction
+    block given the others (stick if inside its ``mu_s`` disk, else the ``mu_k`` circle,
+    :func:`_disk_min`).  With ``mu_s > mu_k`` the stick test can make the sweeps cycle
+    (a contact sticks in one sweep and slides in the next); after ``stick_sweeps``
+    without settling, the problem is solved again with ``mu_s = mu_k`` (a convex problem;
+    its sliding contacts are Coulomb's for any ``mu_s >= mu_k``, and a contact that
+    sticks there sticks inside ``mu_k`` <= ``mu_s``).
 
     Parameters
     ----------
@@ -371,7 +379,7 @@ def restitution_friction(Gs, Winv, u_c, R_n, mu_s, mu_k, fixed=None,
     u_c : ndarray (n,)
         Generalised speeds at the end of compression.
     R_n : array (m,)
-        Restitution normal impulses, N s (>= 0).
+        Least restitution normal impulses, N s (>= 0).
     mu_s, mu_k : arrays (m,)
         Friction coefficients (``inf``: the contact sticks whatever it takes).
     fixed : dict index -> ndarray (3,), optional
@@ -381,48 +389,69 @@ def restitution_friction(Gs, Winv, u_c, R_n, mu_s, mu_k, fixed=None,
     Returns
     -------
     R : ndarray (m, 3)
-        Restitution impulses on ``(n, t1, t2)``, N s: ``R[:, 0] = R_n``.
+        Restitution impulses on ``(n, t1, t2)``, N s (``R[:, 0] >= R_n``).
     modes : list of m str
         ``"stick"``, ``"slip"`` (on the ``mu_k`` circle), ``"fixed"`` or ``"none"``
         (no normal impulse or no friction: no friction impulse).
     sweeps : int
-        Gauss-Seidel sweeps taken (``max_sweeps`` + 1 if it did not settle to 1e-13 of
-        the largest normal impulse; the impulses are still inside their cones).
+        Gauss-Seidel sweeps taken in all (``stick_sweeps + max_sweeps + 1`` if they did
+        not settle to 1e-13 of the largest impulse; the impulses are still inside
+        their cones).
     """
     m = len(Gs)
     fixed = fixed or {}
-    R = np.zeros((m, 3))
-    R[:, 0] = np.asarray(R_n, float)
-    for i, P in fixed.items():
-        R[i] = P
+    lo = np.asarray(R_n, float)
+    mu_s = np.asarray(mu_s, float)
+    mu_k = np.asarray(mu_k, float)
     G = np.vstack(Gs)                                   # (3 m, n)
     D = G @ Winv @ G.T                                  # (3 m, 3 m) Delassus
-    w = G @ u_c + D @ R.ravel()                         # (3 m,) contact velocities after
-    solve = [i for i in range(m) if i not in fixed and R[i, 0] > 0.0 and mu_s[i] > 0.0]
-    modes = ["fixed" if i in fixed else "none" for i in range(m)]
-    scale = max(float(np.max(np.abs(R))), 1e-300)
-    sweep = 0
-    while sweep <= max_sweeps:
-        sweep += 1
-        moved = 0.0
-        for i in solve:
-            t = slice(3 * i + 1, 3 * i + 3)
-            A = D[t, t]
-            b = w[t] - A @ R[i, 1:]                     # slip without this friction
-            ev, Q = np.linalg.eigh(A)                   # SPD; floored against round-off
-            x = -(Q @ ((Q.T @ b) / np.maximum(ev, 1e-15 * max(float(ev.max()), 1e-300))))
-            modes[i] = "stick"
-            if not (math.hypot(x[0], x[1]) <= mu_s[i] * R[i, 0]):
-                x = _disk_min(A, b, mu_k[i] * R[i, 0])
-                modes[i] = "slip"
-            d = x - R[i, 1:]
-            if np.any(d):
-                w += D[:, t] @ d
-                R[i, 1:] = x
-                moved = max(moved, float(np.max(np.abs(d))))
-        if moved <= 1e-13 * scale:
-            break
-    return R, modes, sweep
+    w0 = G @ u_c                                        # (3 m,) contact velocities at u_c
+    free = [i for i in range(m) if i not in fixed]
+    rough = mu_s > 0.0
+
+    def sweeps(ms, cap):
+        R = np.zeros((m, 3))
+        R[:, 0] = lo
+        for i, P in fixed.items():
+            R[i] = P
+        w = w0 + D @ R.ravel()                          # contact velocities after
+        modes = ["fixed" if i in fixed else "none" for i in range(m)]
+        for sweep in range(1, cap + 1):
+            moved = 0.0
+            for i in free:
+                k = 3 * i
+                # normal: the least impulse >= lo that leaves w_n >= 0
+                xn = max(lo[i], R[i, 0] - w[k] / D[k, k]) if D[k, k] > 0.0 else lo[i]
+                d = xn - R[i, 0]
+                if d:
+                    w += D[:, k] * d
+                    R[i, 0] = xn
+                    moved = max(moved, abs(d))
+                if not (rough[i] and R[i, 0] > 0.0):
+                    continue
+                t = slice(k + 1, k + 3)
+                A = D[t, t]
+                b = w[t] - A @ R[i, 1:]                 # slip without this friction
+                ev, Q = np.linalg.eigh(A)               # SPD; floored against round-off
+                x = -(Q @ ((Q.T @ b) / np.maximum(ev, 1e-15 * max(float(ev.max()), 1e-300))))
+                modes[i] = "stick"                      # the stick impulse, if in its cone
+                if not (math.hypot(x[0], x[1]) <= ms[i] * R[i, 0]):
+                    x = _disk_min(A, b, mu_k[i] * R[i, 0])
+                    modes[i] = "slip"
+                d = x - R[i, 1:]
+                if np.any(d):
+                    w += D[:, t] @ d
+                    R[i, 1:] = x
+                    moved = max(moved, float(np.max(np.abs(d))))
+            if moved <= 1e-13 * max(float(np.max(np.abs(R))), 1e-300):
+                return R, modes, sweep, True
+        return R, modes, cap, False
+
+    R, modes, n1, ok = sweeps(mu_s, stick_sweeps)
+    if ok:
+        return R, modes, n1
+    R, modes, n2, ok = sweeps(np.minimum(mu_s, mu_k), max_sweeps)
+    return R, modes, n1 + n2 + (0 if ok else 1)
 
 
 def restitution_scale(T0: float, Tc: float, a: float, bq: float) -> float:

@@ -36,11 +36,12 @@ of balls): the Poisson-Coulomb simultaneous impact of the stool
    (:func:`..island.island_impulse`: open / stick / slip with friction
    opposite to the *post-impact* slip, the velocity-level mode search);
 2. restitution: each contact adds ``e_n,c`` times its compression's normal
-   impulse (Poisson), with a friction impulse of its own by Coulomb's law with
-   that known normal impulse, against the slip *after* the restitution
-   (:func:`.core.restitution_friction`: stick, or slide on the ``mu_k``
-   circle; a ball driven into a corner slides along each wall while the other
-   pushes it off); a contact that stuck through compression and whose law has
+   impulse (Poisson), more only where it would be driven in (``w_n >= 0``
+   after, complementary to the excess), with a friction impulse of its own by
+   Coulomb's law with that normal impulse, against the slip *after* the
+   restitution (:func:`.core.restitution_friction`: stick, or slide on the
+   ``mu_k`` circle; a ball driven into a corner slides along each wall while
+   the other pushes it off); a contact that stuck through compression and whose law has
    ``e_t`` adds ``e_n,c`` times its normal and ``e_t`` times its tangential
    compression impulse instead (Garwin's grip), reduced where the total would
    leave the ``mu_s`` cone; the whole restitution impulse is scaled by the
