@@ -298,3 +298,94 @@ def test_an_island_impact_has_the_same_restitution_friction():
         assert math.hypot(P[1], P[2]) <= mu * P[0] * (1 + 1e-12)
         assert v[-1][axis] == pytest.approx((1.0 - mu) * N, abs=1e-5)
     np.testing.assert_allclose(w[-1], 0.0, atol=1e-4)
+
+
+def test_a_ball_jammed_in_a_groove_without_gravity_rolls_on_along_it():
+    # found by the review's random corner impacts (26 of 200 ended "inconsistent"): a heavy
+    # ball (380 kg, r 1.06 cm, mu 5) struck into a groove of two planes in zero gravity
+    # sticks at both contacts; its one free motion is a rotation about the line through the
+    # two contact points, which rolls its centre along the groove (n1 x n2).  The
+    # acceleration-level check compared the 7e-17 round-off residual of that stuck mode
+    # with 1e-8 of M 1e-12 (no gravity to scale it): system.RESIDUAL_FLOOR
+    ns = [np.array([-0.4347, -0.2491, 0.8654]), np.array([0.9003, -0.0966, 0.4245])]
+    ns = [n / np.linalg.norm(n) for n in ns]
+    v0, w0, r, m = (np.array([0.093, 0.3727, -0.335]), np.array([0.3114, -6.9324, -26.5543]),
+                    0.0106, 379.704)
+    sc = ContactScene(gravity=(0, 0, 0))
+    for i, n in enumerate(ns):
+        sc.add_plane(f"p{i}", -r * n, n)
+    sc.add(CompositeBody([SpherePart(r, mass=m, name="b")], name="ball"),
+           position=-v0 * 0.05, velocity=v0, omega=w0, law=Coulomb(5.0))
+    res = mf.contact.simulate(sc, 0.1, impact_law="newton:0.1")
+    assert res.status == "completed", res.message
+    assert [e.kind for e in res.events] == ["impact", "impact", "stick", "stick"]
+    x, q, v, wB = res.body_state(0)
+    from multifric.rotation import quat_to_C
+    w = quat_to_C(q[-1]) @ wB[-1]
+    axis = np.cross(ns[0], ns[1])
+    axis /= np.linalg.norm(axis)
+    # rolling along the groove: the centre's velocity along n1 x n2, both contact points
+    # at rest (1e-9 m/s: the integration's tolerance on the closed contacts' drift)
+    assert np.linalg.norm(v[-1] - (v[-1] @ axis) * axis) <= 1e-9
+    assert abs(v[-1] @ axis) > 0.1
+    for n in ns:
+        assert np.linalg.norm(v[-1] + np.cross(w, -r * n)) <= 1e-9
+    assert res.E_diss[-1] > 0 and res.energy_drift <= 1e-9
+
+
+def test_a_normal_impulse_raised_and_relaxed_to_zero_keeps_no_friction():
+    # found by the review's random islands (2 of 200, after the normal impulses could rise):
+    # ball A struck onto the floor and onto a free ball B resting on it, zero gravity;
+    # in the sweeps B's floor contact took a raised normal impulse with its friction, then
+    # its normal fell back to Poisson's 0 and the friction stayed: |P_t| 3e-3 N s on
+    # P_n = 0.  Every contact's impulse must stay in its cone
+    sc = ContactScene(gravity=(0, 0, 0))
+    sc.add_plane("floor", (0, 0, 0), (1, 0, 0))
+    ra, rb = 0.2254838203161789, 0.18968295822528639
+    v = np.array([-0.12015508561122289, 0.19379778477758602, 0.06767068101148133])
+    cA = np.array([ra, -0.29999559436939355, 0.28475321883518934])
+    sc.add(CompositeBody([SpherePart(ra, mass=4.772523414061704, name="a")], name="A"),
+           position=cA - v * 0.05, velocity=v,
+           omega=(2.210507925174067, -1.8892768405491869, 0.81686962126347), law=Coulomb(0.0))
+    sc.add(CompositeBody([SpherePart(rb, mass=184.44240586805924, name="b")], name="B"),
+           position=(rb, 0, 0), law=Coulomb(0.2))
+    add_body_contact(sc, "A", "B", law=Coulomb(1.0, 0.5), impact="newton:0.9")
+    res = mf.contact.simulate(sc, 0.1, impact_law="newton:0.9")
+    assert res.status == "completed"
+    mu = {"A/a@floor": 0.0, "B/b@floor": 0.2, "A/a~B/b": 1.0}
+    hits = [e for e in res.events if "impulses" in e.info]
+    assert hits
+    for e in hits:
+        for name, P in e.info["impulses"].items():
+            assert P[0] >= 0.0
+            assert math.hypot(P[1], P[2]) <= mu[name] * P[0] * (1 + 1e-9) + 1e-15, (name, P)
+
+
+def test_an_island_impact_with_an_infinitely_rough_pair_is_solved():
+    # found by the review's random islands (9 of 400): a ball struck onto the floor and onto
+    # a free ball resting on it, the pair Coulomb(inf); the exhaustive velocity-level mode
+    # search offered that contact a slip, whose friction column n - inf e made numpy's SVD
+    # raise "did not converge".  An infinitely rough contact now only opens or sticks
+    ra, rb, phi = 0.7445365404161061, 0.04127117581726328, 5.29184991311171
+    d = 2 * math.sqrt(ra * rb)
+    cA = np.array([ra, d * math.cos(phi), d * math.sin(phi)])
+    v = np.array([-1.7522751810883979, -1.4402705890014624, -0.19698125637670907])
+    sc = ContactScene(gravity=(0, 0, 0))
+    sc.add_plane("floor", (0, 0, 0), (1, 0, 0))
+    sc.add(CompositeBody([SpherePart(ra, mass=627.5680725749564, name="a")], name="A"),
+           position=cA - v * 0.05, velocity=v,
+           omega=(-8.505650601032938, -3.91754674845948, -9.316376106769908),
+           law=Coulomb(1.0))
+    sc.add(CompositeBody([SpherePart(rb, mass=478.31114454511857, name="b")], name="B"),
+           position=(rb, 0, 0), law=Coulomb(0.2))
+    add_body_contact(sc, "A", "B", law=Coulomb(math.inf), impact="newton:0.5")
+    res = mf.contact.simulate(sc, 0.1, impact_law="newton:0.5")
+    assert res.status == "completed", res.message
+    mu = {"A/a@floor": 1.0, "B/b@floor": 0.2, "A/a~B/b": math.inf}
+    hits = [e for e in res.events if "impulses" in e.info]
+    assert hits
+    for e in hits:
+        assert e.info["energy_lost"] >= 0.0
+        for name, P in e.info["impulses"].items():
+            lim = mu[name] * P[0] if P[0] > 0.0 else 0.0          # (inf x 0: no friction)
+            assert P[0] >= 0.0 and math.hypot(P[1], P[2]) <= lim * (1 + 1e-9) + 1e-15

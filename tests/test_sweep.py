@@ -330,10 +330,12 @@ def test_reversal_map_example(client, tmp_path):
 
 # ---- Ctrl-C at the command line ---------------------------------------------------------
 def test_ctrl_c_keeps_finished_rows(client, tmp_path):
-    # 80 rattleback runs of 12 s: long enough that the sweep is still running when the first
-    # part file appears (30 runs of 1 s could finish before the signal on a fast machine;
-    # runs of 3 s finished before it in all 3 attempts twice on 2026-12-17, on a 2-core
-    # AMD EPYC beside another job).
+    # 80 rattleback runs of 3 s: long enough that the sweep is still running when the first
+    # part file appears (30 runs of 1 s could finish before the signal on a fast machine).
+    # The child gets SIGINT's default disposition: a test run started in the background
+    # by a shell without job control (a CI runner, `pytest ... &`) has SIGINT ignored, a
+    # child would inherit that, Python then installs no KeyboardInterrupt handler, and
+    # the sweep ran to the end in all 3 attempts (2026-12-17; blamed on load before).
     # On a loaded machine the driver can be starved while the worker computes, then write
     # every part at once and exit before the signal: such an attempt proves nothing and is
     # repeated (at most 3; the Ctrl-C path must be met by one of them)
@@ -341,9 +343,10 @@ def test_ctrl_c_keeps_finished_rows(client, tmp_path):
     for attempt in range(3):
         out = tmp_path / f"c{attempt}.parquet"
         cmd = [sys.executable, "-m", "multifric.cli", "sweep", "rattleback", *grid,
-               "--t-end", "12", "--out", str(out), "--scheduler", client.scheduler.address,
+               "--t-end", "3", "--out", str(out), "--scheduler", client.scheduler.address,
                "--batch-size", "1", "--quiet"]
-        p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
         t0 = time.time()
         while not (out.is_dir() and part_files(out)) and time.time() - t0 < 120:
             time.sleep(0.01)
@@ -355,7 +358,7 @@ def test_ctrl_c_keeps_finished_rows(client, tmp_path):
     assert p.returncode == 130 and "multifric: interrupted" in err, (attempt, err)
     kept = sw.read(out)
     assert 1 <= len(kept) < 80 and (kept["status"] == "completed").all()
-    df = mf.sweep("rattleback", grid={"u1": "2:6:40", "I23": [1e-5, 2e-5]}, t_end=12.0,
+    df = mf.sweep("rattleback", grid={"u1": "2:6:40", "I23": [1e-5, 2e-5]}, t_end=3.0,
                   client=client, out=out, progress=False)
     assert df.attrs["reused"] == len(kept) and df.attrs["computed"] == 80 - len(kept)
     assert len(df) == 80 and df["run_id"].is_unique

@@ -840,7 +840,10 @@ def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
     opts = []
     for k in cand:
         r = vk.rows[k]
-        o = [(OPEN, None), (SLIP, None)]
+        # a contact of infinite friction cannot slip (its friction -mu_k tau1 e would be
+        # infinite: numpy's SVD of a matrix of infs "did not converge", 9 of 400 random
+        # zero-g islands with a Coulomb(inf) contact)
+        o = [(OPEN, None)] + ([(SLIP, None)] if math.isfinite(r.law.mu_k) else [])
         # a contact slipping with speed cannot stick at the acceleration level (a_t = 0
         # would hold its slip: a heavy-ball draw's ground contact 'stuck' at 1.64 m/s, the
         # sticking force then doing 0.013 J of work on the slip); at an impact it can

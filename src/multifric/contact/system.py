@@ -204,13 +204,14 @@ class BodySolution:
 
     udot: np.ndarray            # (6,) accelerations (acc level) or u+ (vel level)
     closed: list                # [(k, phase, e)]
-    lam: np.ndarray             # (m,) minimum-norm unknowns
+    lam: np.ndarray             # (m,) minimum-norm unknowns (the largest-margin ones when
+                                #   they set the motion, REDISTRIBUTE_MOTION)
     offsets: list               # offset of each closed contact in lam
     A: np.ndarray
     N: np.ndarray               # null-space basis (m, k) or None
     scale: float
     tau: dict                   # k -> (3,) (tau1, tau_t1, tau_t2) of the reported distribution
-    F: dict                     # k -> (3,) world force of the minimum-norm distribution
+    F: dict                     # k -> (3,) world force of lam's distribution
     margin: float = math.inf    # largest common cone margin (redundant bodies), / scale
     # issue 11 (torques at a contact, acceleration level only): world couple of the
     # rolling-resistance, spin and Contensou torques; the sticking torque elements'
@@ -375,7 +376,9 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
     # leave ~1e-14 m/s^2 of spurious acceleration in a body at rest
     lam -= Vt[:rank].T @ ((Uu.T @ res)[:rank] / s[:rank])
     res = A @ lam - rhsA
-    if np.linalg.norm(res) > 1e-8 * (np.linalg.norm(rhsA) + scale / M):
+    # (the floor: with no gravity the scale is M 1e-12 and a body jammed at rest in a corner
+    # failed on a 4e-18 m/s^2 round-off residual; 26 of 200 random zero-g corner impacts)
+    if np.linalg.norm(res) > max(1e-8 * (np.linalg.norm(rhsA) + scale / M), RESIDUAL_FLOOR):
         raise SimulationError("inconsistent", f"body {scene.bodies[b].name!r}: the closed "
                               f"contacts' constraints are inconsistent (residual "
                               f"{np.linalg.norm(res):.3g})")
@@ -396,19 +399,7 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
         F[k] = ck.B @ t
     sol = BodySolution(udot, closed, lam, offsets, A, N, scale, tau, F)
     if tslip or extra:
-        sol.T, sol.roll, sol.spin, sol.sigma = {}, {}, {}, {}
-        for (k, phase, e), o in zip(closed, offsets):
-            if k in tslip:
-                sol.T[k] = lam[o] * tslip[k]
-        for j, (k, kind, ax) in enumerate(extra):
-            x = lam[off + j]
-            sol.T[k] = sol.T.get(k, np.zeros(3)) + x * ax
-            if kind == "roll":
-                sol.roll[k] = sol.roll.get(k, np.zeros(3)) + x * ax
-            elif kind == "spin":
-                sol.spin[k] = x
-            else:
-                sol.sigma[k] = x
+        _torque_parts(sol, closed, offsets, lam, tslip, extra, off)
     if N is not None and want_margin:
         blocks = [(o, 3 if ph == STICK else 1, scene.pairs[k].law.mu_s)
                   for (k, ph, e), o in zip(closed, offsets)]
@@ -424,7 +415,52 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
                     Fw = lam2[o] * f
                     sol.tau[k] = np.array([lam2[o], Fw @ scene.pairs[k].plane.t1,
                                            Fw @ scene.pairs[k].plane.t2])
+            if (REDISTRIBUTE_MOTION and not (tslip or extra)
+                    and any(ph != STICK for _, ph, _ in closed)):
+                # A slipping contact's friction follows its normal force (column n - mu d,
+                # row n only), so a redistribution along null(A) can change the motion
+                # (W^-1 X N != 0): the slipping legs' loads of a redundant body are not
+                # fixed by the constraints, and neither is its sliding.  The motion is then
+                # that of the forces reported, which are in their cones, not that of the
+                # minimum-norm ones, which are not (a pulling normal).  With sticking
+                # contacts only, X = Y^T and null(A) = null(X): the motion is unchanged.
+                # Not with torque elements (issue 11): their couples' own limits are not
+                # among max_margin's blocks, and its distribution moved the unknowns by up
+                # to 200 x the force scale (a RollingSpin stool creeping: 2.3e-4 of the
+                # closed form instead of 6e-6); those keep the minimum-norm motion.
+                ud = wQ + WX @ lam2
+                sol.udot = bk.u + ud if level == "vel" else ud
+                sol.lam = lam2
+                sol.F = {k: cks[k].B @ sol.tau[k] for k, _, _ in closed}
     return sol
+
+
+def _torque_parts(sol, closed, offsets, lam, tslip, extra, off):
+    """``sol.T``, ``roll``, ``spin``, ``sigma`` (issue 11's torque elements) from ``lam``."""
+    sol.T, sol.roll, sol.spin, sol.sigma = {}, {}, {}, {}
+    for (k, phase, e), o in zip(closed, offsets):
+        if k in tslip:
+            sol.T[k] = lam[o] * tslip[k]
+    for j, (k, kind, ax) in enumerate(extra):
+        x = lam[off + j]
+        sol.T[k] = sol.T.get(k, np.zeros(3)) + x * ax
+        if kind == "roll":
+            sol.roll[k] = sol.roll.get(k, np.zeros(3)) + x * ax
+        elif kind == "spin":
+            sol.spin[k] = x
+        else:
+            sol.sigma[k] = x
+
+
+#: m/s^2 (acc level; m/s at an impact): a closed mode's constraint residual below this is
+#: round-off whatever the problem's scale (``solve_body``'s consistency check)
+RESIDUAL_FLOOR = 1e-12
+
+
+#: a redundant body's largest-margin force distribution with a slipping contact closed also
+#: sets its motion (``solve_body``); False: the minimum-norm motion with the redistributed
+#: forces reported beside it (until 2026-12-17; the two disagreed, up to 22 % of an impulse)
+REDISTRIBUTE_MOTION = True
 
 
 def _margins(scene, sol: BodySolution, tau: dict) -> dict:

@@ -427,9 +427,15 @@ def restitution_friction(Gs, Winv, u_c, R_n, mu_s, mu_k, fixed=None,
                     w += D[:, k] * d
                     R[i, 0] = xn
                     moved = max(moved, abs(d))
-                if not (rough[i] and R[i, 0] > 0.0):
-                    continue
                 t = slice(k + 1, k + 3)
+                if not (rough[i] and R[i, 0] > 0.0):
+                    if np.any(R[i, 1:]):                # its normal fell back to 0: no friction
+                        d = -R[i, 1:].copy()
+                        w += D[:, t] @ d
+                        R[i, 1:] = 0.0
+                        moved = max(moved, float(np.max(np.abs(d))))
+                    modes[i] = "none"
+                    continue
                 A = D[t, t]
                 b = w[t] - A @ R[i, 1:]                 # slip without this friction
                 ev, Q = np.linalg.eigh(A)               # SPD; floored against round-off
