@@ -389,3 +389,33 @@ def test_an_island_impact_with_an_infinitely_rough_pair_is_solved():
         for name, P in e.info["impulses"].items():
             lim = mu[name] * P[0] if P[0] > 0.0 else 0.0          # (inf x 0: no friction)
             assert P[0] >= 0.0 and math.hypot(P[1], P[2]) <= lim * (1 + 1e-9) + 1e-15
+
+
+def test_garwins_grip_in_a_simultaneous_impact_is_clipped_to_the_cone():
+    # Ball A (1 kg, r 0.1 m, spinning at -20 rad/s about z) falls at 1 m/s onto ball B on the
+    # floor, 2 cm off B's axis; the pair's law is Garwin's superball:0.2,1 with mu 0.5, and
+    # A's blow drives B into the floor, so both contacts take one Poisson impact
+    # (impacts/pairs.py).  The pair sticks through compression, so its restitution is
+    # prescribed: e_n = 0.2 of the normal and e_t = 1 of the tangential compression impulse,
+    # which would put the total 1.4 x outside the cone; Garwin's grip is clipped so that
+    # the total lies on it (the mutation audit's survivor m17: nothing checked the clip).
+    # (At +20 rad/s the grip stays inside the cone unclipped: 0.556 against 0.575 N s.)
+    spin = -20.0
+    sc = ContactScene()
+    sc.add_plane("floor")
+    sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="b")], name="B"), position=(0.1, 0, 0),
+           law=Coulomb(0.5))
+    sc.add(CompositeBody([SpherePart(0.1, mass=1.0, name="a")], name="A"),
+           position=(0.1 + math.sqrt(0.2 ** 2 - 0.02 ** 2) + 0.001, 0.02, 0),
+           velocity=(-1.0, 0, 0), omega=(0, 0, spin), law=Coulomb(0.5))
+    add_body_contact(sc, "A", "B", law=Coulomb(0.5), impact="superball:0.2,1")
+    res = mf.contact.simulate(sc, 0.05)
+    assert res.status == "completed"
+    e = res.events_of("impact", "A/a~B/b")[0]
+    assert e.info["restitution"]["A/a~B/b"] == "fixed"
+    P = e.info["impulses"]["A/a~B/b"]
+    # on the cone (the clip is what binds), to round-off
+    assert math.hypot(P[1], P[2]) == pytest.approx(0.5 * P[0], rel=1e-12)
+    for name, Pk in e.info["impulses"].items():
+        assert math.hypot(Pk[1], Pk[2]) <= 0.5 * Pk[0] * (1 + 1e-12)
+    assert e.info["energy_lost"] >= 0.0
