@@ -1,13 +1,20 @@
-"""A redundant body with slipping contacts moves as its reported forces say.
+"""A redundant body with slipping contacts: do its reported impulses move it? (strict xfail)
 
 Found by a review (2026-12-17): when the minimum-norm forces of a redundant body leave a
 cone, ``system.solve_body`` reports the largest-margin distribution instead; with a
 slipping contact closed, that redistribution changes the friction (a slipping contact's
-friction follows its own normal force) and so the motion, but the motion stayed the
-minimum-norm one.  An 8-foot stool landing while sliding and spinning took impulses
-whose sum differed from M dv by 0.0034-0.032 N s (up to 22 % of a foot's impulse), the
-motion being that of a pulling normal impulse of -0.0045 N s.  Now the motion is that of
-the reported forces (``system.REDISTRIBUTE_MOTION``).
+friction follows its own normal force) and so would change the motion, but the motion
+stays the minimum-norm one.  An 8-foot stool landing while it slides and spins (e_n 0.8)
+takes impulses whose sum differs from M dv by up to 0.015 N s (up to 22 % of a foot's
+impulse), the motion being that of a pulling normal impulse of -0.0045 N s.
+
+Letting the largest-margin distribution set the motion (``system.REDISTRIBUTE_MOTION =
+True``) makes this test pass but was left off: that distribution does not tend to the
+minimum-norm one as the margin tends to 0, so the motion jumps where the margin crosses 0
+(a second review: 0.77 m/s^2 for 5e-4 rad/s more spin of a sliding 4-foot stool, 0.039
+m/s in its landing), and the right-hand side, which solves without the margin, integrates
+the minimum-norm motion anyway.  The fix is the admissible distribution nearest the
+minimum-norm one (continuous, equal to it when it is admissible), used everywhere.
 
 The invariant: at every impact instant the world impulses reported at the contacts sum to
 the body's momentum change, and their moments about the centre of mass to its angular
@@ -70,6 +77,8 @@ def _balance(sc, body, res):
 
 @pytest.mark.parametrize("e_n", [0.0, 0.8])
 def test_an_eight_foot_stool_landing_while_sliding_takes_the_impulses_it_reports(e_n):
+    # holds today (no impact of this landing needs the redistribution since the
+    # restitution has its own friction; at 8c80002 the e_n 0.8 one was 0.015 N s off)
     sc, body = _stool()
     res = mf.contact.simulate(sc, 0.12, impact_law=f"newton:{e_n}")
     assert res.status == "completed"
@@ -79,3 +88,31 @@ def test_an_eight_foot_stool_landing_while_sliding_takes_the_impulses_it_reports
     for e in res.events_of("impact"):
         P = e.info["impulse"]
         assert P[0] >= 0.0 and math.hypot(P[1], P[2]) <= 3.0 * P[0] * (1 + 1e-12)
+
+
+@pytest.mark.xfail(strict=True, reason="the minimum-norm motion with the largest-margin "
+                   "impulses reported: see the module doc (system.REDISTRIBUTE_MOTION)")
+def test_a_spinning_four_foot_stool_landing_on_four_slipping_feet_takes_what_it_reports():
+    # the second review's case: the stool scene's 4-foot body (legs 0.25 m, phi 20 deg),
+    # Coulomb(0.9, 0.8), landing at 0.5 m/s while it slides at 2 m/s and spins at 7.6 rad/s
+    # about the normal; the impulse problem with all four feet slipping along their slips:
+    # its minimum-norm normal impulses leave a cone (one foot pulls, -1.2e-4 N s)
+    from multifric.contact.scenes import stool as st
+    from multifric.contact.system import BodyKin, ContactKin, SLIP, solve_body
+    p = {k: q.default for k, q in st.params().items()}
+    p.update(leg=0.25, nfeet=4, phi=20.0)
+    body = st.make_body(p)
+    sc = ContactScene()
+    sc.add_plane("ground")
+    sc.add(body, resting_on="ground", velocity=(-0.5, 2.0, 0), omega=(7.6, 0, 0),
+           law=Coulomb(0.9, 0.8))
+    bk = BodyKin(sc, 0, sc.initial_state())
+    cks = {k: ContactKin(sc.pairs[k], bk) for k in range(len(sc.pairs))}
+    closed = [(k, SLIP, cks[k].vt / np.linalg.norm(cks[k].vt))
+              for k in range(len(sc.pairs)) if "foot" in sc.pairs[k].name]
+    sol = solve_body(sc, 0, bk, cks, closed, "vel", want_margin=True)
+    assert sol.redundant
+    P = sum(sc.pairs[k].plane.B @ sol.tau[k] for k, _, _ in closed)
+    assert min(sol.tau[k][0] for k, _, _ in closed) >= 0.0          # reported: pressing
+    # the reported impulses move the body as it moves (round-off)
+    assert np.abs(body.mass * (sol.udot[:3] - bk.u[:3]) - P).max() <= 1e-12

@@ -306,7 +306,7 @@ def test_a_ball_jammed_in_a_groove_without_gravity_rolls_on_along_it():
     # sticks at both contacts; its one free motion is a rotation about the line through the
     # two contact points, which rolls its centre along the groove (n1 x n2).  The
     # acceleration-level check compared the 7e-17 round-off residual of that stuck mode
-    # with 1e-8 of M 1e-12 (no gravity to scale it): system.RESIDUAL_FLOOR
+    # with 1e-8 of M 1e-12 (no gravity to scale it); the scale now has the body's |w|^2 r + |v| |w|
     ns = [np.array([-0.4347, -0.2491, 0.8654]), np.array([0.9003, -0.0966, 0.4245])]
     ns = [n / np.linalg.norm(n) for n in ns]
     v0, w0, r, m = (np.array([0.093, 0.3727, -0.335]), np.array([0.3114, -6.9324, -26.5543]),

@@ -376,9 +376,16 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
     # leave ~1e-14 m/s^2 of spurious acceleration in a body at rest
     lam -= Vt[:rank].T @ ((Uu.T @ res)[:rank] / s[:rank])
     res = A @ lam - rhsA
-    # (the floor: with no gravity the scale is M 1e-12 and a body jammed at rest in a corner
-    # failed on a 4e-18 m/s^2 round-off residual; 26 of 200 random zero-g corner impacts)
-    if np.linalg.norm(res) > max(1e-8 * (np.linalg.norm(rhsA) + scale / M), RESIDUAL_FLOOR):
+    # the check's scale includes the body's own velocity-dependent accelerations (|w|^2 r,
+    # |v| |w|): with no gravity the force scale is M 1e-12, and a ball jammed in a groove,
+    # rolling along it at 11 rad/s, failed on a 7e-17 m/s^2 residual (25 of 200 random
+    # zero-g corner impacts); relative, so a tiny gravity's inconsistent mode still fails
+    kin = 0.0
+    if acc:
+        wn = float(np.linalg.norm(bk.w))
+        rho = max(float(np.linalg.norm(cks[k].r)) for k, _, _ in closed)
+        kin = wn * wn * rho + float(np.linalg.norm(bk.v)) * wn
+    if np.linalg.norm(res) > 1e-8 * (np.linalg.norm(rhsA) + scale / M + kin):
         raise SimulationError("inconsistent", f"body {scene.bodies[b].name!r}: the closed "
                               f"contacts' constraints are inconsistent (residual "
                               f"{np.linalg.norm(res):.3g})")
@@ -452,15 +459,16 @@ def _torque_parts(sol, closed, offsets, lam, tslip, extra, off):
             sol.sigma[k] = x
 
 
-#: m/s^2 (acc level; m/s at an impact): a closed mode's constraint residual below this is
-#: round-off whatever the problem's scale (``solve_body``'s consistency check)
-RESIDUAL_FLOOR = 1e-12
-
-
-#: a redundant body's largest-margin force distribution with a slipping contact closed also
-#: sets its motion (``solve_body``); False: the minimum-norm motion with the redistributed
-#: forces reported beside it (until 2026-12-17; the two disagreed, up to 22 % of an impulse)
-REDISTRIBUTE_MOTION = True
+#: True: a redundant body's largest-margin force distribution with a slipping contact
+#: closed also sets its motion in ``solve_body`` (tried on 2026-12-17 and left off: the
+#: largest-margin distribution does not tend to the minimum-norm one as its cone margin
+#: tends to 0, so the motion jumped where the margin crossed 0 (0.77 m/s^2 for a change of
+#: spin of 5e-4 rad/s in a sliding 4-foot stool), and the RHS, which solves without the
+#: margin, integrated the minimum-norm motion anyway).  False (default): the minimum-norm
+#: motion, with the redistributed forces reported beside it; the two disagree by up to
+#: 22 % of an impulse (tests/test_contacts_redundant_slip_motion.py, strict xfail).  The
+#: fix would be the admissible distribution nearest the minimum-norm one, used everywhere.
+REDISTRIBUTE_MOTION = False
 
 
 def _margins(scene, sol: BodySolution, tau: dict) -> dict:
