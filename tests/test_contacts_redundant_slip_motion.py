@@ -8,8 +8,9 @@ stays the minimum-norm one.  An 8-foot stool landing while it slides and spins (
 takes impulses whose sum differs from M dv by up to 0.015 N s (up to 22 % of a foot's
 impulse), the motion being that of a pulling normal impulse of -0.0045 N s.
 
-Letting the largest-margin distribution set the motion (``system.REDISTRIBUTE_MOTION =
-True``) makes this test pass but was left off: that distribution does not tend to the
+Letting the largest-margin distribution set the motion (``udot = wQ + W^-1 X lam2`` in
+``system.solve_body``, tried in commit 4119194 and reverted) makes this test pass but was
+left out: that distribution does not tend to the
 minimum-norm one as the margin tends to 0, so the motion jumps where the margin crosses 0
 (a second review: 0.77 m/s^2 for 5e-4 rad/s more spin of a sliding 4-foot stool, 0.039
 m/s in its landing), and the right-hand side, which solves without the margin, integrates
@@ -91,7 +92,7 @@ def test_an_eight_foot_stool_landing_while_sliding_takes_the_impulses_it_reports
 
 
 @pytest.mark.xfail(strict=True, reason="the minimum-norm motion with the largest-margin "
-                   "impulses reported: see the module doc (system.REDISTRIBUTE_MOTION)")
+                   "impulses reported: see the module doc")
 def test_a_spinning_four_foot_stool_landing_on_four_slipping_feet_takes_what_it_reports():
     # the second review's case: the stool scene's 4-foot body (legs 0.25 m, phi 20 deg),
     # Coulomb(0.9, 0.8), landing at 0.5 m/s while it slides at 2 m/s and spins at 7.6 rad/s

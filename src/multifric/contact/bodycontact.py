@@ -863,16 +863,11 @@ def frictional_island_impact(model, law, y, t, res, island, keys):
              "energy_lost": dE, "law": f"{spec}, mu_s={fr.mu_s:g} mu_k={fr.mu_k:g} "
                                        f"({info['law']})",
              "island": [scene.bodies[b].name for b in island],
-             "impulses": {_row_name(scene, nc, j): [float(x) for x in P[j]] for j in sorted(P)},
-             **{kk: ({_row_name(scene, nc, j): m for j, m in v.items()}
+             "impulses": {event_names(scene, j)[0]: [float(x) for x in P[j]] for j in sorted(P)},
+             **{kk: ({event_names(scene, j)[0]: m for j, m in v.items()}
                      if kk == "restitution" else v)
                 for kk, v in info.items() if kk != "law"}}))
     return y
-
-
-def _row_name(scene, nc, j):
-    """The name of an island row: body pair ``j - nc`` if ``j >= nc``, else plane pair ``j``."""
-    return scene.body_pairs[j - nc].name if j >= nc else scene.pairs[j].name
 
 
 def sequential_frictional_impact(model, law, y, t, res, island, keys):

@@ -204,14 +204,13 @@ class BodySolution:
 
     udot: np.ndarray            # (6,) accelerations (acc level) or u+ (vel level)
     closed: list                # [(k, phase, e)]
-    lam: np.ndarray             # (m,) minimum-norm unknowns (the largest-margin ones when
-                                #   they set the motion, REDISTRIBUTE_MOTION)
+    lam: np.ndarray             # (m,) minimum-norm unknowns
     offsets: list               # offset of each closed contact in lam
     A: np.ndarray
     N: np.ndarray               # null-space basis (m, k) or None
     scale: float
     tau: dict                   # k -> (3,) (tau1, tau_t1, tau_t2) of the reported distribution
-    F: dict                     # k -> (3,) world force of lam's distribution
+    F: dict                     # k -> (3,) world force of the minimum-norm distribution
     margin: float = math.inf    # largest common cone margin (redundant bodies), / scale
     # issue 11 (torques at a contact, acceleration level only): world couple of the
     # rolling-resistance, spin and Contensou torques; the sticking torque elements'
@@ -376,16 +375,17 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
     # leave ~1e-14 m/s^2 of spurious acceleration in a body at rest
     lam -= Vt[:rank].T @ ((Uu.T @ res)[:rank] / s[:rank])
     res = A @ lam - rhsA
-    # the check's scale includes the body's own velocity-dependent accelerations (|w|^2 r,
-    # |v| |w|): with no gravity the force scale is M 1e-12, and a ball jammed in a groove,
-    # rolling along it at 11 rad/s, failed on a 7e-17 m/s^2 residual (25 of 200 random
-    # zero-g corner impacts); relative, so a tiny gravity's inconsistent mode still fails
-    kin = 0.0
-    if acc:
+    rn, bound = float(np.linalg.norm(res)), 1e-8 * (np.linalg.norm(rhsA) + scale / M)
+    if rn > bound and acc:
+        # the bound's scale includes the body's own velocity-dependent accelerations
+        # (|w|^2 r + |v| |w|; only here, off the RHS's path): with no gravity the force
+        # scale is M 1e-12, and a ball jammed in a groove, rolling along it at 11 rad/s,
+        # failed on a 7e-17 m/s^2 residual (25 of 200 random zero-g corner impacts);
+        # relative, so a tiny gravity's inconsistent mode still fails
         wn = float(np.linalg.norm(bk.w))
         rho = max(float(np.linalg.norm(cks[k].r)) for k, _, _ in closed)
-        kin = wn * wn * rho + float(np.linalg.norm(bk.v)) * wn
-    if np.linalg.norm(res) > 1e-8 * (np.linalg.norm(rhsA) + scale / M + kin):
+        bound += 1e-8 * (wn * wn * rho + float(np.linalg.norm(bk.v)) * wn)
+    if rn > bound:
         raise SimulationError("inconsistent", f"body {scene.bodies[b].name!r}: the closed "
                               f"contacts' constraints are inconsistent (residual "
                               f"{np.linalg.norm(res):.3g})")
@@ -406,7 +406,19 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
         F[k] = ck.B @ t
     sol = BodySolution(udot, closed, lam, offsets, A, N, scale, tau, F)
     if tslip or extra:
-        _torque_parts(sol, closed, offsets, lam, tslip, extra, off)
+        sol.T, sol.roll, sol.spin, sol.sigma = {}, {}, {}, {}
+        for (k, phase, e), o in zip(closed, offsets):
+            if k in tslip:
+                sol.T[k] = lam[o] * tslip[k]
+        for j, (k, kind, ax) in enumerate(extra):
+            x = lam[off + j]
+            sol.T[k] = sol.T.get(k, np.zeros(3)) + x * ax
+            if kind == "roll":
+                sol.roll[k] = sol.roll.get(k, np.zeros(3)) + x * ax
+            elif kind == "spin":
+                sol.spin[k] = x
+            else:
+                sol.sigma[k] = x
     if N is not None and want_margin:
         blocks = [(o, 3 if ph == STICK else 1, scene.pairs[k].law.mu_s)
                   for (k, ph, e), o in zip(closed, offsets)]
@@ -422,53 +434,7 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
                     Fw = lam2[o] * f
                     sol.tau[k] = np.array([lam2[o], Fw @ scene.pairs[k].plane.t1,
                                            Fw @ scene.pairs[k].plane.t2])
-            if (REDISTRIBUTE_MOTION and not (tslip or extra)
-                    and any(ph != STICK for _, ph, _ in closed)):
-                # A slipping contact's friction follows its normal force (column n - mu d,
-                # row n only), so a redistribution along null(A) can change the motion
-                # (W^-1 X N != 0): the slipping legs' loads of a redundant body are not
-                # fixed by the constraints, and neither is its sliding.  The motion is then
-                # that of the forces reported, which are in their cones, not that of the
-                # minimum-norm ones, which are not (a pulling normal).  With sticking
-                # contacts only, X = Y^T and null(A) = null(X): the motion is unchanged.
-                # Not with torque elements (issue 11): their couples' own limits are not
-                # among max_margin's blocks, and its distribution moved the unknowns by up
-                # to 200 x the force scale (a RollingSpin stool creeping: 2.3e-4 of the
-                # closed form instead of 6e-6); those keep the minimum-norm motion.
-                ud = wQ + WX @ lam2
-                sol.udot = bk.u + ud if level == "vel" else ud
-                sol.lam = lam2
-                sol.F = {k: cks[k].B @ sol.tau[k] for k, _, _ in closed}
     return sol
-
-
-def _torque_parts(sol, closed, offsets, lam, tslip, extra, off):
-    """``sol.T``, ``roll``, ``spin``, ``sigma`` (issue 11's torque elements) from ``lam``."""
-    sol.T, sol.roll, sol.spin, sol.sigma = {}, {}, {}, {}
-    for (k, phase, e), o in zip(closed, offsets):
-        if k in tslip:
-            sol.T[k] = lam[o] * tslip[k]
-    for j, (k, kind, ax) in enumerate(extra):
-        x = lam[off + j]
-        sol.T[k] = sol.T.get(k, np.zeros(3)) + x * ax
-        if kind == "roll":
-            sol.roll[k] = sol.roll.get(k, np.zeros(3)) + x * ax
-        elif kind == "spin":
-            sol.spin[k] = x
-        else:
-            sol.sigma[k] = x
-
-
-#: True: a redundant body's largest-margin force distribution with a slipping contact
-#: closed also sets its motion in ``solve_body`` (tried on 2026-12-17 and left off: the
-#: largest-margin distribution does not tend to the minimum-norm one as its cone margin
-#: tends to 0, so the motion jumped where the margin crossed 0 (0.77 m/s^2 for a change of
-#: spin of 5e-4 rad/s in a sliding 4-foot stool), and the RHS, which solves without the
-#: margin, integrated the minimum-norm motion anyway).  False (default): the minimum-norm
-#: motion, with the redistributed forces reported beside it; the two disagree by up to
-#: 22 % of an impulse (tests/test_contacts_redundant_slip_motion.py, strict xfail).  The
-#: fix would be the admissible distribution nearest the minimum-norm one, used everywhere.
-REDISTRIBUTE_MOTION = False
 
 
 def _margins(scene, sol: BodySolution, tau: dict) -> dict:
