@@ -5,15 +5,14 @@ cone, ``system.solve_body`` reports the largest-margin distribution instead; wit
 slipping contact closed, that redistribution changes the friction (a slipping contact's
 friction follows its own normal force) and so would change the motion, but the motion
 stays the minimum-norm one.  An 8-foot stool landing while it slides and spins (e_n 0.8)
-takes impulses whose sum differs from M dv by up to 0.015 N s (up to 22 % of a foot's
-impulse), the motion being that of a pulling normal impulse of -0.0045 N s.
+takes impulses whose sum differs from M dv by up to 0.015 N s (this file's first test at
+8c80002), the motion being that of a pulling normal impulse at one foot.
 
 Letting the largest-margin distribution set the motion (``udot = wQ + W^-1 X lam2`` in
 ``system.solve_body``, tried in commit 4119194 and reverted) makes this test pass but was
 left out: that distribution does not tend to the
 minimum-norm one as the margin tends to 0, so the motion jumps where the margin crosses 0
-(a second review: 0.77 m/s^2 for 5e-4 rad/s more spin of a sliding 4-foot stool, 0.039
-m/s in its landing), and the right-hand side, which solves without the margin, integrates
+(a second review's scan of a sliding, spinning 4-foot stool), and the right-hand side, which solves without the margin, integrates
 the minimum-norm motion anyway.  The fix is the admissible distribution nearest the
 minimum-norm one (continuous, equal to it when it is admissible), used everywhere.
 

@@ -301,7 +301,8 @@ def test_an_island_impact_has_the_same_restitution_friction():
 
 
 def test_a_ball_jammed_in_a_groove_without_gravity_rolls_on_along_it():
-    # found by the review's random corner impacts (26 of 200 ended "inconsistent"): a heavy
+    # found by the review's random corner impacts (25 of 200 ended "inconsistent" at 081896a,
+    # benchmarks/random_impacts/corner.py 0 200): a heavy
     # ball (380 kg, r 1.06 cm, mu 5) struck into a groove of two planes in zero gravity
     # sticks at both contacts; its one free motion is a rotation about the line through the
     # two contact points, which rolls its centre along the groove (n1 x n2).  The
@@ -334,7 +335,8 @@ def test_a_ball_jammed_in_a_groove_without_gravity_rolls_on_along_it():
 
 
 def test_a_normal_impulse_raised_and_relaxed_to_zero_keeps_no_friction():
-    # found by the review's random islands (2 of 200, after the normal impulses could rise):
+    # found by the review's random islands (2 of 200, benchmarks/random_impacts/island.py
+    # 0 200, after the normal impulses could rise):
     # ball A struck onto the floor and onto a free ball B resting on it, zero gravity;
     # in the sweeps B's floor contact took a raised normal impulse with its friction, then
     # its normal fell back to Poisson's 0 and the friction stayed: |P_t| 3e-3 N s on
@@ -362,7 +364,8 @@ def test_a_normal_impulse_raised_and_relaxed_to_zero_keeps_no_friction():
 
 
 def test_an_island_impact_with_an_infinitely_rough_pair_is_solved():
-    # found by the review's random islands (9 of 400): a ball struck onto the floor and onto
+    # found by the review's random islands (4 of 200 at 8c80002, benchmarks/random_impacts/
+    # island.py 0 200): a ball struck onto the floor and onto
     # a free ball resting on it, the pair Coulomb(inf); the exhaustive velocity-level mode
     # search offered that contact a slip, whose friction column n - inf e made numpy's SVD
     # raise "did not converge".  An infinitely rough contact now only opens or sticks

@@ -841,7 +841,7 @@ def _vel_exhaustive(model, vk, cand, level="vel", budget=20.0):
     for k in cand:
         r = vk.rows[k]
         # a contact of infinite friction cannot slip (its friction -mu_k tau1 e would be
-        # infinite: numpy's SVD of a matrix of infs "did not converge", 9 of 400 random
+        # infinite: numpy's SVD of a matrix of infs "did not converge", 4 of 200 random
         # zero-g islands with a Coulomb(inf) contact)
         o = [(OPEN, None)] + ([(SLIP, None)] if math.isfinite(r.law.mu_k) else [])
         # a contact slipping with speed cannot stick at the acceleration level (a_t = 0

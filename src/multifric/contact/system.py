@@ -380,7 +380,8 @@ def solve_body(scene: ContactScene, b: int, bk: BodyKin, cks: dict, closed: list
         # the bound's scale includes the body's own velocity-dependent accelerations
         # (|w|^2 r + |v| |w|; only here, off the RHS's path): with no gravity the force
         # scale is M 1e-12, and a ball jammed in a groove, rolling along it at 11 rad/s,
-        # failed on a 7e-17 m/s^2 residual (25 of 200 random zero-g corner impacts);
+        # failed on a 7e-17 m/s^2 residual (25 of 200 random zero-g corner impacts,
+        # benchmarks/random_impacts/corner.py 0 200 at 081896a);
         # relative, so a tiny gravity's inconsistent mode still fails
         wn = float(np.linalg.norm(bk.w))
         rho = max(float(np.linalg.norm(cks[k].r)) for k, _, _ in closed)
