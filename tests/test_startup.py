@@ -5,6 +5,7 @@ let it skip scipy.integrate / scipy.optimize give scipy's numbers bit for bit.
 """
 
 import math
+import os
 import subprocess
 import sys
 
@@ -12,11 +13,11 @@ import numpy as np
 import pytest
 
 
-def _run_code(code, keys):
+def _run_code(code, keys, env=None):
     """Run ``code`` in a fresh interpreter; (the process, {key: rest of its line}) for
     the stdout lines starting with one of ``keys`` ("RC ", ...)."""
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=600)
+                       timeout=600, env=None if env is None else {**os.environ, **env})
     assert p.returncode == 0, p.stderr
     return p, dict(ln.split(" ", 1) for ln in p.stdout.splitlines() if ln.startswith(keys))
 
@@ -104,11 +105,14 @@ def test_methods_mapping_resolves_scipy_solvers_on_demand():
         METHODS["nope"]
 
 
-def test_run_sphere_does_not_compile_the_stiff_solver():
+@pytest.mark.parametrize("aot", ["0", "1"])
+def test_run_sphere_does_not_compile_the_stiff_solver(aot):
     """First-run compile time (issue 13): ``run sphere`` (the explicit DOP853c path)
     neither compiles nor loads the stiff solver's loop and helpers.  Checked in a subprocess by numba's
     compile events (a cold cache: every compiled function, callees included) and by
-    the dispatchers' signatures (a warm one: what was loaded for a call from Python)."""
+    the dispatchers' signatures (a warm one: what was loaded for a call from Python).
+    With the ahead-of-time kernel (``multifric._aot``, ``aot="1"``) it neither compiles
+    nor loads any of the kernel's just-in-time code."""
     code = (
         "from numba.core import event as ev\n"
         "from numba.core.registry import CPUDispatcher\n"
@@ -127,11 +131,18 @@ def test_run_sphere_does_not_compile_the_stiff_solver():
         "    for k, v in vars(m).items():\n"
         "        if isinstance(v, CPUDispatcher) and v.signatures:\n"
         "            seen.add(m.__name__ + '.' + k)\n"
+        "from multifric import _aot\n"
         "print('RC', rc)\n"
+        "print('AOT', _aot.status())\n"
         "print('USED', ' '.join(sorted(seen)))\n")
-    p, lines = _run_code(code, ("RC ", "USED "))
+    p, lines = _run_code(code, ("RC ", "USED ", "AOT "), env={"MULTIFRIC_AOT": aot})
     assert lines["RC"] == "0"
-    used = set(lines["USED"].split())
+    used = set(lines.get("USED", "").split())
+    if aot == "1":
+        assert lines["AOT"].startswith("ahead-of-time kernel in use"), lines["AOT"]
+        assert "status      completed" in p.stdout
+        assert not {u for u in used if not u.startswith("multifric_formula")}, sorted(used)
+        return
     # the run did go through the compiled explicit solver and its outputs
     assert {"multifric.fastsolve.dop_run", "multifric._batch.outputs_kernel"} <= used
     unused = {"multifric.stiff." + n for n in ("radau_run", "_newton", "_factor", "_lu",

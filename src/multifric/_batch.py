@@ -19,6 +19,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _aot
 from . import _kernel as _K
 from .errors import SimulationError
 from .fastsolve import (CompiledDOP853, _MacroDense, _PiecewiseDense, dense_eval, dop_coeffs,
@@ -61,7 +62,7 @@ def _macro_states(dense, ts):
     out = np.empty((ts.size, buf[1].shape[1]))
     kb = _kind_buffers(solver, buf)
     if kb is not None:
-        nev = int(outputs_kernel(OP_DENSE, kb[0], ts, idx, 0, 0, *kb[1:], *solver._kargs,
+        nev = int(_aot.E.outputs_kernel(OP_DENSE, kb[0], ts, idx, 0, 0, *kb[1:], *solver._kargs,
                                  solver.kin, solver.x, out, *_NO_OUT, _NO_CONE, _NO_CNT))
         if nev:
             solver.system.nfev += abs(nev)
@@ -478,7 +479,7 @@ def sample_outputs(Y, bp, lp, sp, g, beta, form, q123, delta, xc, tau, vs, energ
     nb = bp.shape[0]
     kin = np.empty((nb, _K.KIN_SIZE))
     x = np.empty((nb, 9))
-    outputs_kernel(OP_SAMPLE, KIND_DOP, _NO_T, _NO_IDX, 0, 0, _NO_T, _NO_Y, _NO_K, _NO_HAVE,
+    _aot.E.outputs_kernel(OP_SAMPLE, KIND_DOP, _NO_T, _NO_IDX, 0, 0, _NO_T, _NO_Y, _NO_K, _NO_HAVE,
                    bp, lp, sp, g, beta, 0.0, form, kin, x, Y, q123, delta, xc, tau, vs, energy,
                    _NO_CONE, _NO_CNT)
 
@@ -514,7 +515,7 @@ def sample_run(system, segs, ts, out):
             kb = _compiled_piece(dense)
             if kb is not None:
                 solver = dense.solver
-                nev = int(outputs_kernel(
+                nev = int(_aot.E.outputs_kernel(
                     OP_PIECE, kb[0], tt[c:d], _NO_IDX, dense.i0, dense.i1, *kb[1:],
                     *solver._kargs, solver.kin, solver.x, Ys[lo:hi], q123[lo:hi], delta[lo:hi],
                     xc[lo:hi], tau[lo:hi], vs[lo:hi], energy[lo:hi], _NO_CONE, _NO_CNT))
@@ -553,7 +554,7 @@ def spin_reversal_on(res, a, b):
     solver = dense.solver
     cnt = np.zeros(1, dtype=np.int64)
     cone = np.array([a, b, 0.0, 0.0, 0.0])
-    val = outputs_kernel(OP_Q1DOT, kb[0], _NO_T, _NO_IDX, dense.i0, dense.i1, *kb[1:],
+    val = _aot.E.outputs_kernel(OP_Q1DOT, kb[0], _NO_T, _NO_IDX, dense.i0, dense.i1, *kb[1:],
                          *solver._kargs, solver.kin, solver.x, _NO_Y, *_NO_OUT, cone, cnt)
     solver.system.nfev += int(cnt[0])
     return None if math.isnan(val) else float(val)
@@ -644,7 +645,7 @@ def cone_peak_on(seg, lo, hi, k, mu, xatol=1e-9):
     kind, T, Y, K, have, i0, i1, solver, write_back = st
     cnt = np.zeros(1, dtype=np.int64)
     cone = np.array([lo, hi, xatol, k, mu], dtype=float)
-    val = outputs_kernel(OP_CONE, kind, _NO_T, _NO_IDX, i0, i1, T, Y, K, have,
+    val = _aot.E.outputs_kernel(OP_CONE, kind, _NO_T, _NO_IDX, i0, i1, T, Y, K, have,
                          *solver._kargs, solver.kin, solver.x, _NO_Y, *_NO_OUT, cone, cnt)
     write_back()
     solver.system.nfev += int(cnt[0])

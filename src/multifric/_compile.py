@@ -61,9 +61,17 @@ class CompileWatch(_ev.Listener):
                 where = f" in {_INSTALLED[0]}" if _INSTALLED else ""
                 # also printed when a warm cache lacks only one solver's code (a first
                 # --method LSODAc, a first Coulomb reference): then it takes seconds
-                print(f"multifric: compiling the numba kernel (code not in the cache yet; "
-                      f"with an empty cache {COMPILE_ESTIMATE}; cached{where} for later runs)",
-                      file=self.stream or sys.stderr, flush=True)
+                from . import _aot
+                aot, why = _aot._load()
+                if aot is not None:     # a function outside _aot.ENTRIES, or a fallback
+                    msg = ("compiling a part of the numba kernel that the ahead-of-time one "
+                           f"does not hold (code not in the cache yet; cached{where} for "
+                           "later runs)")
+                else:
+                    msg = (f"compiling the numba kernel (code not in the cache yet; with an "
+                           f"empty cache {COMPILE_ESTIMATE}; cached{where} for later runs; "
+                           f"the ahead-of-time kernel is {why.split(':')[0]})")
+                print("multifric: " + msg, file=self.stream or sys.stderr, flush=True)
         self._depth += 1
 
     def on_end(self, event):

@@ -37,6 +37,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _aot
 from . import _kernel as _K
 from .errors import SimulationError
 
@@ -614,7 +615,7 @@ class MacroStepSolver:
         self.cnt = np.zeros(2, dtype=np.int64)
         signs = self.guard and len(self.ev) > 0
         try:
-            err, self._h0, self._h0_err, signs_ok = start(
+            err, self._h0, self._h0_err, signs_ok = _aot.E.start(
                 self.t, self.yl, self.fl, self.t_bound, self.max_step, self.rtol, self.atol,
                 *self._kargs, self.kin, self.x, self._ORDER, self.ev, self.evsign, signs)
         except (ZeroDivisionError, OverflowError) as e:   # e.g. an initial speed of 1e300
@@ -722,7 +723,7 @@ class CompiledDOP853(MacroStepSolver):
 
     def _run(self, buf):
         T, Y, K, have = buf
-        return dop_run(*self._loop_args(T, Y, K), have, self.dense_guard)
+        return _aot.E.dop_run(*self._loop_args(T, Y, K), have, self.dense_guard)
 
     def _outcome(self, status, ns, ev_evals, end):
         if status in (ST_SINGULAR, ST_NAN):
@@ -733,7 +734,7 @@ class CompiledDOP853(MacroStepSolver):
 
     def _interp(self, tq, i, buf, out):
         T, Y, K, have = buf
-        nev = dense_eval(tq, i, T, Y, K, have, *self._kargs, self.kin, self.x, out)
+        nev = _aot.E.dense_eval(tq, i, T, Y, K, have, *self._kargs, self.kin, self.x, out)
         if nev:
             self.system.nfev += abs(nev)
             if nev < 0:
@@ -810,7 +811,7 @@ class GuardedScipy:
 
     def _check(self, y):
         s = self.system
-        return _signs_changed(np.ascontiguousarray(y, dtype=float), s._bp, self.lp, s._sp, s.g,
+        return _aot.E._signs_changed(np.ascontiguousarray(y, dtype=float), s._bp, self.lp, s._sp, s.g,
                               s.beta, s.form, self.ev, self.evsign, self.kin, self.x)
 
     def dense_output(self):

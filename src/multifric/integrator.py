@@ -41,7 +41,7 @@ from .errors import (ParameterError, SimulationError, check_finite, check_nonneg
 from .laws.base import Phase
 from .result import Event, Result, Segment
 from .rotation import euler123_from_C, quat_to_C
-from . import _batch
+from . import _aot, _batch
 from ._compile import WATCH as _COMPILE_WATCH
 from .fastsolve import CompiledDOP853, _guarded, turn_toward_zero
 from .stiff import CompiledRadau
@@ -890,7 +890,7 @@ def _unwrap_deg(q):
     same floats (NaN aside, whose sign bit may differ), computed by
     :func:`_unwrap_deg_into` on a copy (one compiled pass, not numpy's generic
     set-up and a dozen array operations: issue 13)."""
-    return _unwrap_deg_into(np.array(q, dtype=float, order="C"))
+    return _aot.E._unwrap_deg_into(np.array(q, dtype=float, order="C"))
 
 
 def _compiled_outputs(system, segs) -> bool:
@@ -1013,7 +1013,7 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase, si=None):
             tk, fk = ts[m], tau[m, k]
         # the sampled ratios' maximum and the five highest local maxima (compiled)
         top = np.empty(6, dtype=np.int64)
-        rmax = _cone_samples(np.ascontiguousarray(fk), float(mus[k]), np.empty(len(tk)),
+        rmax = _aot.E._cone_samples(np.ascontiguousarray(fk), float(mus[k]), np.empty(len(tk)),
                              np.empty(len(tk), dtype=np.int64), top)
         best = max(best, rmax)
         if not segs or len(tk) < 3:

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from . import _aot
 from . import _kernel as _K
 from .rotation import quat_from_euler123, quat_to_C
 
@@ -132,7 +133,7 @@ def contact_kinematics(body, C, omega, v, beta: float = 0.0) -> ContactKinematic
         ndot = np.array([n[1] * w2 - n[2] * w1, n[2] * w0 - n[0] * w2, n[0] * w1 - n[1] * w0])
         s, sdot = body.contact_point(n, ndot)
         sp[:3], sp[3:] = s, sdot
-    _K.contact_kin_C(wv, 0, bp, float(beta), sp, raw)
+    _aot.E.contact_kin_C(wv, 0, bp, float(beta), sp, raw)
     return kin_from_row(raw)
 
 

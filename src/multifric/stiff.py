@@ -47,6 +47,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _aot
 from . import _kernel as _K
 from .fastsolve import (ST_END, ST_EVENT, ST_FULL, ST_NAN, ST_SINGULAR, ST_SMALL,
                         MacroStepSolver, _any_turn, _event_values, _update_signs)
@@ -302,7 +303,7 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
     for i in range(n):
         Y[0, i] = y[i]
     nsteps = 0
-    status = ST_FULL
+    status = int(ST_FULL)
     while nsteps < cap:
         if t >= t_end:
             break
@@ -325,7 +326,7 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
         safety = 0.9
         while True:
             if h_abs < min_step:
-                status = ST_SMALL
+                status = int(ST_SMALL)
                 break
             t_new = t + h_abs
             if t_new > t_end:
@@ -368,7 +369,7 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
                     st[S_CURJAC] = 1.0
                     st[S_LU] = 0.0
             if fails > MAX_RHS_FAILS:
-                status = ST_SINGULAR if rerr > 0 else ST_NAN
+                status = int(ST_SINGULAR) if rerr > 0 else int(ST_NAN)
                 break
             if not converged:
                 h_abs *= 0.5
@@ -403,7 +404,7 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
                 break
         if status != -1:
             break
-        status = ST_FULL
+        status = int(ST_FULL)
         recompute_jac = n_iter > 2 and rate > 1e-3
         factor = _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old)
         factor = min(MAX_FACTOR, safety * factor)
@@ -414,7 +415,7 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
         err = _K.rhs(yn, bp, lp, sp, g, beta, qg, form, fn, kin, x)
         cnt[0] += 1
         if err:
-            status = ST_SINGULAR if err > 0 else ST_NAN
+            status = int(ST_SINGULAR) if err > 0 else int(ST_NAN)
             break
         # the step's polynomial, for the buffers and the next step's Newton guess
         Qi = Q[nsteps]
@@ -468,13 +469,13 @@ def radau_run(st, y, f, t_end, rtol, atol, max_step, bp, lp, sp, g, beta, qg, fo
             y[r] = yn[r]
             f[r] = fn[r]
         if changed:
-            status = ST_EVENT
+            status = int(ST_EVENT)
             break
         if not guard:
             break
     st[S_T] = t
     if status == ST_FULL and t >= t_end:
-        status = ST_END
+        status = int(ST_END)
     return status, nsteps
 
 
@@ -519,7 +520,7 @@ class CompiledRadau(MacroStepSolver):
         if err:
             self.system._raise(err, self.phases)
         self.J = np.empty((n, n))
-        err = _jacobian(self.yl, self.fl, *self._kargs, self.J, self.kin, self.x, np.empty(n),
+        err = _aot.E._jacobian(self.yl, self.fl, *self._kargs, self.J, self.kin, self.x, np.empty(n),
                         np.empty(n))
         self.system.nfev += n
         if err:
@@ -538,7 +539,7 @@ class CompiledRadau(MacroStepSolver):
         return np.empty(cap + 1), np.empty((cap + 1, n)), np.empty((cap, n, 3))
 
     def _run(self, buf):
-        return radau_run(*self._loop_args(*buf), self.J, self.LUr, self.pr, self.LUc, self.pc,
+        return _aot.E.radau_run(*self._loop_args(*buf), self.J, self.LUr, self.pr, self.LUc, self.pc,
                          self.Qp, self.yp)
 
     def _outcome(self, status, ns, ev_evals, end):
@@ -553,4 +554,4 @@ class CompiledRadau(MacroStepSolver):
 
     def _interp(self, tq, i, buf, out):
         T, Y, Q = buf
-        radau_dense(tq, i, T, Y, Q, out)
+        _aot.E.radau_dense(tq, i, T, Y, Q, out)

@@ -39,6 +39,7 @@ import math
 import numpy as np
 
 from .errors import SimulationError
+from . import _aot
 from . import _kernel as _K
 from .kinematics import body_descriptor, kin_from_row
 
@@ -106,7 +107,7 @@ class ContactView:
                 x = np.empty(9)
                 A = np.empty((9, 9))
                 lp = np.zeros(_K.LP_SIZE)  # ROWS_STICK
-                ok = _K.solve_body(self.y, BODY_STATES * i, sysm._bp[i], lp, self._raw[i],
+                ok = _aot.E.solve_body(self.y, BODY_STATES * i, sysm._bp[i], lp, self._raw[i],
                                    sysm.g, sysm.form, x, A)
                 if not ok:
                     raise SimulationError("singular system",
@@ -258,7 +259,7 @@ class UnifiedSystem:
             lp = self._python_rows(lp, py, phases, kin)
             err = _K.solve_all(y, self._bp, lp, kin, self.g, self.form, x)
         else:
-            err = _K.evaluate(y, self._bp, lp, self._sp, self.g, self.beta, self.form, kin, x)
+            err = _aot.E.evaluate(y, self._bp, lp, self._sp, self.g, self.beta, self.form, kin, x)
         if err:
             self._raise(err, phases)
         if not np.isfinite(x).all():
@@ -274,7 +275,7 @@ class UnifiedSystem:
         # the kinematics stage of the kernel's evaluate (its solve, with sticking rows, is
         # not used: kin does not depend on lp): one compiled entry point shared with
         # evaluate_raw instead of a second one to compile and load (issue 13)
-        _K.evaluate(np.asarray(y, dtype=float), self._bp, np.zeros((self.nb, _K.LP_SIZE)),
+        _aot.E.evaluate(np.asarray(y, dtype=float), self._bp, np.zeros((self.nb, _K.LP_SIZE)),
                     self._sp, self.g, self.beta, self.form, kin, np.empty((self.nb, 9)))
         return [kin_from_row(kin[i]) for i in self.contact_body]
 
@@ -334,7 +335,7 @@ class UnifiedSystem:
             kin, x = self.evaluate_raw(y, phases, self._kin, self._x)
             err = _K.finish_rhs(y, kin, x, self.quat_gain, dy)
         else:
-            err = _K.rhs(y, self._bp, lp, self._sp, self.g, self.beta, self.quat_gain, self.form,
+            err = _aot.E.rhs(y, self._bp, lp, self._sp, self.g, self.beta, self.quat_gain, self.form,
                          dy, self._kin, self._x)
         if err:
             self._raise(err, phases)
@@ -346,7 +347,7 @@ class UnifiedSystem:
         if py or self._py_bodies:
             return lambda t, y: self.rhs(t, y, phases)
         bp, sp, g, beta, qg, form = self._bp, self._sp, self.g, self.beta, self.quat_gain, self.form
-        kin, x, ny, krhs = self._kin, self._x, self.ny, _K.rhs
+        kin, x, ny, krhs = self._kin, self._x, self.ny, _aot.E.rhs
 
         def f(t, y):
             self.nfev += 1

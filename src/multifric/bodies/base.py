@@ -116,12 +116,12 @@ class Body(ABC):
         if type(self).contact_formula is None:
             raise NotImplementedError(f"{type(self).__name__} gives neither contact_formula "
                                       "nor contact_point")
-        from .. import _kernel as _K
+        from .. import _aot
         from ..kinematics import body_descriptor
         bpi = body_descriptor(self)
         out = np.empty(6)
-        _K.contact_point_eval(bpi, float(n[0]), float(n[1]), float(n[2]), float(ndot[0]),
-                              float(ndot[1]), float(ndot[2]), out)
+        _aot.E.contact_point_eval(bpi, float(n[0]), float(n[1]), float(n[2]), float(ndot[0]),
+                                  float(ndot[1]), float(ndot[2]), out)
         return out[:3].copy(), out[3:].copy()
 
     def pose_note(self, n):

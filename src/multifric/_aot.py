@@ -1,0 +1,261 @@
+"""The kernel's entry points compiled ahead of time, at install (issue 13: the first run).
+
+numba compiles the kernel (``_kernel``, ``fastsolve``, ``stiff``, ``_batch``, ...) the
+first time it runs on a machine: 20-40 s of numba's own typing and lowering, in
+proportion to the code (measured per function in the README's Performance section), and
+no part of it can be trimmed by half.  So the functions Python calls into (:data:`ENTRIES`,
+with their exact signatures) are compiled *ahead of time* by :mod:`numba.pycc` into the
+extension module ``multifric._kernel_aot`` when the package is installed (``setup.py``
+runs :func:`build`; by hand: ``python -m multifric._aot``), as scipy's compiled parts are
+built at install.  The first run then compiles only a body's contact formula (~1 s,
+:mod:`multifric.plugin`).
+
+:data:`E` is the namespace the Python code calls the kernel through
+(``_aot.E.dop_run(...)``).  Each name there is, on first use,
+
+* a guard around the ahead-of-time function, when ``_kernel_aot`` imports, was built from
+  exactly these sources (the SHA-256 of every kernel module,
+  :func:`multifric._cachestamp._digest`, stamped beside it at build) and
+  ``MULTIFRIC_AOT`` is not ``0``.  The guard checks every argument against the signature
+  (a numpy array of that dtype, number of dimensions, C-contiguous and writeable; a
+  Python or numpy scalar of that kind) and calls numba's just-in-time dispatcher when one
+  does not match (:data:`FALLBACKS` counts those calls): a pycc function does not check
+  its arguments itself, and a float32 array would crash it;
+* else numba's just-in-time dispatcher itself (compiled on first use, cached on disk).
+
+Both run the same machine code paths with the same LLVM optimisation; the results are
+bit-identical (``tests/test_aot.py``), and :func:`status` says which one is in use.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import os
+import sys
+
+__all__ = ["ENTRIES", "E", "FALLBACKS", "build", "status", "MODULE", "STAMP"]
+
+#: The extension module's name (in the package) and its stamp file (the sources' digest).
+MODULE = "_kernel_aot"
+STAMP = "_kernel_aot.sha256"
+
+_A1 = "f8[::1]"       # 1-d float64, C-contiguous
+_A2 = "f8[:, ::1]"    # 2-d float64, C-contiguous
+_A3 = "f8[:, :, ::1]"
+_I1 = "i8[::1]"       # 1-d int64
+_B1 = "b1[::1]"       # 1-d bool
+_C2 = "c16[:, ::1]"   # 2-d complex128
+
+# The arguments shared by the integration loops, the packed model of eq. (28):
+# bp (nb, BP_SIZE) bodies, lp (nb, LP_SIZE) laws, sp (nb, SP_SIZE) surfaces, g m/s^2,
+# beta rad, qg (ns, NQ) generated-formula slots, form int (the Sec. VI reduction).
+_MODEL = f"{_A2}, {_A2}, {_A2}, f8, f8, f8, i8"
+
+#: (module, function, numba signature): every compiled function the Python code calls.
+#: Each is the signature the just-in-time dispatcher infers from the calls the engine
+#: makes (``tests/test_aot.py`` checks that none is missing).
+ENTRIES = (
+    ("_kernel", "contact_point_eval", f"void({_A1}, f8, f8, f8, f8, f8, f8, {_A1})"),
+    ("_kernel", "contact_kin_C", f"void({_A1}, i8, {_A1}, f8, {_A1}, {_A1})"),
+    ("_kernel", "evaluate", f"i8({_A1}, {_A2}, {_A2}, {_A2}, f8, f8, i8, {_A2}, {_A2})"),
+    ("_kernel", "rhs", f"i8({_A1}, {_MODEL}, {_A1}, {_A2}, {_A2})"),
+    ("_kernel", "solve_body", f"b1({_A1}, i8, {_A1}, {_A1}, {_A1}, f8, i8, {_A1}, {_A2})"),
+    ("fastsolve", "start",
+     f"Tuple((i8, f8, i8, b1))(f8, {_A1}, {_A1}, f8, f8, f8, f8, {_MODEL}, {_A2}, {_A2}, "
+     f"i8, {_A2}, {_I1}, b1)"),
+    ("fastsolve", "dop_run",
+     f"UniTuple(i8, 2)({_A1}, {_A1}, {_A1}, f8, f8, f8, f8, {_MODEL}, {_A2}, {_I1}, i8, b1, "
+     f"{_A1}, {_A2}, {_A3}, {_I1}, {_A2}, {_A2}, {_B1}, b1)"),
+    ("fastsolve", "dense_eval",
+     f"i8(f8, i8, {_A1}, {_A2}, {_A3}, {_B1}, {_MODEL}, {_A2}, {_A2}, {_A1})"),
+    ("fastsolve", "_signs_changed",
+     f"i8({_A1}, {_A2}, {_A2}, {_A2}, f8, f8, i8, {_A2}, {_I1}, {_A2}, {_A2})"),
+    ("stiff", "radau_run",
+     f"UniTuple(i8, 2)({_A1}, {_A1}, {_A1}, f8, f8, f8, f8, {_MODEL}, {_A2}, {_I1}, i8, b1, "
+     f"{_A1}, {_A2}, {_A3}, {_I1}, {_A2}, {_A2}, {_A2}, {_A2}, {_I1}, {_C2}, {_I1}, {_A2}, "
+     f"{_A1})"),
+    ("stiff", "radau_dense", f"void(f8, i8, {_A1}, {_A2}, {_A3}, {_A1})"),
+    ("stiff", "_jacobian", f"i8({_A1}, {_A1}, {_MODEL}, {_A2}, {_A2}, {_A2}, {_A1}, {_A1})"),
+    ("_batch", "outputs_kernel",
+     f"f8(i8, i8, {_A1}, {_I1}, i8, i8, {_A1}, {_A2}, {_A3}, {_B1}, {_MODEL}, {_A2}, {_A2}, "
+     f"{_A2}, {_A3}, {_A2}, {_A3}, {_A3}, {_A2}, {_A1}, {_A1}, {_I1})"),
+    ("integrator", "_unwrap_deg_into", f"{_A2}({_A2})"),
+    ("integrator", "_cone_samples", f"f8({_A2}, f8, {_A1}, {_I1}, {_I1})"),
+)
+
+#: Calls that went to the just-in-time dispatcher because an argument did not match the
+#: ahead-of-time signature: {name: count}.
+FALLBACKS: dict = {}
+
+_PKG_DIR = os.path.dirname(os.path.abspath(__file__))
+_STATE: dict = {}
+
+
+def _sources_digest() -> str:
+    from ._cachestamp import CACHED_MODULES, _digest
+    return _digest(_PKG_DIR, CACHED_MODULES + ("_aot",))
+
+
+def _export_name(module: str, name: str) -> str:
+    return module.replace("/", "_") + "__" + name
+
+
+def _load():
+    """(extension module or None, one-line status) -- computed once per process."""
+    if "mod" in _STATE:
+        return _STATE["mod"], _STATE["why"]
+    mod, why = None, ""
+    if os.environ.get("MULTIFRIC_AOT", "1").strip() == "0":
+        why = "off (MULTIFRIC_AOT=0): the kernel is compiled just in time"
+    else:
+        try:
+            with open(os.path.join(_PKG_DIR, STAMP)) as f:
+                stamp = f.read().strip()
+        except OSError:
+            stamp = None
+        if stamp is None:
+            why = ("not built (no multifric/" + STAMP + "; `pip install -e .` or "
+                   "`python -m multifric._aot` builds it): the kernel is compiled just in time")
+        elif stamp != _sources_digest():
+            why = ("stale (built from other sources than these; `python -m multifric._aot` "
+                   "rebuilds it): the kernel is compiled just in time")
+        else:
+            try:
+                mod = importlib.import_module("multifric." + MODULE)
+                why = "ahead-of-time kernel in use (" + os.path.basename(mod.__file__) + ")"
+            except ImportError as e:
+                why = f"not importable ({e}): the kernel is compiled just in time"
+    _STATE["mod"], _STATE["why"] = mod, why
+    return mod, why
+
+
+def status() -> str:
+    """One line: whether the ahead-of-time kernel is in use, and if not, why."""
+    return _load()[1]
+
+
+def _dispatcher(module: str, name: str):
+    return getattr(importlib.import_module("multifric." + module.replace("/", ".")), name)
+
+
+_NP_SCALARS = {"float64": "_np.float64", "int64": "_np.int64", "bool": "_np.bool_"}
+_PY_SCALARS = {"float64": "float", "int64": "int", "bool": "bool"}
+
+
+def _guard_source(name, params, argtypes):
+    """Source of ``def name(params): if <every argument matches>: return aot(...); ...``."""
+    from numba.core import types
+    conds = []
+    for p, t in zip(params, argtypes):
+        if isinstance(t, types.Array):
+            dt = str(t.dtype)
+            conds.append(f"type({p}) is _nd and {p}.dtype is _DT_{dt} and {p}.ndim == {t.ndim}"
+                         f" and {p}.flags.c_contiguous and {p}.flags.writeable")
+        else:
+            k = "bool" if isinstance(t, types.Boolean) else str(t)
+            conds.append(f"(type({p}) is {_PY_SCALARS[k]} or type({p}) is {_NP_SCALARS[k]})")
+    args = ", ".join(params)
+    body = " and\n            ".join(conds) or "True"
+    return (f"def {name}({args}):\n"
+            f"    if ({body}):\n"
+            f"        return _aot({args})\n"
+            f"    _FALLBACKS[{name!r}] = _FALLBACKS.get({name!r}, 0) + 1\n"
+            f"    return _jit({args})\n")
+
+
+def _resolve(module: str, name: str, sig: str):
+    jit = _dispatcher(module, name)
+    mod, _ = _load()
+    if mod is None:
+        return jit
+    import numpy as np
+    from numba.core import sigutils
+    argtypes, _ = sigutils.normalize_signature(sig)
+    params = list(inspect.signature(jit.py_func).parameters)
+    if len(params) != len(argtypes):      # cannot happen for a stamp-matched build
+        return jit
+    ns = {"_nd": np.ndarray, "_np": np, "_aot": getattr(mod, _export_name(module, name)),
+          "_jit": jit, "_FALLBACKS": FALLBACKS,
+          "_DT_float64": np.dtype(np.float64), "_DT_int64": np.dtype(np.int64),
+          "_DT_bool": np.dtype(np.bool_),
+          "_DT_complex128": np.dtype(np.complex128)}
+    exec(compile(_guard_source(name, params, argtypes), f"<multifric._aot {name}>", "exec"), ns)
+    fn = ns[name]
+    fn.__doc__ = jit.py_func.__doc__
+    fn.__wrapped__ = jit
+    return fn
+
+
+class _Entries:
+    """The kernel's entry points (:data:`ENTRIES`), each resolved on first use."""
+
+    _by_name = {name: (module, name, sig) for module, name, sig in ENTRIES}
+
+    def __getattr__(self, name):
+        try:
+            spec = self._by_name[name]
+        except KeyError:
+            raise AttributeError(f"multifric._aot.E has no entry {name!r}") from None
+        fn = _resolve(*spec)
+        setattr(self, name, fn)
+        return fn
+
+    def __repr__(self):
+        return f"<multifric kernel entries ({len(self._by_name)}): {status()}>"
+
+
+E = _Entries()
+
+
+def build(output_dir: str | None = None, output_file: str | None = None,
+          verbose: bool = False) -> str:
+    """Compile :data:`ENTRIES` ahead of time into the extension ``multifric._kernel_aot``.
+
+    Parameters
+    ----------
+    output_dir : str, optional
+        Where the extension and its stamp go (default: the package directory).
+    output_file : str, optional
+        The extension's file name (default: numba's, e.g.
+        ``_kernel_aot.cpython-311-x86_64-linux-gnu.so``).
+    verbose : bool
+        Let numba.pycc print the compiler commands.
+
+    Returns
+    -------
+    str
+        The extension's path.  The stamp (:data:`STAMP`, the sources' digest) is
+        written last, so an interrupted build leaves no stamp and is not used.
+    """
+    import time
+    import warnings
+    output_dir = output_dir or _PKG_DIR
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")     # numba.pycc's pending-deprecation notice
+        from numba.pycc import CC
+    from ._compile import WATCH
+    WATCH.announced = True        # numba's compile events fire here too: no first-run notice
+    t0 = time.perf_counter()
+    cc = CC(MODULE, source_module=__name__)
+    cc.output_dir = output_dir
+    if output_file:
+        cc.output_file = output_file
+    cc.verbose = verbose
+    for module, name, sig in ENTRIES:
+        cc.export(_export_name(module, name), sig)(_dispatcher(module, name).py_func)
+    stamp = os.path.join(output_dir, STAMP)
+    if os.path.exists(stamp):
+        os.remove(stamp)
+    cc.compile()
+    tmp = stamp + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(_sources_digest() + "\n")
+    os.replace(tmp, stamp)
+    print(f"multifric: compiled the kernel ahead of time in {time.perf_counter() - t0:.1f} s "
+          f"({os.path.join(output_dir, cc.output_file)})", file=sys.stderr)
+    return os.path.join(output_dir, cc.output_file)
+
+
+if __name__ == "__main__":
+    build(verbose="-v" in sys.argv[1:])
