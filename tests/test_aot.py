@@ -187,16 +187,17 @@ def test_mismatched_arguments_go_to_the_jit_not_the_compiled_code():
         assert _aot.FALLBACKS["_cone_samples"] - before.get("_cone_samples", 0) == 1
 
 
-def test_a_stale_or_missing_build_is_not_used(monkeypatch, tmp_path):
+def test_a_stale_or_missing_build_is_not_used(monkeypatch):
     saved = dict(_aot._STATE)
+    built = _aot._load()[0] is not None
     try:
         _aot._STATE.clear()
-        monkeypatch.setattr(_aot, "_sources_digest", lambda: "0" * 64)
+        monkeypatch.setattr(_aot, "_sources_digest", lambda: "0" * 64)   # other sources
         mod, why = _aot._load()
-        if (SRC / _aot.STAMP).exists():
-            assert mod is None and why.startswith("stale"), why
+        assert mod is None
+        assert why.startswith("stale" if built else "not built"), why
         _aot._STATE.clear()
-        monkeypatch.setattr(_aot, "_PKG_DIR", str(tmp_path))     # no stamp there
+        monkeypatch.setattr(_aot, "MODULE", "_no_such_extension")
         mod, why = _aot._load()
         assert mod is None and why.startswith("not built"), why
         _aot._STATE.clear()

@@ -15,7 +15,7 @@ built at install.  The first run then compiles only a body's contact formula (~1
 
 * a guard around the ahead-of-time function, when ``_kernel_aot`` imports, was built from
   exactly these sources (the SHA-256 of every kernel module,
-  :func:`multifric._cachestamp._digest`, stamped beside it at build) and
+  :func:`multifric._cachestamp._digest`, compiled into it as ``sources_digest()``) and
   ``MULTIFRIC_AOT`` is not ``0``.  The guard checks every argument against the signature
   (a numpy array of that dtype, number of dimensions, C-contiguous and writeable; a
   Python or numpy scalar of that kind) and calls numba's just-in-time dispatcher when one
@@ -30,15 +30,16 @@ bit-identical (``tests/test_aot.py``), and :func:`status` says which one is in u
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import inspect
 import os
 import sys
 
-__all__ = ["ENTRIES", "E", "FALLBACKS", "build", "status", "MODULE", "STAMP"]
+__all__ = ["ENTRIES", "E", "FALLBACKS", "build", "status", "MODULE"]
 
-#: The extension module's name (in the package) and its stamp file (the sources' digest).
+#: The extension module's name (in the package).  Its ``sources_digest()`` returns the
+#: digest of the sources it was built from (:func:`_sources_digest`).
 MODULE = "_kernel_aot"
-STAMP = "_kernel_aot.sha256"
 
 _A1 = "f8[::1]"       # 1-d float64, C-contiguous
 _A2 = "f8[:, ::1]"    # 2-d float64, C-contiguous
@@ -110,22 +111,26 @@ def _load():
         why = "off (MULTIFRIC_AOT=0): the kernel is compiled just in time"
     else:
         try:
-            with open(os.path.join(_PKG_DIR, STAMP)) as f:
-                stamp = f.read().strip()
-        except OSError:
-            stamp = None
-        if stamp is None:
-            why = ("not built (no multifric/" + STAMP + "; `pip install -e .` or "
+            found = importlib.util.find_spec("multifric." + MODULE)
+        except (ImportError, ValueError):
+            found = None
+        if found is None:
+            why = ("not built (no multifric/" + MODULE + " extension; `pip install -e .` or "
                    "`python -m multifric._aot` builds it): the kernel is compiled just in time")
-        elif stamp != _sources_digest():
-            why = ("stale (built from other sources than these; `python -m multifric._aot` "
-                   "rebuilds it): the kernel is compiled just in time")
         else:
             try:
-                mod = importlib.import_module("multifric." + MODULE)
-                why = "ahead-of-time kernel in use (" + os.path.basename(mod.__file__) + ")"
-            except ImportError as e:
-                why = f"not importable ({e}): the kernel is compiled just in time"
+                ext = importlib.import_module("multifric." + MODULE)
+                stamp = ext.sources_digest()
+            except Exception as e:     # ImportError, or an extension without its stamp
+                ext, stamp = None, f"({type(e).__name__}: {e})"
+            if ext is None:
+                why = f"not importable {stamp}: the kernel is compiled just in time"
+            elif stamp != _sources_digest():
+                why = ("stale (built from other sources than these; `python -m multifric._aot` "
+                       "rebuilds it): the kernel is compiled just in time")
+            else:
+                mod = ext
+                why = "ahead-of-time kernel in use (" + os.path.basename(ext.__file__) + ")"
     _STATE["mod"], _STATE["why"] = mod, why
     return mod, why
 
@@ -225,8 +230,8 @@ def build(output_dir: str | None = None, output_file: str | None = None,
     Returns
     -------
     str
-        The extension's path.  The stamp (:data:`STAMP`, the sources' digest) is
-        written last, so an interrupted build leaves no stamp and is not used.
+        The extension's path.  It holds the digest of the sources it was compiled from
+        (``sources_digest()``), so a build from other sources is never used.
     """
     import time
     import warnings
@@ -244,14 +249,12 @@ def build(output_dir: str | None = None, output_file: str | None = None,
     cc.verbose = verbose
     for module, name, sig in ENTRIES:
         cc.export(_export_name(module, name), sig)(_dispatcher(module, name).py_func)
-    stamp = os.path.join(output_dir, STAMP)
-    if os.path.exists(stamp):
-        os.remove(stamp)
+    # the stamp travels inside the binary (setuptools copies only the extension itself
+    # from its build folder into an editable install's source tree)
+    ns: dict = {}
+    exec(f"def sources_digest():\n    return {_sources_digest()!r}\n", ns)
+    cc.export("sources_digest", "unicode_type()")(ns["sources_digest"])
     cc.compile()
-    tmp = stamp + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(_sources_digest() + "\n")
-    os.replace(tmp, stamp)
     print(f"multifric: compiled the kernel ahead of time in {time.perf_counter() - t0:.1f} s "
           f"({os.path.join(output_dir, cc.output_file)})", file=sys.stderr)
     return os.path.join(output_dir, cc.output_file)
