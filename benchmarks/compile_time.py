@@ -2,8 +2,13 @@
 ``multifric reproduce`` with empty caches, CPU and wall seconds, for one or more commits
 run back to back (same load).
 
-Run:  python benchmarks/compile_time.py [--repeat N] [COMMIT ...]      (default: HEAD)
-      e.g.  python benchmarks/compile_time.py --repeat 3 dc8b63c HEAD
+Run:  python benchmarks/compile_time.py [--repeat N] [--also-jit] [COMMIT ...]   (default: HEAD)
+      e.g.  python benchmarks/compile_time.py --repeat 3 --also-jit dc8b63c HEAD
+
+Since the ahead-of-time kernel (``multifric._aot``) a clone is first *built* as
+``pip install`` builds it (``python -m multifric._aot``, timed and printed apart: it is
+the install's cost, not the first run's); ``--also-jit`` runs such a commit a second time
+with ``MULTIFRIC_AOT=0``, numba's just-in-time kernel, as before it.
 
 Each commit is cloned (``git clone`` of this repository) into a temporary directory, and
 each command runs in a fresh process with ``PYTHONPATH`` at the clone's ``src``, an empty
@@ -44,16 +49,18 @@ def _child_cpu():
     return r.ru_utime + r.ru_stime
 
 
-def first_run(src: Path, argv, tmp: Path, root: Path | None = None):
+def first_run(src: Path, argv, tmp: Path, root: Path | None = None, aot: str = "1"):
     """(wall s, CPU s, return code) of ``multifric argv`` from ``src`` with empty caches,
-    or (``root`` given) with ``MULTIFRIC_CACHE_DIR=root`` and ``NUMBA_CACHE_DIR`` unset."""
+    or (``root`` given) with ``MULTIFRIC_CACHE_DIR=root`` and ``NUMBA_CACHE_DIR`` unset.
+    ``aot="0"``: with ``MULTIFRIC_AOT=0`` (the just-in-time kernel even where the clone
+    has built the ahead-of-time one)."""
     if root is None:
         cache = Path(tempfile.mkdtemp(dir=tmp))
         env = dict(os.environ, PYTHONPATH=str(src), NUMBA_CACHE_DIR=str(cache / "numba"),
-                   MULTIFRIC_CACHE_DIR=str(cache / "multifric"))
+                   MULTIFRIC_CACHE_DIR=str(cache / "multifric"), MULTIFRIC_AOT=aot)
     else:
         env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-        env.update(PYTHONPATH=str(src), MULTIFRIC_CACHE_DIR=str(root))
+        env.update(PYTHONPATH=str(src), MULTIFRIC_CACHE_DIR=str(root), MULTIFRIC_AOT=aot)
     code = ("import sys, multifric\n"
             f"assert multifric.__file__.startswith({str(src)!r}), multifric.__file__\n"
             "from multifric.cli import main\n"
@@ -92,7 +99,22 @@ def second_clone(commits):
                   flush=True)
 
 
-def main(commits, repeat=1):
+def build_aot(src: Path, tmp: Path):
+    """(wall s, CPU s) of the install-time ahead-of-time build (``python -m
+    multifric._aot``, what ``setup.py`` runs in ``pip install``) of a clone that has one,
+    else None."""
+    if not (src / "multifric" / "_aot.py").exists():
+        return None
+    cache = Path(tempfile.mkdtemp(dir=tmp))
+    env = dict(os.environ, PYTHONPATH=str(src), NUMBA_CACHE_DIR=str(cache / "numba"),
+               MULTIFRIC_CACHE_DIR=str(cache / "multifric"))
+    c0, t0 = _child_cpu(), time.perf_counter()
+    subprocess.run([sys.executable, "-m", "multifric._aot"], env=env, cwd=tmp, check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t0, _child_cpu() - c0
+
+
+def main(commits, repeat=1, also_jit=False):
     tmp = Path(tempfile.mkdtemp(prefix="mf-compile-"))
     clones = {}
     for commit in commits:
@@ -101,25 +123,33 @@ def main(commits, repeat=1):
         subprocess.run(["git", "-C", str(clone), "checkout", "-q", commit], check=True)
         rev = subprocess.run(["git", "-C", str(clone), "rev-parse", "--short", "HEAD"],
                              check=True, capture_output=True, text=True).stdout.strip()
-        clones[commit] = (clone, rev)
-    print("| commit | command | CPU s | wall s | load (1 min) |")
-    print("|---|---|---:|---:|---:|")
+        built = build_aot(clone / "src", tmp)
+        if built:
+            print(f"{rev}: install-time ahead-of-time build (python -m multifric._aot) "
+                  f"CPU {built[1]:.1f} s, wall {built[0]:.1f} s", flush=True)
+        clones[commit] = (clone, rev, built is not None)
+    print("\n| commit | kernel | command | CPU s | wall s | load (1 min) |")
+    print("|---|---|---|---:|---:|---:|")
     runs = {}
     for _ in range(repeat):
         for commit in commits:
-            clone, rev = clones[commit]
-            for argv in COMMANDS:
-                wall, cpu, rc = first_run(clone / "src", argv, tmp)
-                flag = "" if rc == 0 else f" (exit {rc})"
-                runs.setdefault((rev, " ".join(argv)), []).append((cpu, wall))
-                print(f"| {rev} | `multifric {' '.join(argv)}`{flag} | {cpu:.1f} | {wall:.1f} | "
-                      f"{os.getloadavg()[0]:.1f} |", flush=True)
+            clone, rev, has_aot = clones[commit]
+            modes = (["1", "0"] if also_jit else ["1"]) if has_aot else ["1"]
+            for aot in modes:
+                kernel = "ahead of time" if has_aot and aot == "1" else "just in time"
+                for argv in COMMANDS:
+                    wall, cpu, rc = first_run(clone / "src", argv, tmp, aot=aot)
+                    flag = "" if rc == 0 else f" (exit {rc})"
+                    runs.setdefault((rev, kernel, " ".join(argv)), []).append((cpu, wall))
+                    print(f"| {rev} | {kernel} | `multifric {' '.join(argv)}`{flag} | {cpu:.1f} |"
+                          f" {wall:.1f} | {os.getloadavg()[0]:.1f} |", flush=True)
     if repeat > 1:
         print(f"\nMedians of {repeat} interleaved runs:\n")
-        print("| commit | command | CPU s | wall s |")
-        print("|---|---|---:|---:|")
-        for (rev, cmd), v in runs.items():
-            print(f"| {rev} | `multifric {cmd}` | {statistics.median(c for c, _ in v):.1f} | "
+        print("| commit | kernel | command | CPU s | wall s |")
+        print("|---|---|---|---:|---:|")
+        for (rev, kernel, cmd), v in runs.items():
+            print(f"| {rev} | {kernel} | `multifric {cmd}` | "
+                  f"{statistics.median(c for c, _ in v):.1f} | "
                   f"{statistics.median(w for _, w in v):.1f} |")
 
 
@@ -131,6 +161,9 @@ if __name__ == "__main__":
                     help="run the commits in turn N times and report medians")
     ap.add_argument("--second-clone", action="store_true",
                     help="time a second fresh clone after a first, with a user's caches")
+    ap.add_argument("--also-jit", action="store_true",
+                    help="also run commits that have the ahead-of-time kernel with "
+                         "MULTIFRIC_AOT=0 (numba's just-in-time kernel)")
     ap.add_argument("commits", nargs="*", default=["HEAD"])
     a = ap.parse_args()
     if a.repeat < 1:
@@ -138,4 +171,4 @@ if __name__ == "__main__":
     if a.second_clone:
         second_clone(a.commits)
     else:
-        main(a.commits, a.repeat)
+        main(a.commits, a.repeat, a.also_jit)
