@@ -9,7 +9,8 @@
 * every compiled function the Python code calls is an entry (or on the short list that a
   run of a paper scene never calls), called through ``_aot.E``;
 * arguments that do not match a signature go to the just-in-time dispatcher instead of
-  crashing the ahead-of-time function; a stale or missing build is not used.
+  crashing the ahead-of-time function; a stale or missing build, or one compiled for
+  another CPU, is not used.
 """
 
 import ast
@@ -196,6 +197,12 @@ def test_a_stale_or_missing_build_is_not_used(monkeypatch):
         mod, why = _aot._load()
         assert mod is None
         assert why.startswith("stale" if built else "not built"), why
+        if built:
+            monkeypatch.undo()
+            _aot._STATE.clear()
+            monkeypatch.setattr(_aot, "_host_cpu", lambda: "i386 +x87")   # another machine
+            mod, why = _aot._load()
+            assert mod is None and why.startswith("built for another CPU"), why
         _aot._STATE.clear()
         monkeypatch.setattr(_aot, "MODULE", "_no_such_extension")
         mod, why = _aot._load()

@@ -99,10 +99,13 @@ def test_a_second_copy_of_the_sources_compiles_nothing(tmp_path):
     """Copy B of the package loads what copy A (or any earlier run of these sources)
     compiled: its first `multifric run sphere` prints no compile notice and reports no
     compile time.  The default cache root is used, so A normally loads what the rest of
-    the suite compiled (it compiles, ~15 s, only if that root is cold)."""
+    the suite compiled (it compiles, ~15 s, only if that root is cold).  With
+    ``MULTIFRIC_AOT=0``: the copies hold the ahead-of-time kernel too (multifric._aot),
+    which would compile nothing anyway; this is the just-in-time kernel's cache."""
     import subprocess
     import sys
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["MULTIFRIC_AOT"] = "0"
     runs = []
     for name in ("a", "b"):
         pkg = _copy_sources(tmp_path / name)

@@ -131,7 +131,12 @@ def test_compile_watch_times_compiles_and_announces_once(capsys, monkeypatch):
         ev.unregister("numba:compile", watch)
     assert watch.count == 3 and watch.total_s > 0
     err = capsys.readouterr().err
-    assert err.count("multifric: compiling the numba kernel") == 1
+    assert err.count("multifric: compiling ") == 1
+    # with the ahead-of-time kernel (multifric._aot) a compile can only be of a part it
+    # does not hold (here the probe), and the notice says so
+    from multifric import _aot
+    part = "a part of the numba kernel" if _aot._load()[0] is not None else "the numba kernel"
+    assert f"multifric: compiling {part}" in err, err
     # a function of another module is not ours: not counted
     other = CompileWatch()
     ev.register("numba:compile", other)
@@ -145,9 +150,10 @@ def test_compile_watch_times_compiles_and_announces_once(capsys, monkeypatch):
 @pytest.mark.slow
 def test_cold_cache_run_is_marked_compiled(tmp_path):
     """A run on an empty numba cache says so once on stderr and reports the compile
-    time apart from its cost (about 15-25 s: slow)."""
+    time apart from its cost (about 15-25 s: slow).  The just-in-time kernel
+    (``MULTIFRIC_AOT=0``): the ahead-of-time one compiles nothing here."""
     out = tmp_path / "s.json"
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), MULTIFRIC_AOT="0")
     p = subprocess.run([sys.executable, "-m", "multifric.cli", "run", "sphere", "--json",
                         str(out)], capture_output=True, text=True, env=env, timeout=900)
     assert p.returncode == 0, p.stderr

@@ -98,6 +98,13 @@ def _sources_digest() -> str:
     return _digest(_PKG_DIR, CACHED_MODULES + ("_aot",))
 
 
+def _host_cpu() -> str:
+    """This machine's CPU as LLVM sees it: ``"<model> <feature flags>"`` (what numba's JIT
+    compiles for, and what a ``host`` build of the extension was compiled for)."""
+    import llvmlite.binding as ll
+    return f"{ll.get_host_cpu_name()} {ll.get_host_cpu_features().flatten()}"
+
+
 def _export_name(module: str, name: str) -> str:
     return module.replace("/", "_") + "__" + name
 
@@ -120,14 +127,18 @@ def _load():
         else:
             try:
                 ext = importlib.import_module("multifric." + MODULE)
-                stamp = ext.sources_digest()
-            except Exception as e:     # ImportError, or an extension without its stamp
+                stamp, cpu = ext.sources_digest(), ext.built_for()
+            except Exception as e:     # ImportError, or an extension without its stamps
                 ext, stamp = None, f"({type(e).__name__}: {e})"
             if ext is None:
                 why = f"not importable {stamp}: the kernel is compiled just in time"
             elif stamp != _sources_digest():
                 why = ("stale (built from other sources than these; `python -m multifric._aot` "
                        "rebuilds it): the kernel is compiled just in time")
+            elif cpu != "generic" and cpu != _host_cpu():
+                why = (f"built for another CPU ({cpu.split()[0]}, this one is "
+                       f"{_host_cpu().split()[0]}; `python -m multifric._aot` rebuilds it): "
+                       "the kernel is compiled just in time")
             else:
                 mod = ext
                 why = "ahead-of-time kernel in use (" + os.path.basename(ext.__file__) + ")"
@@ -247,14 +258,31 @@ def build(output_dir: str | None = None, output_file: str | None = None,
     if output_file:
         cc.output_file = output_file
     cc.verbose = verbose
+    # this machine's CPU model by default, as numba's JIT: the generic x86-64 model ran the
+    # sphere ~1.5x slower (no SSE4/AVX); MULTIFRIC_AOT_CPU=generic for a portable build
+    cpu = os.environ.get("MULTIFRIC_AOT_CPU", "host").strip() or "host"
+    cc.target_cpu = "" if cpu == "generic" else cpu
+    built_for = _host_cpu() if cpu == "host" else cpu
     for module, name, sig in ENTRIES:
         cc.export(_export_name(module, name), sig)(_dispatcher(module, name).py_func)
     # the stamp travels inside the binary (setuptools copies only the extension itself
     # from its build folder into an editable install's source tree)
     ns: dict = {}
-    exec(f"def sources_digest():\n    return {_sources_digest()!r}\n", ns)
+    exec(f"def sources_digest():\n    return {_sources_digest()!r}\n"
+         f"def built_for():\n    return {built_for!r}\n", ns)
     cc.export("sources_digest", "unicode_type()")(ns["sources_digest"])
-    cc.compile()
+    cc.export("built_for", "unicode_type()")(ns["built_for"])
+    # numba's AOT codegen gives a "host" build the CPU model's name but no feature flags
+    # (the model's defaults): pass this machine's own, exactly as its JIT does, so a VM
+    # that masks a feature of its model gets no instruction it lacks
+    from numba.core import codegen as _cg
+    plain = _cg.AOTCPUCodegen._customize_tm_features
+    if cpu == "host":
+        _cg.AOTCPUCodegen._customize_tm_features = lambda self: _host_cpu().split(" ", 1)[1]
+    try:
+        cc.compile()
+    finally:
+        _cg.AOTCPUCodegen._customize_tm_features = plain
     print(f"multifric: compiled the kernel ahead of time in {time.perf_counter() - t0:.1f} s "
           f"({os.path.join(output_dir, cc.output_file)})", file=sys.stderr)
     return os.path.join(output_dir, cc.output_file)
