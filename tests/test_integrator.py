@@ -173,12 +173,12 @@ def test_nfev_equals_an_independent_count_of_the_kernel_calls(monkeypatch, scene
     # mutation audit: nfev - 1 went unnoticed, every other test bounds it or reads it back)
     import multifric.system as S
     calls = [0]
-    orig = S._K.rhs
+    orig = S._aot.E.rhs
 
     def counted(*a):
         calls[0] += 1
         return orig(*a)
-    monkeypatch.setattr(S._K, "rhs", counted)
+    monkeypatch.setattr(S._aot.E, "rhs", counted)
     res = mf.simulate(mf.scenes.build(scene), 0.5, method=method)
     assert res.status == "completed" and res.nfev > 100
     assert res.nfev == calls[0]
