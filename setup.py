@@ -6,8 +6,9 @@ package's metadata is in pyproject.toml.
 and stamps it with the digest of the sources it was built from (about 1 min on 2 cores),
 so that a first run does not spend that minute compiling.  If the build fails (no C
 compiler, an unsupported numba, ...) the install still succeeds: the message says why,
-and the kernel is then compiled just in time on first use (``multifric._aot.status()``).
-``MULTIFRIC_AOT=0`` at install skips the build.
+and the kernel is then compiled just in time on first use (``multifric._aot.status()``
+says why; pip shows the build's messages with ``pip install -v``).  ``MULTIFRIC_AOT=0`` at
+install skips the build.
 """
 
 import os
@@ -39,5 +40,7 @@ class BuildKernelAOT(build_ext):
                   "in time on first use instead", file=sys.stderr)
 
 
-setup(ext_modules=[Extension("multifric._kernel_aot", sources=[])],
+# optional: an install whose build failed or was skipped has no extension to copy into an
+# editable install's source tree, and must still succeed
+setup(ext_modules=[Extension("multifric._kernel_aot", sources=[], optional=True)],
       cmdclass={"build_ext": BuildKernelAOT})

@@ -113,9 +113,22 @@ def test_entry_signatures_are_those_the_jit_infers(both):
         assert str(tuple(args)) in seen, (name, str(tuple(args)), seen)
 
 
+def _chain(node):
+    """["a", "b", "c"] for the expression a.b.c (names and attributes only), else None."""
+    parts = []
+    while isinstance(node, ast.Attribute):
+        parts.append(node.attr)
+        node = node.value
+    if not isinstance(node, ast.Name):
+        return None
+    return [node.id] + parts[::-1]
+
+
 def _python_calls_of_dispatchers():
-    """(module, dispatcher name, calling function, how it is called) for every call from
-    plain (not compiled) Python code in the package to a numba dispatcher."""
+    """(module, dispatcher name, enclosing function, expression) for every reference to a
+    numba dispatcher in plain (not compiled) Python code of the package: a call, an alias
+    (``f = _K.rhs``), a callback, a function-local import -- anything but compiled code
+    itself and ``_aot``'s own string-named lookups."""
     import importlib
     from numba.core.registry import CPUDispatcher
     found = []
@@ -126,31 +139,47 @@ def _python_calls_of_dispatchers():
             mod = importlib.import_module(modname)
         except Exception:                      # optional stacks (dask, rerun) missing
             continue
-        for fn in ast.walk(ast.parse(path.read_text())):
-            if not isinstance(fn, ast.FunctionDef):
-                continue
-            if "jit" in " ".join(ast.unparse(d) for d in fn.decorator_list):
-                continue
-            for node in ast.walk(fn):
-                if not isinstance(node, ast.Call):
-                    continue
-                text = ast.unparse(node.func)
-                obj = mod
-                try:
-                    for part in text.split("."):
-                        obj = getattr(obj, part)
-                except AttributeError:
-                    continue
-                if isinstance(obj, CPUDispatcher):
-                    found.append((obj.py_func.__module__, obj.py_func.__name__, fn.name, text))
+        pkg = modname if path.name == "__init__.py" else modname.rpartition(".")[0]
+
+        def visit(node, where, local):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                if "jit" in " ".join(ast.unparse(d) for d in node.decorator_list):
+                    return                     # compiled code: calls stay dispatchers
+                where, local = node.name, dict(local)
+            if isinstance(node, ast.ImportFrom) and node.level:
+                base = pkg
+                for _ in range(node.level - 1):
+                    base = base.rpartition(".")[0]
+                src = importlib.import_module(base + ("." + node.module if node.module else ""))
+                for al in node.names:
+                    obj = getattr(src, al.name, None)
+                    local[al.asname or al.name] = obj
+                    if isinstance(obj, CPUDispatcher) and where != "<module>":
+                        found.append((obj.py_func.__module__, obj.py_func.__name__, where,
+                                      f"from ... import {al.name}"))
+            parts = _chain(node)
+            if parts and isinstance(node.ctx, ast.Load):
+                if parts[:2] == ["_aot", "E"]:
+                    return                     # the way in (a dispatcher when not built)
+                obj = local.get(parts[0], getattr(mod, parts[0], None))
+                for part in parts[1:]:         # a.b.c resolved as a whole: `f.py_func` is
+                    obj = getattr(obj, part, None)   # not a use of the dispatcher f
+                if isinstance(obj, CPUDispatcher) and where != "<module>":
+                    found.append((obj.py_func.__module__, obj.py_func.__name__, where,
+                                  ast.unparse(node)))
+                return
+            for child in ast.iter_child_nodes(node):
+                visit(child, where, local)
+
+        visit(ast.parse(path.read_text()), "<module>", {})
     return found
 
 
-#: compiled functions plain Python calls directly: none is on a paper scene's run path
+#: compiled functions plain Python uses directly: none is on a paper scene's run path
 #: (the assembled matrices for tests and the Coulomb reference's kinematics, the
-#: ellipsoid closest point of the contact engine)
+#: ellipsoid closest point and support search of the contact engine)
 JIT_ONLY = {"assemble_body", "contact_kin", "finish_rhs", "kin_all", "normal_rate",
-            "solve_all", "_closest"}
+            "solve_all", "_closest", "_support_newton"}
 
 
 def test_every_compiled_function_python_calls_goes_through_the_entries():
@@ -203,6 +232,13 @@ def test_a_stale_or_missing_build_is_not_used(monkeypatch):
             monkeypatch.setattr(_aot, "_host_cpu", lambda: "i386 +x87")   # another machine
             mod, why = _aot._load()
             assert mod is None and why.startswith("built for another CPU"), why
+            monkeypatch.undo()
+            _aot._STATE.clear()
+            here = _aot._toolchain()
+            monkeypatch.setattr(_aot, "_toolchain",                      # another numba
+                                lambda: "numba 0.0 llvmlite 0.0 cpu " + here.split(" cpu ")[1])
+            mod, why = _aot._load()
+            assert mod is None and why.startswith("built with numba "), why
         _aot._STATE.clear()
         monkeypatch.setattr(_aot, "MODULE", "_no_such_extension")
         mod, why = _aot._load()

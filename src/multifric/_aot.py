@@ -14,8 +14,9 @@ built at install.  The first run then compiles only a body's contact formula (~1
 (``_aot.E.dop_run(...)``).  Each name there is, on first use,
 
 * a guard around the ahead-of-time function, when ``_kernel_aot`` imports, was built from
-  exactly these sources (the SHA-256 of every kernel module,
-  :func:`multifric._cachestamp._digest`, compiled into it as ``sources_digest()``) and
+  exactly these sources (the SHA-256 of every module with code in it, :data:`AOT_MODULES`,
+  compiled into it as ``sources_digest()``), with this numba and llvmlite and for this
+  CPU (``built_for()``), and
   ``MULTIFRIC_AOT`` is not ``0``.  The guard checks every argument against the signature
   (a numpy array of that dtype, number of dimensions, C-contiguous and writeable; a
   Python or numpy scalar of that kind) and calls numba's just-in-time dispatcher when one
@@ -35,7 +36,7 @@ import inspect
 import os
 import sys
 
-__all__ = ["ENTRIES", "E", "FALLBACKS", "build", "status", "MODULE"]
+__all__ = ["ENTRIES", "E", "FALLBACKS", "AOT_MODULES", "build", "status", "MODULE"]
 
 #: The extension module's name (in the package).  Its ``sources_digest()`` returns the
 #: digest of the sources it was built from (:func:`_sources_digest`).
@@ -93,9 +94,35 @@ _PKG_DIR = os.path.dirname(os.path.abspath(__file__))
 _STATE: dict = {}
 
 
+#: The modules whose compiled code is in the extension (paths relative to the package,
+#: without ``.py``): its digest, :func:`_sources_digest`, is of their sources.
+AOT_MODULES = ("_kernel", "plugin", "fastsolve", "stiff", "_batch", "integrator", "_aot")
+
+
 def _sources_digest() -> str:
-    from ._cachestamp import CACHED_MODULES, _digest
-    return _digest(_PKG_DIR, CACHED_MODULES + ("_aot",))
+    from ._cachestamp import _digest
+    return _digest(_PKG_DIR, AOT_MODULES)
+
+
+def _toolchain() -> str:
+    """The numba and llvmlite versions and this machine's CPU: what a ``host`` build of
+    the extension was compiled with and for."""
+    import llvmlite
+    import numba
+    return f"numba {numba.__version__} llvmlite {llvmlite.__version__} cpu {_host_cpu()}"
+
+
+def _stale_toolchain(built_for: str) -> str:
+    """"" if an extension stamped ``built_for`` (:func:`_toolchain` at its build, or the
+    same with ``cpu generic``) runs here as built; else what differs, for the status."""
+    b_tool, _, b_cpu = built_for.partition(" cpu ")
+    h_tool, _, h_cpu = _toolchain().partition(" cpu ")
+    if b_tool != h_tool:
+        return f"with {b_tool}, this is {h_tool}"
+    if b_cpu != "generic" and b_cpu != h_cpu:
+        return (f"for another CPU ({b_cpu.split()[0]}, this one is {h_cpu.split()[0]}"
+                + (" with other features)" if b_cpu.split()[0] == h_cpu.split()[0] else ")"))
+    return ""
 
 
 def _host_cpu() -> str:
@@ -111,8 +138,8 @@ def _export_name(module: str, name: str) -> str:
 
 def _load():
     """(extension module or None, one-line status) -- computed once per process."""
-    if "mod" in _STATE:
-        return _STATE["mod"], _STATE["why"]
+    if "loaded" in _STATE:
+        return _STATE["loaded"]
     mod, why = None, ""
     if os.environ.get("MULTIFRIC_AOT", "1").strip() == "0":
         why = "off (MULTIFRIC_AOT=0): the kernel is compiled just in time"
@@ -135,14 +162,13 @@ def _load():
             elif stamp != _sources_digest():
                 why = ("stale (built from other sources than these; `python -m multifric._aot` "
                        "rebuilds it): the kernel is compiled just in time")
-            elif cpu != "generic" and cpu != _host_cpu():
-                why = (f"built for another CPU ({cpu.split()[0]}, this one is "
-                       f"{_host_cpu().split()[0]}; `python -m multifric._aot` rebuilds it): "
-                       "the kernel is compiled just in time")
+            elif _stale_toolchain(cpu):
+                why = (f"built {_stale_toolchain(cpu)} (`python -m multifric._aot` rebuilds "
+                       "it): the kernel is compiled just in time")
             else:
                 mod = ext
                 why = "ahead-of-time kernel in use (" + os.path.basename(ext.__file__) + ")"
-    _STATE["mod"], _STATE["why"] = mod, why
+    _STATE["loaded"] = (mod, why)      # one store: another thread sees both or neither
     return mod, why
 
 
@@ -170,7 +196,10 @@ def _guard_source(name, params, argtypes):
                          f" and {p}.flags.c_contiguous and {p}.flags.writeable")
         else:
             k = "bool" if isinstance(t, types.Boolean) else str(t)
-            conds.append(f"(type({p}) is {_PY_SCALARS[k]} or type({p}) is {_NP_SCALARS[k]})")
+            py = f"type({p}) is {_PY_SCALARS[k]}"
+            if k == "int64":      # a Python int beyond int64: the JIT (uint64 or an error)
+                py += f" and -9223372036854775808 <= {p} <= 9223372036854775807"
+            conds.append(f"({py} or type({p}) is {_NP_SCALARS[k]})")
     args = ", ".join(params)
     body = " and\n            ".join(conds) or "True"
     return (f"def {name}({args}):\n"
@@ -261,8 +290,10 @@ def build(output_dir: str | None = None, output_file: str | None = None,
     # this machine's CPU model by default, as numba's JIT: the generic x86-64 model ran the
     # sphere ~1.5x slower (no SSE4/AVX); MULTIFRIC_AOT_CPU=generic for a portable build
     cpu = os.environ.get("MULTIFRIC_AOT_CPU", "host").strip() or "host"
-    cc.target_cpu = "" if cpu == "generic" else cpu
-    built_for = _host_cpu() if cpu == "host" else cpu
+    if cpu not in ("host", "generic"):
+        raise ValueError(f"MULTIFRIC_AOT_CPU={cpu!r}: must be 'host' or 'generic'")
+    cc.target_cpu = "" if cpu == "generic" else "host"
+    built_for = _toolchain() if cpu == "host" else _toolchain().split(" cpu ")[0] + " cpu generic"
     for module, name, sig in ENTRIES:
         cc.export(_export_name(module, name), sig)(_dispatcher(module, name).py_func)
     # the stamp travels inside the binary (setuptools copies only the extension itself
