@@ -51,8 +51,12 @@ sigs = {}
 for module, name, _ in _aot.ENTRIES:
     d = _aot._dispatcher(module, name)
     sigs[name] = [str(s) for s in d.signatures]
+from numba.core.registry import CPUDispatcher
+from multifric import _kernel, fastsolve, stiff, _batch, integrator
+loaded = sorted(m.__name__ + "." + k for m in (_kernel, fastsolve, stiff, _batch, integrator)
+                for k, v in vars(m).items() if isinstance(v, CPUDispatcher) and v.signatures)
 print(json.dumps({"status": _aot.status(), "fallbacks": _aot.FALLBACKS, "runs": out,
-                  "jit_signatures": sigs}))
+                  "jit_signatures": sigs, "jit_loaded": loaded}))
 """
 
 # keys of a run's JSON summary that are wall-clock measurements (not results)
@@ -93,9 +97,11 @@ def test_ahead_of_time_and_just_in_time_give_the_same_numbers(both):
     for argv, a, j in zip(RUNS, aot["runs"], jit["runs"]):
         assert a["status"] == "completed" and a["nfev"] > 0, argv
         assert _strip(a) == _strip(j), argv    # bit for bit: states, forces, events, nfev
-    # the ahead-of-time process compiled nothing of the kernel (the body formulas are
-    # plugin.py's own small cfuncs, not counted as the kernel's compile)
+    # the ahead-of-time process neither compiled nor loaded (from numba's cache) any of
+    # the kernel's just-in-time code (the body formulas are plugin.py's own cfuncs)
     assert all(r["compiled_s"] == 0.0 for r in aot["runs"])
+    assert aot["jit_loaded"] == [], aot["jit_loaded"]
+    assert "multifric.fastsolve.dop_run" in jit["jit_loaded"]     # the check can see it
 
 
 def test_entry_signatures_are_those_the_jit_infers(both):
