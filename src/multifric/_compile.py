@@ -19,10 +19,12 @@ from numba.core import event as _ev
 
 __all__ = ["WATCH", "CompileWatch", "COMPILE_ESTIMATE"]
 
-#: Rough first-run compile time on a 2-core machine (measured on a fresh clone,
-#: see the README's Performance section): the explicit solver path, and the
-#: extra for the stiff (Radau5c) path.
-COMPILE_ESTIMATE = "about 15 s for the explicit solvers, about 10 s more for the stiff one"
+#: Rough just-in-time compile time on a 2-core machine (fresh clones with
+#: ``MULTIFRIC_AOT=0``, ``benchmarks/compile_time.py --also-jit``, README's Performance
+#: section, fifth pass: ``run sphere`` ~28 s, ``reproduce`` ~42 s in all): the explicit
+#: solver path, and the extra for the stiff (Radau5c) path.  Printed only when the
+#: ahead-of-time kernel (multifric._aot) is not in use.
+COMPILE_ESTIMATE = "about 15-30 s for the explicit solvers, about 10-15 s more for the stiff one"
 
 
 def _is_ours(event) -> bool:
