@@ -3,8 +3,8 @@
 
 * the install built it, from exactly these sources, and the engine calls it;
 * it gives the same numbers as numba's just-in-time kernel, bit for bit (the paper's
-  sphere, a rattleback on the stiff solver, the sleeping top, scipy's RK45 over the
-  compiled right-hand side), and every signature in ``ENTRIES`` is the one the
+  sphere, a rattleback on the stiff solver, the sleeping top, scipy's RK45, LSODAc and BDF
+  over the compiled right-hand side), and every signature in ``ENTRIES`` is the one the
   just-in-time dispatcher infers from the same runs;
 * every compiled function the Python code calls is an entry (or on the short list that a
   run of a paper scene never calls), called through ``_aot.E``;
@@ -32,6 +32,7 @@ RUNS = (
     ["sphere"],                                              # DOP853c, one event
     ["sphere", "--method", "RK45", "--t-end", "0.5"],        # scipy over _kernel.rhs
     ["sphere", "--method", "LSODAc", "--t-end", "0.5"],      # scipy's, guarded by the kernel
+    ["sphere", "--method", "BDF", "--t-end", "0.3"],         # scipy's Jacobian: strided y
     ["rattleback", "--t-end", "0.3", "--method", "Radau5c"],  # the stiff solver
     ["sleeping-top", "--t-end", "0.05"],
 )

@@ -162,9 +162,9 @@ def _load():
             elif stamp != _sources_digest():
                 why = ("stale (built from other sources than these; `python -m multifric._aot` "
                        "rebuilds it): the kernel is compiled just in time")
-            elif _stale_toolchain(cpu):
-                why = (f"built {_stale_toolchain(cpu)} (`python -m multifric._aot` rebuilds "
-                       "it): the kernel is compiled just in time")
+            elif skew := _stale_toolchain(cpu):
+                why = (f"built {skew} (`python -m multifric._aot` rebuilds it): the kernel is "
+                       "compiled just in time")
             else:
                 mod = ext
                 why = "ahead-of-time kernel in use (" + os.path.basename(ext.__file__) + ")"
@@ -260,7 +260,7 @@ def build(output_dir: str | None = None, output_file: str | None = None,
     Parameters
     ----------
     output_dir : str, optional
-        Where the extension and its stamp go (default: the package directory).
+        Where the extension goes (default: the package directory).
     output_file : str, optional
         The extension's file name (default: numba's, e.g.
         ``_kernel_aot.cpython-311-x86_64-linux-gnu.so``).
@@ -288,7 +288,8 @@ def build(output_dir: str | None = None, output_file: str | None = None,
         cc.output_file = output_file
     cc.verbose = verbose
     # this machine's CPU model by default, as numba's JIT: the generic x86-64 model ran the
-    # sphere ~1.5x slower (no SSE4/AVX); MULTIFRIC_AOT_CPU=generic for a portable build
+    # sphere's integration ~1.5x slower (README, fifth pass); MULTIFRIC_AOT_CPU=generic
+    # for a portable build
     cpu = os.environ.get("MULTIFRIC_AOT_CPU", "host").strip() or "host"
     if cpu not in ("host", "generic"):
         raise ValueError(f"MULTIFRIC_AOT_CPU={cpu!r}: must be 'host' or 'generic'")

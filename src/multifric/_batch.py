@@ -62,8 +62,9 @@ def _macro_states(dense, ts):
     out = np.empty((ts.size, buf[1].shape[1]))
     kb = _kind_buffers(solver, buf)
     if kb is not None:
-        nev = int(_aot.E.outputs_kernel(OP_DENSE, kb[0], ts, idx, 0, 0, *kb[1:], *solver._kargs,
-                                 solver.kin, solver.x, out, *_NO_OUT, _NO_CONE, _NO_CNT))
+        nev = int(_aot.E.outputs_kernel(OP_DENSE, kb[0], ts, idx, 0, 0, *kb[1:],
+                                        *solver._kargs, solver.kin, solver.x, out, *_NO_OUT,
+                                        _NO_CONE, _NO_CNT))
         if nev:
             solver.system.nfev += abs(nev)
             if nev < 0:
@@ -479,9 +480,9 @@ def sample_outputs(Y, bp, lp, sp, g, beta, form, q123, delta, xc, tau, vs, energ
     nb = bp.shape[0]
     kin = np.empty((nb, _K.KIN_SIZE))
     x = np.empty((nb, 9))
-    _aot.E.outputs_kernel(OP_SAMPLE, KIND_DOP, _NO_T, _NO_IDX, 0, 0, _NO_T, _NO_Y, _NO_K, _NO_HAVE,
-                   bp, lp, sp, g, beta, 0.0, form, kin, x, Y, q123, delta, xc, tau, vs, energy,
-                   _NO_CONE, _NO_CNT)
+    _aot.E.outputs_kernel(OP_SAMPLE, KIND_DOP, _NO_T, _NO_IDX, 0, 0, _NO_T, _NO_Y, _NO_K,
+                          _NO_HAVE, bp, lp, sp, g, beta, 0.0, form, kin, x, Y, q123, delta, xc,
+                          tau, vs, energy, _NO_CONE, _NO_CNT)
 
 
 def _compiled_piece(dense):
@@ -555,7 +556,7 @@ def spin_reversal_on(res, a, b):
     cnt = np.zeros(1, dtype=np.int64)
     cone = np.array([a, b, 0.0, 0.0, 0.0])
     val = _aot.E.outputs_kernel(OP_Q1DOT, kb[0], _NO_T, _NO_IDX, dense.i0, dense.i1, *kb[1:],
-                         *solver._kargs, solver.kin, solver.x, _NO_Y, *_NO_OUT, cone, cnt)
+                                *solver._kargs, solver.kin, solver.x, _NO_Y, *_NO_OUT, cone, cnt)
     solver.system.nfev += int(cnt[0])
     return None if math.isnan(val) else float(val)
 
@@ -646,7 +647,7 @@ def cone_peak_on(seg, lo, hi, k, mu, xatol=1e-9):
     cnt = np.zeros(1, dtype=np.int64)
     cone = np.array([lo, hi, xatol, k, mu], dtype=float)
     val = _aot.E.outputs_kernel(OP_CONE, kind, _NO_T, _NO_IDX, i0, i1, T, Y, K, have,
-                         *solver._kargs, solver.kin, solver.x, _NO_Y, *_NO_OUT, cone, cnt)
+                                *solver._kargs, solver.kin, solver.x, _NO_Y, *_NO_OUT, cone, cnt)
     write_back()
     solver.system.nfev += int(cnt[0])
     return float(val)

@@ -811,8 +811,9 @@ class GuardedScipy:
 
     def _check(self, y):
         s = self.system
-        return _aot.E._signs_changed(np.ascontiguousarray(y, dtype=float), s._bp, self.lp, s._sp, s.g,
-                              s.beta, s.form, self.ev, self.evsign, self.kin, self.x)
+        return _aot.E._signs_changed(np.ascontiguousarray(y, dtype=float), s._bp, self.lp,
+                                     s._sp, s.g, s.beta, s.form, self.ev, self.evsign, self.kin,
+                                     self.x)
 
     def dense_output(self):
         return self._dense

@@ -1014,7 +1014,7 @@ def _max_cone_ratio(system, stub, engine, ts, tau, phase, si=None):
         # the sampled ratios' maximum and the five highest local maxima (compiled)
         top = np.empty(6, dtype=np.int64)
         rmax = _aot.E._cone_samples(np.ascontiguousarray(fk), float(mus[k]), np.empty(len(tk)),
-                             np.empty(len(tk), dtype=np.int64), top)
+                                    np.empty(len(tk), dtype=np.int64), top)
         best = max(best, rmax)
         if not segs or len(tk) < 3:
             continue

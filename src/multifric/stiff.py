@@ -520,8 +520,8 @@ class CompiledRadau(MacroStepSolver):
         if err:
             self.system._raise(err, self.phases)
         self.J = np.empty((n, n))
-        err = _aot.E._jacobian(self.yl, self.fl, *self._kargs, self.J, self.kin, self.x, np.empty(n),
-                        np.empty(n))
+        err = _aot.E._jacobian(self.yl, self.fl, *self._kargs, self.J, self.kin, self.x,
+                               np.empty(n), np.empty(n))
         self.system.nfev += n
         if err:
             self.system._raise(err, self.phases)
@@ -539,8 +539,8 @@ class CompiledRadau(MacroStepSolver):
         return np.empty(cap + 1), np.empty((cap + 1, n)), np.empty((cap, n, 3))
 
     def _run(self, buf):
-        return _aot.E.radau_run(*self._loop_args(*buf), self.J, self.LUr, self.pr, self.LUc, self.pc,
-                         self.Qp, self.yp)
+        return _aot.E.radau_run(*self._loop_args(*buf), self.J, self.LUr, self.pr, self.LUc,
+                                self.pc, self.Qp, self.yp)
 
     def _outcome(self, status, ns, ev_evals, end):
         if ns == 0:

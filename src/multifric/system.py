@@ -108,7 +108,7 @@ class ContactView:
                 A = np.empty((9, 9))
                 lp = np.zeros(_K.LP_SIZE)  # ROWS_STICK
                 ok = _aot.E.solve_body(self.y, BODY_STATES * i, sysm._bp[i], lp, self._raw[i],
-                                   sysm.g, sysm.form, x, A)
+                                       sysm.g, sysm.form, x, A)
                 if not ok:
                     raise SimulationError("singular system",
                                           "the sticking system (28) is singular")
@@ -276,7 +276,7 @@ class UnifiedSystem:
         # not used: kin does not depend on lp): one compiled entry point shared with
         # evaluate_raw instead of a second one to compile and load (issue 13)
         _aot.E.evaluate(np.asarray(y, dtype=float), self._bp, np.zeros((self.nb, _K.LP_SIZE)),
-                    self._sp, self.g, self.beta, self.form, kin, np.empty((self.nb, 9)))
+                        self._sp, self.g, self.beta, self.form, kin, np.empty((self.nb, 9)))
         return [kin_from_row(kin[i]) for i in self.contact_body]
 
     def assemble(self, y, kins, phases):
@@ -335,8 +335,10 @@ class UnifiedSystem:
             kin, x = self.evaluate_raw(y, phases, self._kin, self._x)
             err = _K.finish_rhs(y, kin, x, self.quat_gain, dy)
         else:
-            err = _aot.E.rhs(y, self._bp, lp, self._sp, self.g, self.beta, self.quat_gain, self.form,
-                         dy, self._kin, self._x)
+            # contiguous: scipy's Radau and BDF difference the Jacobian on strided columns
+            err = _aot.E.rhs(np.ascontiguousarray(y, dtype=float), self._bp, lp, self._sp,
+                             self.g, self.beta, self.quat_gain, self.form, dy, self._kin,
+                             self._x)
         if err:
             self._raise(err, phases)
         return dy
@@ -348,11 +350,14 @@ class UnifiedSystem:
             return lambda t, y: self.rhs(t, y, phases)
         bp, sp, g, beta, qg, form = self._bp, self._sp, self.g, self.beta, self.quat_gain, self.form
         kin, x, ny, krhs = self._kin, self._x, self.ny, _aot.E.rhs
+        ascontig = np.ascontiguousarray
 
         def f(t, y):
             self.nfev += 1
             dy = np.empty(ny)
-            err = krhs(y, bp, lp, sp, g, beta, qg, form, dy, kin, x)
+            # contiguous (a no-op but for scipy's Radau/BDF Jacobian columns), so that the
+            # ahead-of-time kernel's one signature takes every call (multifric._aot)
+            err = krhs(ascontig(y, dtype=float), bp, lp, sp, g, beta, qg, form, dy, kin, x)
             if err:
                 self._raise(err, phases)
             return dy
