@@ -287,9 +287,9 @@ def build(output_dir: str | None = None, output_file: str | None = None,
     if output_file:
         cc.output_file = output_file
     cc.verbose = verbose
-    # this machine's CPU model by default, as numba's JIT: the generic x86-64 model ran the
-    # sphere's integration ~1.5x slower (README, fifth pass); MULTIFRIC_AOT_CPU=generic
-    # for a portable build
+    # this machine's CPU model by default, the code numba's JIT generates (the generic
+    # x86-64 model measured 3-8 % slower on the explicit path, within the noise:
+    # benchmarks/aot_cpu_model.py); MULTIFRIC_AOT_CPU=generic for a portable build
     cpu = os.environ.get("MULTIFRIC_AOT_CPU", "host").strip() or "host"
     if cpu not in ("host", "generic"):
         raise ValueError(f"MULTIFRIC_AOT_CPU={cpu!r}: must be 'host' or 'generic'")
